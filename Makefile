@@ -1,0 +1,29 @@
+# The two set-up commands of the README are `make run` and `make test`; each installs first.
+PY ?= python3
+PIP_INSTALL = $(PY) -m pip install -q --disable-pip-version-check
+
+.PHONY: install install-dev run test test-all bench report lint
+
+install:
+	$(PIP_INSTALL) -e .
+
+install-dev:
+	$(PIP_INSTALL) -e ".[dev]"
+
+run: install
+	$(PY) -m multilift.run
+
+test: install-dev
+	$(PY) -m pytest -q
+
+test-all: install-dev
+	$(PY) -m pytest -q -m ""
+
+bench: install
+	$(PY) -m multilift.bench
+
+report: install
+	$(PY) -m multilift.report
+
+lint: install-dev
+	$(PY) -m ruff check multilift tests

@@ -1,0 +1,69 @@
+"""Multi-agent environments: `make_env` is the one constructor (scripts and Hydra alike)."""
+
+import dataclasses
+
+from multilift.envs.config import (
+    EnvConfig,
+    RewardWeights,
+    SamplingRanges,
+    TerminationLimits,
+)
+from multilift.sim.team import TeamConfig
+
+_GROUPS = {
+    "team": TeamConfig,
+    "reward": RewardWeights,
+    "termination": TerminationLimits,
+    "sampling": SamplingRanges,
+}
+
+
+def env_config(
+    team: int | TeamConfig | dict = 3,
+    action_space: str = "accbr",
+    observation: str = "partial",
+    history: int = 3,
+    critic: str = "centralized",
+    **overrides,
+) -> EnvConfig:
+    """Typed, validated EnvConfig; `overrides` may hold nested dicts for team/reward/... ."""
+    groups = {}
+    team_kwargs = {"num_mavs": team} if isinstance(team, int) else team
+    for name, cls in _GROUPS.items():
+        value = team_kwargs if name == "team" else overrides.pop(name, {})
+        if isinstance(value, cls):
+            groups[name] = value
+            continue
+        allowed = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(value) - allowed)
+        if unknown:
+            raise ValueError(f"unknown {name} key(s) {unknown}; allowed: {sorted(allowed)}")
+        groups[name] = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in value.items()})
+    allowed = {f.name for f in dataclasses.fields(EnvConfig)} - set(_GROUPS)
+    unknown = sorted(set(overrides) - allowed)
+    if unknown:
+        raise ValueError(f"unknown env key(s) {unknown}; allowed: {sorted(allowed | set(_GROUPS))}")
+    return EnvConfig(
+        action_space=action_space, observation=observation, history=history, critic=critic,
+        **groups, **overrides,
+    )
+
+
+def make_env(
+    team: int | TeamConfig | dict = 3,
+    action_space: str = "accbr",
+    observation: str = "partial",
+    history: int = 3,
+    critic: str = "centralized",
+    **overrides,
+):
+    """Build a `MultiLiftEnv` (validated before any model is compiled).
+
+    Example: make_env(team=3, action_space="accbr", observation="partial", history=3,
+    reward={"pos_scale": 2.0}). The env exposes `num_agents`, per-agent `action_size` and
+    `observation_size` ({"actor": Da, "critic": Dc}).
+    """
+    from multilift.envs.env import MultiLiftEnv
+
+    cfg = env_config(team, action_space, observation, history, critic, **overrides)
+    return MultiLiftEnv(cfg)

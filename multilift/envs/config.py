@@ -1,0 +1,118 @@
+"""Typed environment configuration with early, named validation (no jax here)."""
+
+import dataclasses
+
+from multilift import constants as c
+from multilift.sim.team import TeamConfig
+
+ACTION_SPACE_NAMES = ("accbr", "acc", "ctbr", "vel")
+OBSERVATION_NAMES = ("full", "augmented", "partial")
+CRITIC_NAMES = ("centralized", "local")
+REWARD_TERMS = ("pos", "ori", "down", "act", "br", "thrust")
+
+# Slack-cable termination threshold per team size (code: 2.0 N for 4 MAVs, 1.6 N for 5).
+SLACK_TENSION_N = {4: 2.0, 5: 1.6}
+
+
+def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{key}={value!r} is not one of {sorted(allowed)}")
+
+
+@dataclasses.dataclass(frozen=True)
+class RewardWeights:
+    """lambda_1..lambda_9 of DESIGN.md (scale and sharpness of each term)."""
+
+    pos_scale: float = 1.5  # l1
+    pos_sharpness: float = 1.5  # l2, 1/m
+    ori_scale: float = 1.5  # l3
+    ori_sharpness: float = 1.5  # l4, 1/rad
+    down_scale: float = 0.5  # l5
+    down_sharpness: float = 3.0  # l6, 1/m
+    act_scale: float = 0.5  # l7
+    br_scale: float = 0.5  # l8
+    thrust_scale: float = 0.5  # l9
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            if getattr(self, f.name) < 0:
+                raise ValueError(f"reward.{f.name}={getattr(self, f.name)!r} must be >= 0")
+
+
+@dataclasses.dataclass(frozen=True)
+class TerminationLimits:
+    """Early-termination thresholds (code values where known)."""
+
+    min_height_m: float = 0.1
+    max_load_cable_angle_deg: float = 85.0
+    max_cable_mav_angle_deg: float = 90.0
+    min_cable_distance_m: float = 0.2
+    min_mav_distance_m: float = 0.6
+    bounds_m: float = 5.0
+    slack_tension_n: float | None = None  # None: per-team default (SLACK_TENSION_N), off for <= 3
+
+
+@dataclasses.dataclass(frozen=True)
+class SamplingRanges:
+    """Spawn and goal distributions (uniform)."""
+
+    spawn_xy_m: float = 1.0
+    spawn_z_m: tuple[float, float] = (0.5, 1.5)
+    goal_xy_m: float = 1.0
+    goal_z_m: tuple[float, float] = (0.5, 1.5)
+    goal_tilt_deg: float = 45.0
+    goal_yaw_deg: float = 180.0
+    spawn_yaw_deg: float = 180.0
+    load_mass_kg: tuple[float, float] | None = None  # None: U(1.0, 1.8) above 3 MAVs, fixed else
+
+    def __post_init__(self):
+        for key in ("spawn_z_m", "goal_z_m"):
+            lo, hi = getattr(self, key)
+            if not 0 <= lo <= hi:
+                raise ValueError(f"sampling.{key}={(lo, hi)!r} must satisfy 0 <= low <= high")
+        if self.load_mass_kg is not None and not 0 < self.load_mass_kg[0] <= self.load_mass_kg[1]:
+            raise ValueError(f"sampling.load_mass_kg={self.load_mass_kg!r} must be 0 < low <= high")
+
+
+@dataclasses.dataclass(frozen=True)
+class EnvConfig:
+    """Everything that defines one multi-MAV task."""
+
+    team: TeamConfig = TeamConfig()
+    action_space: str = "accbr"
+    observation: str = "partial"
+    history: int = 3
+    critic: str = "centralized"
+    reward: RewardWeights = RewardWeights()
+    termination: TerminationLimits = TerminationLimits()
+    sampling: SamplingRanges = SamplingRanges()
+    episode_s: float = c.EPISODE_DURATION_S
+
+    def __post_init__(self):
+        _choice("action_space", self.action_space, ACTION_SPACE_NAMES)
+        _choice("observation", self.observation, OBSERVATION_NAMES)
+        _choice("critic", self.critic, CRITIC_NAMES)
+        if not isinstance(self.history, int) or self.history < 1:
+            raise ValueError(f"history={self.history!r} must be an integer >= 1")
+        if not self.episode_s > 0:
+            raise ValueError(f"episode_s={self.episode_s!r} must be > 0")
+
+    @property
+    def episode_steps(self) -> int:
+        """Policy steps per episode."""
+        return int(round(self.episode_s / (c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP)))
+
+    @property
+    def slack_tension_n(self) -> float | None:
+        """Slack threshold in force for this team (None: check off)."""
+        if self.termination.slack_tension_n is not None:
+            return self.termination.slack_tension_n
+        n = self.team.num_mavs
+        return None if n <= 3 else SLACK_TENSION_N.get(n, 1.6)
+
+    @property
+    def load_mass_range_kg(self) -> tuple[float, float] | None:
+        """Load-mass randomisation range (None: the team's fixed mass)."""
+        if self.sampling.load_mass_kg is not None:
+            return self.sampling.load_mass_kg
+        return (1.0, 1.8) if self.team.num_mavs > 3 else None

@@ -1,0 +1,200 @@
+"""The multi-agent cable-suspended-load env: a Brax `PipelineEnv` over MJX.
+
+One policy step (100 Hz) runs three physics substeps (300 Hz); in each, every MAV's low-level
+chain (filters, action-space adapter, INDI) turns the agent's action into rotor-speed commands,
+the first-order rotors respond, and the resulting thrust and drag torque enter the physics as
+`xfrc_applied`. Variants (action space, observation set, critic, load-mass randomisation) are
+picked here at construction; the traced code never branches on a name.
+
+Sensor timing: MuJoCo positions and velocities read after `mjx.step` belong to the start of that
+step, so the low-level controller and the observations see the plant one physics step (3.3 ms)
+late — a fixed, realistic sensing delay shared by training and evaluation.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from brax.envs.base import PipelineEnv, State
+
+from multilift import constants as c
+from multilift.control.adapters import Measurement, init_controller_state, make_action_space
+from multilift.control.params import MavParams
+from multilift.control.rotor import body_wrench, rotor_speed_step, rotor_thrusts
+from multilift.envs.config import REWARD_TERMS, EnvConfig
+from multilift.envs.kinematics import Kinematics, read_kinematics
+from multilift.envs.observations import (
+    CRITICS,
+    OBSERVATIONS,
+    critic_size,
+    flatten_history,
+    observation_size,
+    stack_history,
+)
+from multilift.envs.rewards import reward_terms
+from multilift.envs.sampling import sample_goal, sample_spawn
+from multilift.envs.terminations import TERMINATION_CAUSES, termination_causes
+from multilift.sim.physics import build_team_model, mav_wrench_xfrc, spawn_qpos
+from multilift.sim.statics import hover_mav_forces_n
+
+_GRAVITY = jnp.array([0.0, 0.0, -c.GRAVITY_M_S2])
+
+
+class MultiLiftEnv(PipelineEnv):
+    """N MAVs carrying one load to a goal pose; actions [N, A] in [-1, 1]."""
+
+    def __init__(self, cfg: EnvConfig, mav: MavParams | None = None, **action_scales):
+        team = cfg.team
+        self.cfg = cfg
+        self.team_model = build_team_model(team)
+        super().__init__(self.team_model.sys, backend="mjx", n_frames=c.SUBSTEPS_PER_POLICY_STEP)
+        self.idx = self.team_model.idx
+        self.mav = mav or MavParams(mass_kg=team.mav_mass_kg, inertia_kg_m2=team.mav_inertia_kg_m2)
+        self.adapter = make_action_space(cfg.action_space, self.mav, **action_scales)
+        self.num_agents = team.num_mavs
+        self._obs_fn = OBSERVATIONS[cfg.observation]
+        self._critic_fn = CRITICS[cfg.critic]
+        self._obs_dim = observation_size(cfg.observation, self.num_agents)
+        hover_thrust = np.linalg.norm(hover_mav_forces_n(team), axis=-1)
+        self._hover_speed = jnp.asarray(
+            np.sqrt(hover_thrust / (4 * self.mav.thrust_coeff_n_s2))[:, None].repeat(4, 1),
+            dtype=jnp.float32,
+        )
+        self._mass_range = cfg.load_mass_range_kg
+        self._slack_n = cfg.slack_tension_n
+
+    # ---- sizes -------------------------------------------------------------------------------
+    @property
+    def action_size(self) -> int:
+        """Per-agent action width."""
+        return self.adapter.action_size
+
+    @property
+    def observation_size(self) -> dict[str, int]:
+        """Per-agent widths of the actor and critic inputs."""
+        actor = self.cfg.history * self._obs_dim
+        return {"actor": actor, "critic": critic_size(self.cfg.critic, self.num_agents, actor)}
+
+    # ---- physics helpers ---------------------------------------------------------------------
+    def _system(self, load_mass_kg: jax.Array):
+        """The MJX model with the load mass (and its inertia, scaled alike) of this episode."""
+        if self._mass_range is None:
+            return self.sys
+        b = self.idx.load_body
+        scale = load_mass_kg / self.cfg.team.load_mass_kg
+        return self.sys.replace(
+            body_mass=self.sys.body_mass.at[b].set(load_mass_kg),
+            body_inertia=self.sys.body_inertia.at[b].multiply(scale),
+        )
+
+    def _measure(self, k: Kinematics, prev_vel, rotor_speed) -> Measurement:
+        rot_t = jnp.swapaxes(k.mav_rot, -1, -2)
+        accel_world = (k.mav_vel - prev_vel) / self.mav.dt_s
+        return Measurement(
+            rot=k.mav_rot,
+            vel_world=k.mav_vel,
+            ang_vel_body=jnp.einsum("nij,nj->ni", rot_t, k.mav_ang),
+            specific_force_body=jnp.einsum("nij,nj->ni", rot_t, accel_world - _GRAVITY),
+            rotor_speed=rotor_speed,
+        )
+
+    def _cable_tension(self, k: Kinematics, prev_vel, thrust_world) -> jax.Array:
+        """[N] pull of each cable on its MAV along the last segment (N), from MAV dynamics."""
+        accel = (k.mav_vel - prev_vel) / self.mav.dt_s
+        cable_force = self.mav.mass_kg * (accel - _GRAVITY) - thrust_world
+        last_dir = (k.seg_end[:, -1] - k.seg_start[:, -1]) / self.idx.segment_length_m
+        return -jnp.sum(cable_force * last_dir, -1)
+
+    # ---- observations ------------------------------------------------------------------------
+    def _observe(self, k: Kinematics, goal: dict, history: jax.Array):
+        history = stack_history(history, self._obs_fn(k, goal))
+        actor = flatten_history(history)
+        return {"actor": actor, "critic": self._critic_fn(actor, k, goal)}, history
+
+    # ---- Env API -----------------------------------------------------------------------------
+    def reset(self, rng: jax.Array) -> State:
+        """Fresh spawn and goal; MAVs at the nominal pose, rotors at hover speed."""
+        k_spawn, k_goal, k_mass = jax.random.split(rng, 3)
+        load_pos, load_quat = sample_spawn(k_spawn, self.cfg.sampling)
+        goal = sample_goal(k_goal, self.cfg.sampling)
+        lo, hi = self._mass_range or (self.cfg.team.load_mass_kg,) * 2
+        load_mass = jax.random.uniform(k_mass, (), minval=lo, maxval=hi)
+        q = spawn_qpos(self.team_model, load_pos, load_quat)
+        data = self._pipeline.init(self._system(load_mass), q, jnp.zeros(self.sys.nv))
+        k = read_kinematics(data, self.idx)
+        n = self.num_agents
+        rotor_speed = self._hover_speed
+        thrust, _ = body_wrench(rotor_speed, self.mav)
+        meas = self._measure(k, k.mav_vel, rotor_speed)
+        ctrl = init_controller_state(self.mav, (n,), meas)
+        history = jnp.zeros((self.cfg.history, n, self._obs_dim))
+        history = jnp.broadcast_to(self._obs_fn(k, goal), history.shape)
+        obs, history = self._observe(k, goal, history)
+        info = {
+            "goal": goal,
+            "load_mass_kg": load_mass,
+            "rotor_speed": rotor_speed,
+            "ctrl": ctrl,
+            "prev_mav_vel": k.mav_vel,
+            "prev_thrust_world": k.mav_rot[:, :, 2] * thrust[:, None],
+            "tension_n": jnp.zeros(n),
+            "body_rate_cmd": jnp.zeros((n, 3)),
+            "prev_action": jnp.zeros((n, self.action_size)),
+            "history": history,
+        }
+        metrics = {f"reward/{t}": jnp.zeros(()) for t in REWARD_TERMS}
+        metrics.update({f"termination/{t}": jnp.zeros(()) for t in TERMINATION_CAUSES})
+        return State(data, obs, jnp.zeros(()), jnp.zeros(()), metrics, info)
+
+    def _substep(self, sys, carry, action):
+        data, rotor_speed, ctrl, prev_vel, prev_thrust = carry
+        k = read_kinematics(data, self.idx)
+        meas = self._measure(k, prev_vel, rotor_speed)
+        cmd, ctrl = self.adapter.command(action, meas, ctrl)
+        rotor_speed = rotor_speed_step(rotor_speed, cmd.speed_cmd, self.mav)
+        thrust, torque_body = body_wrench(rotor_speed, self.mav)
+        force = k.mav_rot[:, :, 2] * thrust[:, None]
+        torque = jnp.einsum("nij,nj->ni", k.mav_rot, torque_body)
+        data = data.replace(xfrc_applied=mav_wrench_xfrc(self.team_model, force, torque))
+        data = self._pipeline.step(sys, data, jnp.zeros(self.sys.nu))
+        return (data, rotor_speed, ctrl, k.mav_vel, force), (cmd.body_rate_cmd, prev_thrust)
+
+    def step(self, state: State, action: jax.Array) -> State:
+        """Advance 1/100 s with action [N, A] in [-1, 1]."""
+        info = state.info
+        action = jnp.clip(action, -1.0, 1.0)
+        sys = self._system(info["load_mass_kg"])
+        carry = (state.pipeline_state, info["rotor_speed"], info["ctrl"],
+                 info["prev_mav_vel"], info["prev_thrust_world"])
+        with jax.default_matmul_precision("highest"):
+            carry, (rate_cmds, thrust_hist) = jax.lax.scan(
+                lambda cr, _: self._substep(sys, cr, action), carry, None, length=self._n_frames
+            )
+        data, rotor_speed, ctrl, prev_vel, thrust_world = carry
+        k = read_kinematics(data, self.idx)
+        # k and prev_vel are the last two sensed states; the step between them applied the force
+        # that the last substep received as its previous thrust.
+        tension = self._cable_tension(k, prev_vel, thrust_hist[-1])
+        goal = info["goal"]
+        terms = reward_terms(
+            load_pos=k.load_pos, load_quat=k.load_quat, load_normal=k.load_rot[:, 2],
+            goal_pos=goal["pos"], goal_quat=goal["quat"], mav_pos=k.mav_pos,
+            thrust_axis=k.mav_rot[:, :, 2], action=action, prev_action=info["prev_action"],
+            body_rate_cmd=rate_cmds[-1], rotor_thrust=rotor_thrusts(rotor_speed, self.mav),
+            thrust_max_n=self.mav.thrust_max_n, weights=self.cfg.reward, dt=self.dt,
+        )
+        causes = termination_causes(k, tension, self.cfg.termination, self._slack_n)
+        done = jnp.any(jnp.stack(list(causes.values()))).astype(jnp.float32)
+        obs, history = self._observe(k, goal, info["history"])
+        obs = jax.tree_util.tree_map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), obs)
+        reward = jnp.where(done > 0, 0.0, sum(terms.values()))
+        info = dict(info)
+        info.update(
+            rotor_speed=rotor_speed, ctrl=ctrl, prev_mav_vel=prev_vel,
+            prev_thrust_world=thrust_world, tension_n=tension, body_rate_cmd=rate_cmds[-1],
+            prev_action=action, history=history,
+        )
+        metrics = {f"reward/{t}": v for t, v in terms.items()}
+        metrics.update({f"termination/{t}": v.astype(jnp.float32) for t, v in causes.items()})
+        return state.replace(pipeline_state=data, obs=obs, reward=reward, done=done,
+                             metrics=metrics, info=info)
+

@@ -1,0 +1,125 @@
+"""MJCF generator: a free load, N cables of rigid segments, N MAVs, all in one kinematic tree.
+
+Joint layout (why): each cable segment hangs from its parent by a universal joint (two hinges
+perpendicular to the segment) because a thin rod has almost no inertia about its own axis and a
+ball joint would leave that twist as a stiff, physically meaningless mode at a 3.3 ms step. Each
+MAV sits on the last segment with a ball joint at its centre of mass, so the cable transmits
+force but no torque and the MAV's attitude is its own. Thrust enters as `xfrc_applied` on the MAV
+bodies, so the model has no actuators and (contacts off) no constraint rows: no solver work.
+"""
+
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+from multilift import constants as c
+from multilift.sim.team import TeamConfig
+
+MAV_HALF_SIZE_M = (0.08, 0.08, 0.025)
+ROTOR_RADIUS_M = 0.05
+
+
+def _fmt(values) -> str:
+    return " ".join(f"{float(v):.10g}" for v in np.ravel(values))
+
+
+def _quat_from_z(u: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of the shortest rotation taking +z to the unit vector u."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, u)
+    s = np.linalg.norm(axis)
+    if s < 1e-12:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    angle = np.arctan2(s, float(np.dot(z, u)))
+    axis = axis / s
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+
+
+def _quat_conj(q: np.ndarray) -> np.ndarray:
+    return np.array([q[0], -q[1], -q[2], -q[3]])
+
+
+def body_names(team: TeamConfig) -> dict[str, list[str]]:
+    """Names of the bodies the rest of the package looks up: load, mavs, cable segments."""
+    n, s = team.num_mavs, team.segments
+    return {
+        "load": ["load"],
+        "mavs": [f"mav{i}" for i in range(n)],
+        "cables": [[f"cable{i}_{k}" for k in range(s)] for i in range(n)],
+    }
+
+
+def _add_mav(parent: ET.Element, name: str, pos, quat, team: TeamConfig) -> None:
+    mav = ET.SubElement(parent, "body", name=name, pos=_fmt(pos), quat=_fmt(quat))
+    ET.SubElement(mav, "joint", name=name, type="ball", damping="0", armature="0")
+    ET.SubElement(
+        mav, "inertial", pos="0 0 0", mass=_fmt(team.mav_mass_kg),
+        diaginertia=_fmt(team.mav_inertia_kg_m2),
+    )
+    ET.SubElement(mav, "geom", name=f"{name}_frame", type="box", size=_fmt(MAV_HALF_SIZE_M),
+                  mass="0", rgba="0.2 0.2 0.25 1")
+    arm = c.ROTOR_ARM_M / np.sqrt(2.0)
+    for j, (sx, sy) in enumerate(((1, -1), (-1, -1), (-1, 1), (1, 1))):
+        rotor_pos = (sx * arm, sy * arm, MAV_HALF_SIZE_M[2])
+        ET.SubElement(mav, "site", name=f"{name}_rotor{j}", pos=_fmt(rotor_pos), type="cylinder",
+                      size=_fmt((ROTOR_RADIUS_M, 0.003)), rgba="0.9 0.5 0.1 0.6")
+    ET.SubElement(mav, "site", name=f"{name}_imu", pos="0 0 0", size="0.01")
+
+
+def _add_cable(parent: ET.Element, i: int, attach: np.ndarray, direction: np.ndarray,
+               team: TeamConfig) -> None:
+    seg_len = team.cable_length_m / team.segments
+    seg_mass = team.cable_mass_kg / team.segments
+    i_perp = seg_mass * seg_len**2 / 12.0
+    i_axis = 0.5 * seg_mass * c.CABLE_RADIUS_M**2
+    tilt = _quat_from_z(direction)
+    body, pos, quat = parent, attach, tilt
+    for k in range(team.segments):
+        body = ET.SubElement(body, "body", name=f"cable{i}_{k}", pos=_fmt(pos), quat=_fmt(quat))
+        for axis_name, axis in (("x", "1 0 0"), ("y", "0 1 0")):
+            ET.SubElement(body, "joint", name=f"cable{i}_{k}_{axis_name}", type="hinge",
+                          axis=axis, armature=_fmt(team.joint_armature_kg_m2),
+                          damping=_fmt(team.joint_damping_nms))
+        ET.SubElement(body, "inertial", pos=_fmt((0, 0, seg_len / 2)), mass=_fmt(seg_mass),
+                      diaginertia=_fmt((i_perp, i_perp, i_axis)))
+        ET.SubElement(body, "geom", name=f"cable{i}_{k}", type="capsule",
+                      fromto=_fmt((0, 0, 0, 0, 0, seg_len)), size=_fmt(c.CABLE_RADIUS_M),
+                      mass="0", rgba="0.1 0.1 0.1 1")
+        pos, quat = (0.0, 0.0, seg_len), (1.0, 0.0, 0.0, 0.0)
+    _add_mav(body, f"mav{i}", (0.0, 0.0, seg_len), _quat_conj(tilt), team)
+
+
+def build_mjcf(team: TeamConfig) -> str:
+    """MJCF text of the team, load at the origin of its free joint (spawn sets the pose)."""
+    root = ET.Element("mujoco", model=f"flycrane_{team.num_mavs}")
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+    option = ET.SubElement(root, "option", timestep=_fmt(team.timestep_s),
+                           gravity=_fmt((0, 0, -c.GRAVITY_M_S2)), integrator="Euler")
+    if not team.contacts:
+        ET.SubElement(option, "flag", contact="disable")
+    ET.SubElement(root, "size", memory="4M")
+    visual = ET.SubElement(root, "visual")
+    ET.SubElement(visual, "global", offwidth="1280", offheight="720")
+    world = ET.SubElement(root, "worldbody")
+    ET.SubElement(world, "light", pos="0 0 6", dir="0 0 -1", directional="true")
+    ET.SubElement(world, "geom", name="floor", type="plane", size="6 6 0.1",
+                  rgba="0.8 0.85 0.9 1", contype="1" if team.contacts else "0", conaffinity="1")
+    load = ET.SubElement(world, "body", name="load", pos="0 0 1")
+    ET.SubElement(load, "freejoint", name="load")
+    ET.SubElement(load, "inertial", pos=_fmt(team.load_com_offset_m), mass=_fmt(team.load_mass_kg),
+                  diaginertia=_fmt(team.load_inertia_kg_m2))
+    ET.SubElement(load, "geom", name="load", type="box", size=_fmt(team.load_half_size_m),
+                  mass="0", rgba="0.55 0.35 0.2 1")
+    ET.SubElement(load, "camera", name="track", mode="trackcom", pos="0 -4.5 2.5",
+                  xyaxes="1 0 0 0 0.5 1")
+    for i, (a, u) in enumerate(zip(team.attachment_points(), team.cable_directions())):
+        ET.SubElement(load, "site", name=f"load_attach{i}", pos=_fmt(a), size="0.01")
+        _add_cable(load, i, a, u, team)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode")
+
+
+def build_model(team: TeamConfig) -> mujoco.MjModel:
+    """Compiled native MuJoCo model of the team."""
+    return mujoco.MjModel.from_xml_string(build_mjcf(team))

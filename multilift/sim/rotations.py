@@ -1,0 +1,64 @@
+"""Quaternion (w, x, y, z) and rotation-matrix helpers in jax.numpy; broadcast over leading axes."""
+
+import jax.numpy as jnp
+
+
+def quat_mul(a, b):
+    """Hamilton product a * b; [..., 4]."""
+    aw, ax, ay, az = jnp.moveaxis(a, -1, 0)
+    bw, bx, by, bz = jnp.moveaxis(b, -1, 0)
+    return jnp.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        -1,
+    )
+
+
+def quat_conj(q):
+    """Conjugate (inverse of a unit quaternion); [..., 4]."""
+    return q * jnp.array([1.0, -1.0, -1.0, -1.0], dtype=q.dtype)
+
+
+def quat_to_mat(q):
+    """Rotation matrix [..., 3, 3] of a unit quaternion [..., 4]."""
+    w, x, y, z = jnp.moveaxis(q, -1, 0)
+    return jnp.stack(
+        [
+            jnp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            jnp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            jnp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
+
+
+def quat_from_euler(roll, pitch, yaw):
+    """Unit quaternion of intrinsic z-y'-x'' (yaw, pitch, roll) angles in rad; [..., 4]."""
+    cr, sr = jnp.cos(roll / 2), jnp.sin(roll / 2)
+    cp, sp = jnp.cos(pitch / 2), jnp.sin(pitch / 2)
+    cy, sy = jnp.cos(yaw / 2), jnp.sin(yaw / 2)
+    return jnp.stack(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ],
+        -1,
+    )
+
+
+def quat_angle(q_a, q_b):
+    """Axis-angle norm (rad, in [0, pi]) of q_a * conj(q_b); [...]."""
+    d = quat_mul(q_a, quat_conj(q_b))
+    return 2.0 * jnp.arctan2(jnp.linalg.norm(d[..., 1:], axis=-1), jnp.abs(d[..., 0]))
+
+
+def vector_angle(u, v):
+    """Angle (rad) between vectors [..., 3]."""
+    cross = jnp.linalg.norm(jnp.cross(u, v), axis=-1)
+    return jnp.arctan2(cross, jnp.sum(u * v, axis=-1))

@@ -1,0 +1,111 @@
+"""Team description: how many MAVs, how the cables attach, what the load weighs.
+
+A `TeamConfig` is the single input of the MJCF generator. Defaults come from
+`multilift.constants`; validation happens here, before any model is built or compiled.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from multilift import constants as c
+
+MIN_MAVS, MAX_MAVS = 2, 8
+
+
+@dataclasses.dataclass(frozen=True)
+class TeamConfig:
+    """Geometry and masses of a load-cable-MAV team.
+
+    Attachment points default to a regular polygon on the load's top face (the load COM is at
+    the polygon's centre, so the nominal hover is an exact equilibrium). Cables leave their
+    attachment points along lines that all meet on the load's vertical axis below it ("focal
+    point"), tilted outward by `cable_tilt_deg` on average; that makes the nominal pose a
+    moment-free equilibrium for any attachment layout.
+    """
+
+    num_mavs: int = 3
+    cable_length_m: float = c.CABLE_LENGTH_M
+    cable_mass_kg: float = c.CABLE_MASS_KG
+    cable_segments: int | None = None  # None: 1 rod up to 3 MAVs, 3 segments above
+    cable_tilt_deg: float = 35.0
+    attachments_m: tuple[tuple[float, float, float], ...] | None = None
+    attachment_radius_m: float | None = None  # None: 0.25 m, widened so neighbours are >= 0.3 m apart
+    load_mass_kg: float = c.LOAD_MASS_KG
+    load_inertia_kg_m2: tuple[float, float, float] = c.LOAD_INERTIA_KG_M2
+    load_half_size_m: tuple[float, float, float] = c.LOAD_HALF_SIZE_M
+    load_com_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    mav_mass_kg: float = c.MAV_MASS_KG
+    mav_inertia_kg_m2: tuple[float, float, float] = c.MAV_INERTIA_KG_M2
+    joint_armature_kg_m2: float = 1e-4
+    joint_damping_nms: float = 1e-3
+    contacts: bool = False
+    timestep_s: float = c.PHYSICS_DT_S
+
+    def __post_init__(self):
+        if not isinstance(self.num_mavs, int) or not MIN_MAVS <= self.num_mavs <= MAX_MAVS:
+            raise ValueError(
+                f"team.num_mavs={self.num_mavs!r} must be an integer in [{MIN_MAVS}, {MAX_MAVS}]"
+            )
+        positive = {
+            "cable_length_m": self.cable_length_m,
+            "cable_mass_kg": self.cable_mass_kg,
+            "load_mass_kg": self.load_mass_kg,
+            "mav_mass_kg": self.mav_mass_kg,
+            "timestep_s": self.timestep_s,
+            "attachment_radius_m": self.ring_radius_m,
+        }
+        for key, value in positive.items():
+            if not value > 0:
+                raise ValueError(f"team.{key}={value!r} must be > 0")
+        for key in ("load_inertia_kg_m2", "mav_inertia_kg_m2"):
+            if len(getattr(self, key)) != 3 or min(getattr(self, key)) <= 0:
+                raise ValueError(f"team.{key}={getattr(self, key)!r} must be 3 positive values")
+        if self.cable_segments is not None and not 1 <= self.cable_segments <= 10:
+            raise ValueError(f"team.cable_segments={self.cable_segments!r} must be in [1, 10]")
+        if not 0.0 < self.cable_tilt_deg < 80.0:
+            raise ValueError(f"team.cable_tilt_deg={self.cable_tilt_deg!r} must be in (0, 80)")
+        if self.attachments_m is not None and len(self.attachments_m) != self.num_mavs:
+            raise ValueError(
+                f"team.attachments_m has {len(self.attachments_m)} points for "
+                f"team.num_mavs={self.num_mavs}"
+            )
+        for key in ("joint_armature_kg_m2", "joint_damping_nms"):
+            if getattr(self, key) < 0:
+                raise ValueError(f"team.{key}={getattr(self, key)!r} must be >= 0")
+
+    @property
+    def ring_radius_m(self) -> float:
+        """Radius of the default attachment polygon."""
+        if self.attachment_radius_m is not None:
+            return self.attachment_radius_m
+        return max(0.25, 0.15 / math.sin(math.pi / self.num_mavs))
+
+    @property
+    def segments(self) -> int:
+        """Rigid segments per cable."""
+        if self.cable_segments is not None:
+            return self.cable_segments
+        return 1 if self.num_mavs <= 3 else 3
+
+    def attachment_points(self) -> np.ndarray:
+        """[N, 3] cable attachment points in the load frame (m)."""
+        if self.attachments_m is not None:
+            return np.asarray(self.attachments_m, dtype=float)
+        angles = 2.0 * np.pi * np.arange(self.num_mavs) / self.num_mavs
+        r = self.ring_radius_m
+        z = self.load_half_size_m[2]
+        return np.stack([r * np.cos(angles), r * np.sin(angles), np.full_like(angles, z)], -1)
+
+    def cable_directions(self) -> np.ndarray:
+        """[N, 3] unit vectors from each attachment point to its MAV at the nominal pose."""
+        a = self.attachment_points()
+        r_mean = float(np.mean(np.linalg.norm(a[:, :2], axis=-1)))
+        focal_z = float(np.mean(a[:, 2])) - r_mean / math.tan(math.radians(self.cable_tilt_deg))
+        d = a - np.array([0.0, 0.0, focal_z])
+        return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+    def nominal_mav_positions(self) -> np.ndarray:
+        """[N, 3] MAV positions in the load frame at the nominal pose."""
+        return self.attachment_points() + self.cable_length_m * self.cable_directions()
