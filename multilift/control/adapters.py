@@ -206,4 +206,9 @@ def make_action_space(name: str, params: MavParams | None = None, **scales) -> A
     """Build the registered adapter `name` with `params` (default MavParams()) and scales."""
     if name not in ACTION_SPACES:
         raise ValueError(f"action_space={name!r} is not one of {sorted(ACTION_SPACES)}")
+    cls = ACTION_SPACES[name]
+    allowed = sorted(f.name for f in dataclasses.fields(cls) if f.name != "params")
+    unknown = sorted(set(scales) - set(allowed))
+    if unknown:
+        raise ValueError(f"action_space={name!r} has no scale(s) {unknown}; allowed: {allowed}")
     return ACTION_SPACES[name](params=params or MavParams(), **scales)

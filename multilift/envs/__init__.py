@@ -63,7 +63,7 @@ def make_env(
     reward={"pos_scale": 2.0}). The env exposes `num_agents`, per-agent `action_size` and
     `observation_size` ({"actor": Da, "critic": Dc}).
     """
-    from multilift.envs.env import MultiLiftEnv
-
     cfg = env_config(team, action_space, observation, history, critic, **overrides)
+    from multilift.envs.env import MultiLiftEnv  # heavy (brax, MJX): only once the config is valid
+
     return MultiLiftEnv(cfg)

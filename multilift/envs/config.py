@@ -87,6 +87,7 @@ class EnvConfig:
     termination: TerminationLimits = TerminationLimits()
     sampling: SamplingRanges = SamplingRanges()
     episode_s: float = c.EPISODE_DURATION_S
+    action_scales: dict = dataclasses.field(default_factory=dict)  # adapter scale overrides
 
     def __post_init__(self):
         _choice("action_space", self.action_space, ACTION_SPACE_NAMES)

@@ -42,14 +42,14 @@ _GRAVITY = jnp.array([0.0, 0.0, -c.GRAVITY_M_S2])
 class MultiLiftEnv(PipelineEnv):
     """N MAVs carrying one load to a goal pose; actions [N, A] in [-1, 1]."""
 
-    def __init__(self, cfg: EnvConfig, mav: MavParams | None = None, **action_scales):
+    def __init__(self, cfg: EnvConfig, mav: MavParams | None = None):
         team = cfg.team
         self.cfg = cfg
         self.team_model = build_team_model(team)
         super().__init__(self.team_model.sys, backend="mjx", n_frames=c.SUBSTEPS_PER_POLICY_STEP)
         self.idx = self.team_model.idx
         self.mav = mav or MavParams(mass_kg=team.mav_mass_kg, inertia_kg_m2=team.mav_inertia_kg_m2)
-        self.adapter = make_action_space(cfg.action_space, self.mav, **action_scales)
+        self.adapter = make_action_space(cfg.action_space, self.mav, **cfg.action_scales)
         self.num_agents = team.num_mavs
         self._obs_fn = OBSERVATIONS[cfg.observation]
         self._critic_fn = CRITICS[cfg.critic]

@@ -1,0 +1,121 @@
+"""Benchmarks (`make bench`): env throughput and training throughput, written under reports/.
+
+Env steps are policy steps (3 physics substeps + the low-level chain each). The ratio's base is
+native MuJoCo (C, float64) on one CPU core of the same host stepping the same model (physics
+only, no controller), converted to policy steps. Every number is the median of `repeats` timed
+runs after a warm-up that includes compilation.
+"""
+
+import argparse
+import json
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+
+from multilift import constants as c
+from multilift.envs import make_env
+from multilift.envs.wrappers import TrainingEnv
+
+
+def hardware() -> str:
+    """Human-readable name of the accelerator (or CPU) jax runs on."""
+    dev = jax.devices()[0]
+    if dev.platform == "cpu":
+        model = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text()
+                      .splitlines() if ln.startswith("model name")), platform.processor())
+        return f"CPU: {model} ({jax.local_device_count()} jax device)"
+    return f"{dev.platform.upper()}: {dev.device_kind} x{jax.local_device_count()}"
+
+
+def _median_rate(fn, work: float, repeats: int) -> float:
+    jax.block_until_ready(fn())
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        jax.block_until_ready(fn())
+        times.append(time.perf_counter() - start)
+    return work / statistics.median(times)
+
+
+def env_steps_per_s(team: int, batch: int, steps: int, repeats: int) -> float:
+    """Batched policy steps/s of the ACCBR/partial env under a fixed random action."""
+    env = TrainingEnv(make_env(team=team), episode_steps=10**6)
+    state = jax.jit(env.reset)(jax.random.split(jax.random.PRNGKey(0), batch))
+    action = 0.2 * jax.random.normal(jax.random.PRNGKey(1), (batch, team, env.action_size))
+
+    @jax.jit
+    def run(s):
+        return jax.lax.scan(lambda st, _: (env.step(st, action), None), s, None, length=steps)[0]
+
+    return _median_rate(lambda: run(state).pipeline_state.qpos, batch * steps, repeats)
+
+
+def native_policy_steps_per_s(team: int, seconds: float = 1.0) -> float:
+    """Native MuJoCo on one core, converted to policy steps/s (physics only)."""
+    env = make_env(team=team)
+    model = env.team_model.mj_model
+    data = mujoco.MjData(model)
+    data.xfrc_applied[env.idx.mav_bodies, 2] = 10.0
+    count, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        for _ in range(100):
+            mujoco.mj_step(model, data)
+        count += 100
+    return count / (time.perf_counter() - start) / c.SUBSTEPS_PER_POLICY_STEP
+
+
+def env_benchmark(teams, batches, steps, repeats) -> list[dict]:
+    """Rows of the env-throughput table."""
+    rows = []
+    for team in teams:
+        base = native_policy_steps_per_s(team)
+        for batch in batches:
+            rate = env_steps_per_s(team, batch, steps, repeats)
+            rows.append({"team": team, "batch": batch, "env_steps_per_s": rate,
+                         "native_1core_steps_per_s": base, "ratio": rate / base})
+            print(f"N={team} B={batch}: {rate:,.0f} env steps/s ({rate / base:.1f}x native core)",
+                  flush=True)
+    return rows
+
+
+def write_report(kind: str, rows: list[dict], out: Path, command: str) -> None:
+    """Write JSON and a markdown table for one benchmark under `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    hw = hardware()
+    record = {"hardware": hw, "command": command, "jax": jax.__version__, "rows": rows}
+    (out / f"bench_{kind}.json").write_text(json.dumps(record, indent=2))
+    cols = list(rows[0])
+    lines = [f"### {kind} — {hw}", "", f"`{command}` (jax {jax.__version__})", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        lines.append("| " + " | ".join(f"{v:,.1f}" if isinstance(v, float) else str(v)
+                                        for v in r.values()) + " |")
+    (out / f"bench_{kind}.md").write_text("\n".join(lines) + "\n")
+
+
+def main(argv=None) -> None:
+    """CLI: python -m multilift.bench [--teams 3 4 6] [--batches ...] [--out reports/bench]."""
+    gpu = jax.devices()[0].platform != "cpu"
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--teams", type=int, nargs="+", default=[3, 4, 6])
+    p.add_argument("--batches", type=int, nargs="+",
+                   default=[1024, 4096, 16384] if gpu else [16, 64])
+    p.add_argument("--steps", type=int, default=100 if gpu else 20)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--out", type=Path, default=Path("reports/bench"))
+    args = p.parse_args(argv)
+    jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
+    rows = env_benchmark(args.teams, args.batches, args.steps, args.repeats)
+    tag = "gpu" if gpu else "cpu"
+    write_report(f"env_{tag}", rows, args.out, "python -m multilift.bench " +
+                 " ".join(argv or []))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,46 @@
+"""Invalid configurations fail before any model is built or compiled, naming the key."""
+
+import time
+
+import pytest
+
+from multilift.envs import env_config, make_env
+from multilift.envs.observations import flatten_history, stack_history
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"team": 1}, "team.num_mavs=1"),
+        ({"history": 0}, "history=0"),
+        ({"action_space": "thrust"}, "action_space='thrust' is not one of"),
+        ({"observation": "pixels"}, "observation='pixels' is not one of"),
+        ({"critic": "oracle"}, "critic='oracle' is not one of"),
+        ({"team": {"num_mavs": 3, "load_mass_kg": -1.4}}, "team.load_mass_kg"),
+        ({"reward": {"pos_scael": 1.0}}, "unknown reward key"),
+        ({"sampling": {"goal_z_m": (2.0, 1.0)}}, "sampling.goal_z_m"),
+    ],
+)
+def test_bad_config_raises_early(kwargs, message):
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        make_env(**kwargs)
+    assert time.perf_counter() - start < 1.0  # nothing was compiled
+
+
+def test_overrides_reach_the_config():
+    cfg = env_config(team=4, reward={"pos_scale": 2.0}, termination={"min_mav_distance_m": 0.5})
+    assert cfg.reward.pos_scale == 2.0 and cfg.termination.min_mav_distance_m == 0.5
+    assert cfg.team.segments == 3 and cfg.slack_tension_n == 2.0
+    assert cfg.load_mass_range_kg == (1.0, 1.8) and cfg.episode_steps == 2000
+
+
+def test_history_keeps_the_last_h_steps_oldest_first():
+    import jax.numpy as jnp
+
+    h = jnp.zeros((3, 2, 4))
+    for t in range(1, 5):
+        h = stack_history(h, jnp.full((2, 4), float(t)))
+    flat = flatten_history(h)
+    assert flat.shape == (2, 12)
+    assert flat[0].tolist() == [2.0] * 4 + [3.0] * 4 + [4.0] * 4

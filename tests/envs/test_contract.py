@@ -1,0 +1,51 @@
+"""Every registered variant jits reset and step, with the documented shapes and no NaNs."""
+
+import itertools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from multilift.envs import make_env
+from multilift.envs.config import ACTION_SPACE_NAMES, OBSERVATION_NAMES, REWARD_TERMS
+from multilift.envs.terminations import TERMINATION_CAUSES
+from tests.conftest import quick_jit
+
+ACTION_SIZES = {"accbr": 5, "ctbr": 4, "acc": 3, "vel": 3}
+OBS_SIZES = {  # per step, per agent (DESIGN.md)
+    ("partial", 3): 45, ("partial", 4): 46,
+    ("augmented", 3): 48 + 6 + 3, ("augmented", 4): 48 + 9 + 4,
+    ("full", 3): 30 + 57, ("full", 4): 30 + 76,
+}
+
+
+@pytest.mark.parametrize(
+    "action_space,observation,n",
+    list(itertools.product(ACTION_SPACE_NAMES, OBSERVATION_NAMES, (3, 4))),
+)
+def test_variant_contract(action_space, observation, n, key):
+    history = 2
+    env = make_env(team=n, action_space=action_space, observation=observation, history=history)
+    assert env.num_agents == n and env.action_size == ACTION_SIZES[action_space]
+    obs_dim = OBS_SIZES[(observation, n)]
+    assert env.observation_size == {"actor": history * obs_dim, "critic": 30 + 18 * n}
+
+    def rollout(k):
+        state = env.reset(k)
+        first = state
+        action = 0.3 * jnp.sin(jnp.arange(n * env.action_size)).reshape(n, env.action_size)
+        return first, env.step(state, action)
+
+    first, state = quick_jit(rollout, key)(key)
+    for s in (first, state):
+        assert s.obs["actor"].shape == (n, history * obs_dim)
+        assert s.obs["critic"].shape == (n, 30 + 18 * n)
+        for leaf in jax.tree_util.tree_leaves((s.obs, s.reward, s.pipeline_state.qpos)):
+            assert np.all(np.isfinite(np.asarray(leaf)))
+    assert set(state.metrics) == {f"reward/{t}" for t in REWARD_TERMS} | {
+        f"termination/{t}" for t in TERMINATION_CAUSES
+    }
+    assert float(state.done) == 0.0 and float(state.reward) > 0.0
+    if n > 3:  # load-mass randomisation above three MAVs
+        assert 1.0 <= float(state.info["load_mass_kg"]) <= 1.8

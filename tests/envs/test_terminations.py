@@ -1,0 +1,75 @@
+"""Each termination cause fires on a state built to trigger it, and only then."""
+
+import dataclasses
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from multilift.envs.config import TerminationLimits
+from multilift.envs.kinematics import Kinematics
+from multilift.envs.terminations import segment_distance, termination_causes
+
+LIMITS = TerminationLimits()
+
+
+def nominal() -> Kinematics:
+    """Three MAVs 1.4 m apart, 0.8 m above a level load at 1 m, cables tilted 35 deg outward."""
+    angles = 2 * np.pi * np.arange(3) / 3
+    radial = np.stack([np.cos(angles), np.sin(angles), np.zeros(3)], -1)
+    attach = 0.25 * radial + np.array([0, 0, 1.06])
+    u = np.sin(np.deg2rad(35)) * radial + np.cos(np.deg2rad(35)) * np.array([0, 0, 1.0])
+    mav = attach + u
+    eye = np.eye(3)
+    return Kinematics(
+        load_pos=jnp.array([0.0, 0.0, 1.0]), load_quat=jnp.array([1.0, 0, 0, 0]),
+        load_rot=jnp.eye(3), load_vel=jnp.zeros(3), load_ang=jnp.zeros(3),
+        mav_pos=jnp.asarray(mav), mav_rot=jnp.asarray(np.stack([eye] * 3)),
+        mav_vel=jnp.zeros((3, 3)), mav_ang=jnp.zeros((3, 3)),
+        seg_start=jnp.asarray(attach[:, None]), seg_end=jnp.asarray(mav[:, None]),
+    )
+
+
+def fired(k, tensions=jnp.full(3, 5.0), slack=None):
+    return {name for name, v in termination_causes(k, tensions, LIMITS, slack).items() if bool(v)}
+
+
+def test_nominal_state_is_alive():
+    assert fired(nominal()) == set()
+
+
+def test_segment_distance_hand_computed():
+    d = segment_distance(jnp.array([0.0, 0, 0]), jnp.array([1.0, 0, 0]),
+                         jnp.array([0.5, 1.0, 0.3]), jnp.array([0.5, 1.0, 2.0]))
+    assert float(d) == pytest.approx(np.hypot(1.0, 0.3), abs=1e-6)
+    parallel = segment_distance(jnp.array([0.0, 0, 0]), jnp.array([1.0, 0, 0]),
+                                jnp.array([2.0, 0.5, 0]), jnp.array([3.0, 0.5, 0]))
+    assert float(parallel) == pytest.approx(np.hypot(1.0, 0.5), abs=1e-6)
+
+
+def test_each_cause_triggers():
+    k = nominal()
+    low = k._replace(load_pos=k.load_pos.at[2].set(0.05))
+    assert "ground" in fired(low)
+    far = k._replace(mav_pos=k.mav_pos.at[0, 0].set(5.5))
+    assert "out_of_bounds" in fired(far)
+    close = k._replace(mav_pos=k.mav_pos.at[1].set(k.mav_pos[0] + jnp.array([0.3, 0.0, 0.0])))
+    assert "mav_proximity" in fired(close)
+    crossed = k._replace(seg_end=k.seg_end.at[1, 0].set(k.seg_end[0, 0] + 0.05))
+    assert "cable_proximity" in fired(crossed)
+    tipped = k._replace(load_rot=jnp.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]]))
+    assert "load_cable_angle" in fired(tipped)
+    flip = jnp.diag(jnp.array([1.0, -1.0, -1.0]))
+    upside = k._replace(mav_rot=k.mav_rot.at[2].set(flip))
+    assert fired(upside) == {"cable_mav_angle"}
+    assert fired(k, tensions=jnp.array([5.0, 1.0, 5.0]), slack=2.0) == {"slack"}
+    assert fired(k, tensions=jnp.array([5.0, 1.0, 5.0]), slack=None) == set()
+    nan = k._replace(mav_pos=k.mav_pos.at[0, 0].set(jnp.nan))
+    assert "nan" in fired(nan)
+
+
+def test_limits_are_configurable():
+    k = nominal()
+    strict = dataclasses.replace(LIMITS, min_mav_distance_m=2.0)
+    causes = termination_causes(k, jnp.full(3, 5.0), strict, None)
+    assert bool(causes["mav_proximity"])
