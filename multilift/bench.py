@@ -14,9 +14,7 @@ import time
 from pathlib import Path
 
 import jax
-import jax.numpy as jnp
 import mujoco
-import numpy as np
 
 from multilift import constants as c
 from multilift.envs import make_env

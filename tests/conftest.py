@@ -1,4 +1,4 @@
-"""Shared test helpers: quick-compiling jit for tests that run a compiled function only a few times."""
+"""Shared test helpers: quick-compiling jit for functions a test calls only a few times."""
 
 import contextlib
 

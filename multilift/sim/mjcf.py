@@ -113,7 +113,7 @@ def build_mjcf(team: TeamConfig) -> str:
                   mass="0", rgba="0.55 0.35 0.2 1")
     ET.SubElement(load, "camera", name="track", mode="trackcom", pos="0 -4.5 2.5",
                   xyaxes="1 0 0 0 0.5 1")
-    for i, (a, u) in enumerate(zip(team.attachment_points(), team.cable_directions())):
+    for i, (a, u) in enumerate(zip(team.attachment_points(), team.cable_directions(), strict=True)):
         ET.SubElement(load, "site", name=f"load_attach{i}", pos=_fmt(a), size="0.01")
         _add_cable(load, i, a, u, team)
     ET.indent(root)

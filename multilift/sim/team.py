@@ -31,7 +31,7 @@ class TeamConfig:
     cable_segments: int | None = None  # None: 1 rod up to 3 MAVs, 3 segments above
     cable_tilt_deg: float = 35.0
     attachments_m: tuple[tuple[float, float, float], ...] | None = None
-    attachment_radius_m: float | None = None  # None: 0.25 m, widened so neighbours are >= 0.3 m apart
+    attachment_radius_m: float | None = None  # None: 0.25 m, wider so neighbours are >= 0.3 m apart
     load_mass_kg: float = c.LOAD_MASS_KG
     load_inertia_kg_m2: tuple[float, float, float] = c.LOAD_INERTIA_KG_M2
     load_half_size_m: tuple[float, float, float] = c.LOAD_HALF_SIZE_M

@@ -30,7 +30,8 @@ def nominal() -> Kinematics:
     )
 
 
-def fired(k, tensions=jnp.full(3, 5.0), slack=None):
+def fired(k, tensions=None, slack=None):
+    tensions = jnp.full(3, 5.0) if tensions is None else tensions
     return {name for name, v in termination_causes(k, tensions, LIMITS, slack).items() if bool(v)}
 
 

@@ -34,7 +34,8 @@ def test_every_team_size_builds_and_holds_together(n):
     assert np.all(np.isfinite(data.qpos))
     # Rigid cables keep every MAV within one cable length of its attachment point.
     for i in range(n):
-        attach = data.site_xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"load_attach{i}")]
+        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"load_attach{i}")
+        attach = data.site_xpos[site]
         dist = np.linalg.norm(data.xpos[idx.mav_bodies[i]] - attach)
         assert dist <= team.cable_length_m + 1e-6
 

@@ -1,0 +1,33 @@
+# python -m multilift.run [group=option ...]; see README "Usage".
+# Groups `team/base`, `train/base`, `reward`, `termination` and `sampling` are generated from the
+# typed dataclasses (multilift/run.py registers them), so every key exists with its default.
+defaults:
+  - team: n3
+  - action_space: accbr
+  - observation: partial
+  - critic: centralized
+  - train: default
+  - reward: default
+  - termination: default
+  - sampling: default
+  - _self_
+
+history: 3
+seed: 0
+resume: null          # a run folder to continue from its last checkpoint
+episode_s: 20.0
+evaluation:
+  episodes: 32        # held-out goals scored after training (noise-free)
+  seed: 1000003       # never used for training
+
+hydra:
+  run:
+    dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.override_dirname},seed=${seed}
+  job:
+    chdir: false
+    config:
+      override_dirname:
+        exclude_keys: [seed, resume]

@@ -1,0 +1,170 @@
+"""Hydra entry point: `python -m multilift.run [group=option ...]` trains, evaluates, summarises.
+
+The only module that sees Hydra objects: it turns the composed DictConfig into the typed
+EnvConfig / TrainConfig, validates both before anything compiles, and records the run folder
+(resolved config, command line, git revision) before training starts.
+"""
+
+import dataclasses
+import json
+import logging
+import subprocess
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.config_store import ConfigStore
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from multilift.envs.config import RewardWeights, SamplingRanges, TerminationLimits
+from multilift.sim.team import TeamConfig
+from multilift.train.config import TrainConfig
+
+CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
+
+
+def _defaults(obj) -> dict:
+    """A dataclass instance as a plain dict of its defaults (tuples as lists)."""
+    return json.loads(json.dumps(dataclasses.asdict(obj)))
+
+
+def register_schemas() -> None:
+    """Put every typed default into Hydra, so each key can be overridden without '+'."""
+    cs = ConfigStore.instance()
+    cs.store(group="team", name="base", node=_defaults(TeamConfig()))
+    cs.store(group="train", name="base", node={**_defaults(TrainConfig()), "gpu_overrides": {}})
+    cs.store(group="reward", name="default", node=_defaults(RewardWeights()))
+    cs.store(group="termination", name="default", node=_defaults(TerminationLimits()))
+    cs.store(group="sampling", name="default", node=_defaults(SamplingRanges()))
+
+
+register_schemas()
+
+
+def _plain(node) -> dict:
+    return OmegaConf.to_container(node, resolve=True) if node is not None else {}
+
+
+def env_config_from(cfg: DictConfig):
+    """Typed EnvConfig of a composed config (raises ValueError naming a bad key)."""
+    from multilift.envs import env_config
+
+    return env_config(
+        team=_plain(cfg.team),
+        action_space=cfg.action_space.name,
+        observation=cfg.observation.name,
+        history=cfg.history,
+        critic=cfg.critic.name,
+        reward=_plain(cfg.reward),
+        termination=_plain(cfg.termination),
+        sampling=_plain(cfg.sampling),
+        episode_s=float(cfg.episode_s),
+        action_scales=_plain(cfg.action_space.get("scales")),
+    )
+
+
+def train_config_from(cfg: DictConfig, on_gpu: bool):
+    """Typed TrainConfig; the preset's `gpu_overrides` apply on a GPU (and are announced)."""
+    values = _plain(cfg.train)
+    gpu = values.pop("gpu_overrides", {}) or {}
+    if on_gpu and gpu:
+        print(f"[multilift] accelerator found: scaling the preset up with {gpu}", flush=True)
+        values.update(gpu)
+    allowed = {f.name for f in dataclasses.fields(TrainConfig)}
+    unknown = sorted(set(values) - allowed)
+    if unknown:
+        raise ValueError(f"unknown train key(s) {unknown}; allowed: {sorted(allowed)}")
+    values["seed"] = int(cfg.seed)
+    return TrainConfig(**values)
+
+
+def _git_revision() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                              check=True, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def _record_run(run_dir: Path, cfg: DictConfig) -> None:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    command = " ".join(["python -m multilift.run", *sys.argv[1:]])
+    (run_dir / "command.txt").write_text(command + "\n")
+    (run_dir / "git_revision.txt").write_text(_git_revision() + "\n")
+
+
+def _summary_line(summary: dict, untrained: dict) -> str:
+    from multilift.eval import metrics as m
+
+    return (
+        f"[multilift] {summary.get('env_steps', 0):,} env steps in "
+        f"{summary.get('wall_time_s', 0):.0f} s ({summary.get('sps', 0):,.0f}/s) | held-out "
+        f"return {untrained[m.RETURN]:.2f} untrained -> {summary[m.RETURN]:.2f} trained | final "
+        f"error {summary[m.FINAL_POS_ERR]:.2f} m, {summary[m.FINAL_ATT_ERR]:.1f} deg | "
+        f"survival {100 * summary[m.SURVIVAL]:.0f} %"
+    )
+
+
+def configure(cfg: DictConfig, run_dir: Path):
+    """Resolve resume, build and validate the typed configs: (cfg, run_dir, env_cfg, train_cfg)."""
+    import jax
+
+    resume = cfg.get("resume")
+    if resume:
+        run_dir = Path(resume)
+        saved = run_dir / "config.yaml"
+        if not saved.exists():
+            raise ValueError(f"resume={resume!r} is not a run folder (no config.yaml)")
+        cfg = OmegaConf.merge(OmegaConf.load(saved), {"resume": str(run_dir)})
+        print(f"[multilift] resuming {run_dir} with its saved config", flush=True)
+    env_cfg = env_config_from(cfg)
+    train_cfg = train_config_from(cfg, jax.devices()[0].platform != "cpu")
+    num_agents = env_cfg.team.num_mavs
+    train_cfg.check_layout(num_agents, train_cfg.num_devices or jax.local_device_count())
+    return cfg, run_dir, env_cfg, train_cfg
+
+
+def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg) -> dict:
+    """Train and evaluate one validated configuration into run_dir; return the summary."""
+    import jax
+
+    from multilift.envs.env import MultiLiftEnv
+    from multilift.envs.wrappers import TrainingEnv
+    from multilift.eval.episodes import evaluate_policy
+    from multilift.train.mappo import MAPPO
+    from multilift.train.networks import make_policy_fn
+    from multilift.train.runner import train
+
+    resume = cfg.get("resume")
+    env = MultiLiftEnv(env_cfg)
+    if not resume:
+        _record_run(run_dir, cfg)
+    ev = cfg.evaluation
+    algo = MAPPO(TrainingEnv(env, env_cfg.episode_steps), train_cfg)
+    blank = make_policy_fn(algo.actor_spec, algo.actor.init(jax.random.PRNGKey(train_cfg.seed)),
+                           0.0, 1.0)
+    untrained = evaluate_policy(env, blank, ev.episodes, ev.seed)
+    (run_dir / "untrained_eval.json").write_text(json.dumps(untrained, indent=2) + "\n")
+    summary = train(
+        TrainingEnv(env, env_cfg.episode_steps), train_cfg, run_dir, resume=bool(resume),
+        eval_fn=lambda policy: evaluate_policy(env, policy, ev.episodes, ev.seed),
+    )
+    print(_summary_line(summary, untrained), flush=True)
+    return summary
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
+def main(cfg: DictConfig) -> None:
+    """Hydra entry; configuration errors exit with the message, not a traceback."""
+    logging.getLogger("absl").setLevel(logging.WARNING)
+    try:
+        configured = configure(cfg, Path(HydraConfig.get().runtime.output_dir))
+    except ValueError as err:
+        sys.exit(f"[multilift] configuration error: {err}")
+    run(*configured)
+
+
+if __name__ == "__main__":
+    main()

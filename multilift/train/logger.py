@@ -1,0 +1,101 @@
+"""Training outputs: metrics.csv, TensorBoard events (run_dir/tb) and a tqdm progress bar."""
+
+import csv
+import math
+from pathlib import Path
+
+from tensorboardX import SummaryWriter
+from tqdm import tqdm
+
+ITERATION = "charts/iteration"
+ENV_STEPS = "charts/env_steps"
+SPS = "charts/sps"
+WALL_TIME = "charts/wall_time_s"
+EPISODE_RETURN = "episode/return"
+EPISODE_LENGTH = "episode/length"
+EPISODE_COUNT = "episode/count"
+
+# Fixed column order; env terms (reward/<term>, termination/<cause>) follow, sorted by name.
+FIXED_METRICS = (
+    ITERATION, ENV_STEPS, SPS, WALL_TIME,
+    EPISODE_RETURN, EPISODE_LENGTH, EPISODE_COUNT, "rollout/reward",
+    "losses/policy", "losses/value", "losses/entropy", "losses/approx_kl",
+    "losses/clip_fraction", "losses/grad_norm_actor", "losses/grad_norm_critic",
+    "losses/explained_variance", "policy/action_std",
+)
+# Columns that measure the machine, not the run: they differ between identical runs.
+TIMING_METRICS = (SPS, WALL_TIME)
+
+METRICS_FILE = "metrics.csv"
+
+
+def _format(value: float | None) -> str:
+    if value is None:
+        return ""
+    return str(value) if isinstance(value, int) else repr(float(value))
+
+
+def _parse(text: str) -> float | None:
+    return None if text == "" else float(text)
+
+
+class MetricsLogger:
+    """Appends one row per logged iteration to metrics.csv and mirrors it to TensorBoard."""
+
+    def __init__(self, run_dir: Path, total_steps: int, resume_from: int | None = None,
+                 progress: bool = True):
+        """Start fresh, or (resume_from = iteration of the checkpoint) keep rows up to it."""
+        self.path = Path(run_dir) / METRICS_FILE
+        self.columns: list[str] | None = None
+        self.last: dict[str, float | None] = {}
+        start_steps = 0
+        if resume_from is not None and self.path.exists():
+            with self.path.open(newline="") as f:
+                reader = csv.DictReader(f)
+                self.columns = list(reader.fieldnames or []) or None
+                rows = [r for r in reader if int(float(r[ITERATION])) <= resume_from]
+            self._rewrite(rows)
+            if rows:
+                self.last = {k: _parse(v) for k, v in rows[-1].items()}
+                start_steps = int(self.last[ENV_STEPS])
+        elif self.path.exists():
+            self.path.unlink()
+        purge = None if resume_from is None else resume_from + 1
+        self.writer = SummaryWriter(str(Path(run_dir) / "tb"), purge_step=purge)
+        self.bar = tqdm(total=total_steps, initial=start_steps, unit="step", unit_scale=True,
+                        disable=not progress, dynamic_ncols=True)
+
+    def _rewrite(self, rows: list[dict]) -> None:
+        with self.path.open("w", newline="") as f:
+            if self.columns:
+                writer = csv.DictWriter(f, fieldnames=self.columns)
+                writer.writeheader()
+                writer.writerows(rows)
+
+    def log(self, metrics: dict[str, float | None]) -> None:
+        """Write one row (None = no value this iteration, e.g. no episode ended)."""
+        if self.columns is None:
+            extra = sorted(k for k in metrics if k not in FIXED_METRICS)
+            self.columns = [k for k in FIXED_METRICS if k in metrics] + extra
+            self._rewrite([])
+        with self.path.open("a", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=self.columns, extrasaction="ignore")
+            writer.writerow({k: _format(metrics.get(k)) for k in self.columns})
+        step = int(metrics[ITERATION])
+        for name, value in metrics.items():
+            if value is not None and math.isfinite(value):
+                self.writer.add_scalar(name, value, global_step=step)
+        self.last = dict(metrics)
+
+    def progress(self, env_steps: int, sps: float, episode_return: float | None) -> None:
+        """Advance the bar to env_steps and show throughput and the latest return."""
+        self.bar.update(env_steps - self.bar.n)
+        postfix = {"sps": f"{sps:,.0f}"}
+        if episode_return is not None:
+            postfix["return"] = f"{episode_return:.3g}"
+        self.bar.set_postfix(postfix, refresh=False)
+
+    def close(self) -> None:
+        """Flush and close the TensorBoard writer and the bar."""
+        self.writer.close()
+        self.bar.close()

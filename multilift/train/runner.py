@@ -1,0 +1,169 @@
+"""The training loop: iterate `training_step`, log, checkpoint, resume, export the policy."""
+
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import jax
+
+from multilift.train import logger as names
+from multilift.train.checkpoint import Checkpointer, save_policy
+from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
+from multilift.train.logger import MetricsLogger
+from multilift.train.mappo import MAPPO
+from multilift.train.networks import make_policy_fn
+
+if TYPE_CHECKING:
+    from multilift.envs.wrappers import TrainingEnv
+
+CONFIG_FILE = "train_config.json"
+SUMMARY_FILE = "summary.json"
+POLICY_DIR = "policy"
+CHECKPOINT_DIR = "checkpoints"
+
+# Averages over ended episodes: undefined in an iteration where none ended.
+_PER_EPISODE_PREFIXES = ("episode/return", "episode/length", "termination/")
+
+
+class TrainingDiverged(RuntimeError):
+    """A loss, parameter, normaliser or reward became NaN/inf; the run was stopped."""
+
+
+def _check_resumable(saved: dict, cfg: TrainConfig) -> None:
+    current = cfg.to_dict()
+    changed = sorted(k for k in current
+                     if k not in RUN_ONLY_FIELDS and saved.get(k) != current[k])
+    if changed:
+        detail = ", ".join(f"train.{k}: {saved.get(k)!r} -> {current[k]!r}" for k in changed)
+        raise ValueError(f"cannot resume: config differs from the checkpoint's ({detail})")
+
+
+def _host_metrics(metrics: dict, iteration: int, env_steps: int, sps: float,
+                  wall_s: float) -> dict[str, float | None]:
+    row: dict[str, float | None] = {
+        names.ITERATION: iteration, names.ENV_STEPS: env_steps, names.SPS: sps,
+        names.WALL_TIME: wall_s,
+    }
+    ended = float(metrics["episode/count"]) > 0
+    for name, value in metrics.items():
+        undefined = not ended and name.startswith(_PER_EPISODE_PREFIXES)
+        row[name] = None if undefined else float(value)
+    return row
+
+
+def _divergence(health: dict, iteration: int, last_good: int | None) -> TrainingDiverged:
+    bad = ", ".join(k for k, ok in health.items() if not ok)
+    kept = (f"last good checkpoint: iteration {last_good}" if last_good is not None
+            else "no checkpoint was written")
+    return TrainingDiverged(f"training diverged at iteration {iteration}: non-finite {bad} "
+                            f"({kept})")
+
+
+class Runner:
+    """One run folder: restores or starts the training state, iterates, checkpoints, exports."""
+
+    def __init__(self, env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool):
+        self.cfg = cfg
+        self.run_dir = Path(run_dir)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.algo = MAPPO(env, cfg)
+        self.checkpoints = Checkpointer(self.run_dir / CHECKPOINT_DIR, cfg.checkpoint_keep)
+        latest = self.checkpoints.latest()
+        self.resumed = latest is not None
+        self.wall_before = 0.0
+        if self.resumed and not resume:
+            self.checkpoints.close()
+            raise FileExistsError(f"{self.run_dir} already holds checkpoints; pass resume=True "
+                                  "or use a new run_dir")
+        if self.resumed:
+            self.state, meta = self.checkpoints.restore(latest, self.algo.abstract_state())
+            _check_resumable(meta["config"], cfg)
+            self.wall_before = float(meta["wall_time_s"])
+        else:
+            self.state = self.algo.init_state(cfg.seed)
+        self.start = int(jax.device_get(self.state.iteration))
+        (self.run_dir / CONFIG_FILE).write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
+
+    def learn(self, progress: bool) -> float:
+        """Run the remaining iterations; returns this session's wall time in seconds."""
+        cfg, last = self.cfg, self.cfg.num_iterations
+        log = MetricsLogger(self.run_dir, last * cfg.steps_per_iteration,
+                            resume_from=self.start if self.resumed else None, progress=progress)
+        self.log = log
+        begin = time.perf_counter()
+        try:
+            for iteration in range(self.start + 1, last + 1):
+                tick = time.perf_counter()
+                metrics = self._iterate(iteration)
+                now = time.perf_counter()
+                env_steps = iteration * cfg.steps_per_iteration
+                sps = cfg.steps_per_iteration / (now - tick)
+                wall = self.wall_before + now - begin
+                row = _host_metrics(metrics, iteration, env_steps, sps, wall)
+                if iteration % cfg.log_every == 0 or iteration == last:
+                    log.log(row)
+                log.progress(env_steps, sps, row[names.EPISODE_RETURN])
+                if iteration % cfg.checkpoint_every == 0 or iteration == last:
+                    self.checkpoints.save(iteration, self.state, {
+                        "config": cfg.to_dict(), "iteration": iteration,
+                        "env_steps": env_steps, "wall_time_s": wall})
+        finally:
+            log.close()
+            self.checkpoints.close()
+        return time.perf_counter() - begin
+
+    def _iterate(self, iteration: int) -> dict:
+        """One training_step; the state advances only if everything stayed finite."""
+        state, metrics, health = self.algo.training_step(self.state)
+        metrics, health = jax.device_get((metrics, health))
+        if not all(health.values()):
+            raise _divergence(health, iteration, self.checkpoints.latest())
+        self.state = state
+        return metrics
+
+    def export(self, session_s: float, eval_fn: Callable | None) -> dict:
+        """Write policy/ and summary.json; returns the summary."""
+        cfg, last = self.cfg, self.cfg.num_iterations
+        params, obs_mean, obs_std = self.algo.policy_arrays(self.state)
+        save_policy(self.run_dir / POLICY_DIR, self.algo.actor_spec, params, obs_mean, obs_std)
+        trained = (last - self.start) * cfg.steps_per_iteration
+        summary = {
+            **self.log.last,
+            "env_steps": last * cfg.steps_per_iteration,
+            "iterations": last,
+            "wall_time_s": self.wall_before + session_s,
+            "sps": trained / session_s if trained else None,
+        }
+        if eval_fn is not None:
+            policy = make_policy_fn(self.algo.actor_spec, params, obs_mean, obs_std)
+            summary.update(eval_fn(policy))
+        text = json.dumps(summary, indent=2, default=float) + "\n"
+        (self.run_dir / SUMMARY_FILE).write_text(text)
+        return summary
+
+
+def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = False,
+          progress: bool = True, eval_fn: Callable[[Callable], dict] | None = None) -> dict:
+    """Train MAPPO on a TrainingEnv; write metrics, checkpoints, policy and summary to run_dir.
+
+    Args:
+      env: a `multilift.envs.wrappers.TrainingEnv` (batched reset/step, obs dict).
+      cfg: trainer configuration.
+      run_dir: output folder (created).
+      resume: continue from the newest checkpoint in run_dir/checkpoints (fresh if none).
+        Without it, a run_dir that already holds checkpoints raises FileExistsError.
+      progress: show a tqdm bar.
+      eval_fn: optional callable(policy_fn) -> dict, run on the final policy; merged into the
+        summary. policy_fn maps obs_actor [..., N, Da] to deterministic actions [..., N, A].
+
+    Returns:
+      The summary dict (also written to run_dir/summary.json).
+
+    Raises:
+      TrainingDiverged: a NaN/inf appeared; the newest checkpoint is the last finite state.
+    """
+    runner = Runner(env, cfg, run_dir, resume)
+    session_s = runner.learn(progress)
+    return runner.export(session_s, eval_fn)

@@ -1,0 +1,124 @@
+"""The jitted MAPPO update: config validation, mixed precision, data parallelism."""
+
+import json
+import os
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from multilift.train import MAPPO, TrainConfig
+from tests.train.conftest import tiny
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"activation": "swishy"}, "train.activation='swishy' is unknown; allowed"),
+        ({"network_dtype": "float16"}, "train.network_dtype='float16' is unknown"),
+        ({"advantage_filter": 1.0}, "train.advantage_filter=1.0 must be in [0, 1)"),
+        ({"advantage_filter": -0.1}, "train.advantage_filter"),
+        ({"num_envs": 6, "num_devices": 4}, "train.num_envs=6 is not divisible"),
+        ({"epochs": 0}, "train.epochs=0 must be >= 1"),
+        ({"discount": 1.5}, "train.discount=1.5"),
+        ({"actor_hidden": ()}, "train.actor_hidden"),
+        ({"min_log_std": 3.0}, "train.min_log_std"),
+        ({"num_envs": 2.5}, "train.num_envs=2.5 must be an integer"),
+    ],
+)
+def test_config_errors_name_the_key(changes, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        tiny(**changes)
+
+
+def test_minibatches_must_divide_the_batch(toy_env):
+    # 5 envs x 16 steps x 2 agents = 160 agent-samples: 3 minibatches do not divide it.
+    with pytest.raises(ValueError, match=r"train\.minibatches=3 does not divide .* 160"):
+        MAPPO(toy_env, tiny(num_envs=5, minibatches=3))
+    with pytest.raises(ValueError, match="train.num_devices=8 but only"):
+        MAPPO(toy_env, tiny(num_devices=8))
+
+
+def test_config_round_trips_through_dict():
+    assert tiny(total_env_steps=1e6).total_env_steps == 1_000_000  # YAML's 1e6 is a float
+    cfg = tiny(actor_hidden=(8, 4))
+    assert TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+    with pytest.raises(ValueError, match="unknown train config keys"):
+        TrainConfig.from_dict({"lr": 1.0})
+
+
+def test_training_step_compiles_once(toy_env):
+    """The state leaving an iteration has the types of the state entering it: no retrace."""
+    algo = MAPPO(toy_env, tiny(epochs=1))
+    state = algo.init_state(0)
+    before = jax.tree_util.tree_map(lambda x: (x.dtype, x.shape, x.weak_type), state)
+    state, _, _ = algo.training_step(state)
+    after = jax.tree_util.tree_map(lambda x: (x.dtype, x.shape, x.weak_type), state)
+    assert before == after
+
+
+def test_training_step_bfloat16(toy_env):
+    algo = MAPPO(toy_env, tiny(network_dtype="bfloat16", epochs=1))
+    state = algo.init_state(0)
+    state, metrics, health = algo.training_step(state)
+    metrics, health = jax.device_get((metrics, health))
+    assert all(health.values()), health
+    assert all(np.isfinite(v) for v in metrics.values())
+    dtypes = {x.dtype for x in jax.tree_util.tree_leaves((state.actor_params, state.critic_params))}
+    assert dtypes == {jnp.dtype(jnp.float32)}
+    assert int(state.iteration) == 1
+
+
+_TWO_DEVICES = textwrap.dedent("""
+    import json, sys
+    import jax
+    from multilift.train import MAPPO, train
+    from tests.train.conftest import tiny
+    from tests.train.toy_env import make_toy_env
+
+    assert jax.local_device_count() == 2, jax.devices()
+    env = make_toy_env(16)
+    run_dir = sys.argv[1]
+    cfg = tiny(num_devices=2, total_env_steps=32 * 16 * 2, checkpoint_every=1, epochs=2)
+    first = train(env, cfg, run_dir, progress=False)
+    # Resume restores the env state split over both devices.
+    second = train(env, tiny(num_devices=2, total_env_steps=32 * 16 * 3, checkpoint_every=1,
+                             epochs=2), run_dir, resume=True, progress=False)
+    state = MAPPO(env, cfg).init_state(0)
+    obs = state.env_state.obs["actor"]
+    layout = {"env_devices": len(obs.sharding.device_set),
+              "env_shard_rows": obs.addressable_shards[0].data.shape[0],
+              "params_replicated": all(x.sharding.is_fully_replicated
+                                       for x in jax.tree_util.tree_leaves(state.actor_params))}
+    print("RESULT" + json.dumps({"first": first, "second": second, "layout": layout}))
+""")
+
+
+def test_two_device_data_parallel(tmp_path):
+    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2",
+           "JAX_PLATFORMS": "cpu", "PYTHONPATH": str(REPO),
+           # The resumed run compiles the same programs again: load them from a private cache.
+           "JAX_COMPILATION_CACHE_DIR": str(tmp_path / "jax_cache"),
+           "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "0",
+           "JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES": "-1"}
+    proc = subprocess.run([sys.executable, "-c", _TWO_DEVICES, str(tmp_path / "run")],
+                          env=env, cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    line = next(x for x in proc.stdout.splitlines() if x.startswith("RESULT"))
+    result = json.loads(line.removeprefix("RESULT"))
+    first, second = result["first"], result["second"]
+    assert first["iterations"] == 2 and second["iterations"] == 3
+    assert second["env_steps"] == 32 * 16 * 3
+    for summary in (first, second):
+        for name in ("losses/policy", "losses/value", "losses/entropy", "losses/grad_norm_actor"):
+            assert np.isfinite(summary[name]), (name, summary[name])
+    assert set(first) == set(second)
+    assert result["layout"] == {"env_devices": 2, "env_shard_rows": 16, "params_replicated": True}

@@ -1,0 +1,119 @@
+"""The run loop: learning, outputs, policy export, exact resume, divergence handling."""
+
+import csv
+import json
+import shutil
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from multilift.train import MAPPO, TrainingDiverged, load_policy, train
+from multilift.train.checkpoint import Checkpointer
+from multilift.train.logger import FIXED_METRICS, TIMING_METRICS
+from tests.train.conftest import rollout_return, tiny
+from tests.train.toy_env import NaNRewardAfter
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _without_timing(rows):
+    return [{k: v for k, v in row.items() if k not in TIMING_METRICS} for row in rows]
+
+
+def _check_outputs(run_dir, summary, cfg):
+    rows = _rows(run_dir / "metrics.csv")
+    assert len(rows) == cfg.num_iterations
+    columns = list(rows[0])
+    assert columns[: len(FIXED_METRICS)] == list(FIXED_METRICS)
+    assert {"reward/distance", "termination/out_of_bounds"} <= set(columns)
+    assert [int(r["charts/iteration"]) for r in rows] == list(range(1, cfg.num_iterations + 1))
+    total = cfg.num_iterations * cfg.steps_per_iteration
+    assert int(rows[-1]["charts/env_steps"]) == total
+    assert any(p.name.startswith("events") for p in (run_dir / "tb").iterdir())
+    saved = json.loads((run_dir / "summary.json").read_text())
+    assert saved["env_steps"] == summary["env_steps"] == total
+    for key in ("wall_time_s", "sps", "iterations", "losses/value", "eval/return"):
+        assert key in saved, key
+    network = json.loads((run_dir / "policy" / "network.json").read_text())
+    assert network["hidden"] == [32, 32] and network["num_agents"] == 2
+    assert json.loads((run_dir / "train_config.json").read_text()) == cfg.to_dict()
+    assert Checkpointer(run_dir / "checkpoints").latest() == cfg.num_iterations
+
+
+def _check_policy_round_trip(run_dir, in_memory):
+    loaded = load_policy(run_dir / "policy")
+    obs = jax.random.normal(jax.random.PRNGKey(3), (5, 7, 2, 4))
+    actions = np.asarray(loaded(obs))
+    assert actions.shape == (5, 7, 2, 1)
+    np.testing.assert_array_equal(actions, np.asarray(in_memory(obs)))
+    assert np.all(np.abs(actions) <= 1.0)
+
+
+def test_trainer_solves_toy_task(tmp_path, toy_env):
+    """One training run checks learning, the run folder and the exported policy.
+
+    (One test rather than a shared fixture: pytest-xdist would train once per worker.)
+    """
+    cfg = tiny(total_env_steps=40 * tiny().steps_per_iteration, checkpoint_every=20)
+    captured = {}
+
+    def eval_fn(policy):
+        captured["policy"] = policy
+        return {"eval/return": rollout_return(toy_env, policy)}
+
+    summary = train(toy_env, cfg, tmp_path, progress=False, eval_fn=eval_fn)
+    random_policy = lambda obs: jax.random.uniform(  # noqa: E731
+        jax.random.PRNGKey(7), obs.shape[:-1] + (1,), minval=-1.0, maxval=1.0)
+    baseline = rollout_return(toy_env, random_policy)
+    assert summary["eval/return"] > baseline + 4.0, (summary["eval/return"], baseline)
+    assert summary["episode/return"] > baseline + 3.0, (summary["episode/return"], baseline)
+    _check_outputs(tmp_path, summary, cfg)
+    _check_policy_round_trip(tmp_path, captured["policy"])
+
+
+def test_resume_reproduces_the_uninterrupted_run(tmp_path, toy_env):
+    steps = tiny().steps_per_iteration
+    straight = tmp_path / "straight"
+    train(toy_env, tiny(total_env_steps=4 * steps), straight, progress=False)
+
+    # Interrupted after iteration 3, when only the checkpoint of iteration 2 had been kept.
+    broken = tmp_path / "broken"
+    train(toy_env, tiny(total_env_steps=3 * steps), broken, progress=False)
+    shutil.rmtree(broken / "checkpoints" / "3")
+    assert len(_rows(broken / "metrics.csv")) == 3
+    with pytest.raises(FileExistsError):
+        train(toy_env, tiny(total_env_steps=4 * steps), broken, progress=False)
+    with pytest.raises(ValueError, match="train.lr_actor"):
+        train(toy_env, tiny(total_env_steps=4 * steps, lr_actor=1e-3), broken, resume=True,
+              progress=False)
+    train(toy_env, tiny(total_env_steps=4 * steps), broken, resume=True, progress=False)
+
+    expected, resumed = _rows(straight / "metrics.csv"), _rows(broken / "metrics.csv")
+    assert len(resumed) == 4
+    assert _without_timing(resumed) == _without_timing(expected)
+    a = np.load(straight / "policy" / "weights.npz")
+    b = np.load(broken / "policy" / "weights.npz")
+    for name in a.files:
+        np.testing.assert_array_equal(a[name], b[name])
+
+
+def test_divergence_stops_with_a_clean_checkpoint(tmp_path, toy_env):
+    cfg = tiny(checkpoint_every=1, total_env_steps=5 * tiny().steps_per_iteration)
+    env = NaNRewardAfter(toy_env, steps=2 * cfg.rollout_steps)  # NaN from iteration 3 on
+    with pytest.raises(TrainingDiverged, match=r"iteration 3: non-finite env/reward.*iteration 2"):
+        train(env, cfg, tmp_path, progress=False)
+    checkpoints = Checkpointer(tmp_path / "checkpoints")
+    assert checkpoints.latest() == 2
+    algo = MAPPO(env, cfg)
+    state, meta = checkpoints.restore(2, algo.abstract_state())
+    assert meta["iteration"] == 2 and int(state.iteration) == 2
+    leaves = jax.tree_util.tree_leaves(state)
+    assert all(bool(jnp.all(jnp.isfinite(x))) for x in leaves
+               if jnp.issubdtype(x.dtype, jnp.inexact))
+    assert len(_rows(tmp_path / "metrics.csv")) == 2
+    assert not (tmp_path / "summary.json").exists()
