@@ -19,6 +19,7 @@ import mujoco
 from multilift import constants as c
 from multilift.envs import make_env
 from multilift.envs.wrappers import TrainingEnv
+from multilift.sim.statics import hover_mav_forces_n
 
 
 def hardware() -> str:
@@ -59,7 +60,7 @@ def native_policy_steps_per_s(team: int, seconds: float = 1.0) -> float:
     env = make_env(team=team)
     model = env.team_model.mj_model
     data = mujoco.MjData(model)
-    data.xfrc_applied[env.idx.mav_bodies, 2] = 10.0
+    data.xfrc_applied[env.idx.mav_bodies, :3] = hover_mav_forces_n(env.cfg.team)  # stays put
     count, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
         for _ in range(100):
