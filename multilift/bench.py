@@ -10,6 +10,7 @@ import argparse
 import json
 import platform
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -83,6 +84,34 @@ def env_benchmark(teams, batches, steps, repeats) -> list[dict]:
     return rows
 
 
+def train_steps_per_s(num_envs: int, network_dtype: str, repeats: int) -> float:
+    """Env steps/s of whole MAPPO iterations (rollout + GAE + SGD), paper network and layout."""
+    from multilift.train import MAPPO, TrainConfig
+
+    env = make_env(team=3)
+    cfg = TrainConfig(num_envs=num_envs, network_dtype=network_dtype)
+    algo = MAPPO(TrainingEnv(env, env.cfg.episode_steps), cfg)
+    state = algo.init_state(0)
+
+    def iteration():
+        nonlocal state
+        state, metrics, _ = algo.training_step(state)
+        return metrics
+
+    return _median_rate(iteration, cfg.steps_per_iteration, repeats)
+
+
+def train_benchmark(envs, dtypes, repeats) -> list[dict]:
+    """Rows of the training-throughput table (3 MAVs, ACCBR, partial, H = 3, paper MAPPO)."""
+    rows = []
+    for num_envs in envs:
+        for dtype in dtypes:
+            rate = train_steps_per_s(num_envs, dtype, repeats)
+            rows.append({"num_envs": num_envs, "network_dtype": dtype, "env_steps_per_s": rate})
+            print(f"train envs={num_envs} {dtype}: {rate:,.0f} env steps/s", flush=True)
+    return rows
+
+
 def write_report(kind: str, rows: list[dict], out: Path, command: str) -> None:
     """Write JSON and a markdown table for one benchmark under `out`."""
     out.mkdir(parents=True, exist_ok=True)
@@ -102,18 +131,24 @@ def main(argv=None) -> None:
     """CLI: python -m multilift.bench [--teams 3 4 6] [--batches ...] [--out reports/bench]."""
     gpu = jax.devices()[0].platform != "cpu"
     p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--teams", type=int, nargs="+", default=[3, 4, 6])
+    p.add_argument("--teams", type=int, nargs="*", default=[3, 4, 6])
     p.add_argument("--batches", type=int, nargs="+",
                    default=[1024, 4096, 16384] if gpu else [16, 64])
     p.add_argument("--steps", type=int, default=100 if gpu else 20)
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--train-envs", type=int, nargs="*", default=[4096, 16384] if gpu else [])
+    p.add_argument("--train-dtypes", nargs="+", default=["float32", "bfloat16"])
     p.add_argument("--out", type=Path, default=Path("reports/bench"))
     args = p.parse_args(argv)
     jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
-    rows = env_benchmark(args.teams, args.batches, args.steps, args.repeats)
     tag = "gpu" if gpu else "cpu"
-    write_report(f"env_{tag}", rows, args.out, "python -m multilift.bench " +
-                 " ".join(argv or []))
+    command = "python -m multilift.bench " + " ".join(argv if argv is not None else sys.argv[1:])
+    if args.teams:
+        rows = env_benchmark(args.teams, args.batches, args.steps, args.repeats)
+        write_report(f"env_{tag}", rows, args.out, command)
+    if args.train_envs:
+        rows = train_benchmark(args.train_envs, args.train_dtypes, args.repeats)
+        write_report(f"train_{tag}", rows, args.out, command)
 
 
 if __name__ == "__main__":

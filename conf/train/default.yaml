@@ -13,7 +13,7 @@ lr_critic: 5.0e-4
 actor_hidden: [128, 128]
 critic_hidden: [128, 128]
 entropy_coef: 0.001
-total_env_steps: 600000
+total_env_steps: 2000000
 checkpoint_every: 25
 log_every: 1
 gpu_overrides:
