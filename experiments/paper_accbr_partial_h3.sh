@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# reports/policies/paper_accbr_partial_h3: trained on one NVIDIA H200 (device lease), then the
+# small files copied from the run folder into the report folder and evaluated again on the CPU.
+set -euo pipefail
+python -m multilift.run train=paper train.total_env_steps=52428800 train.checkpoint_every=25 \
+  evaluation.episodes=100 hydra.run.dir=/tmp/paper
+python -m multilift.eval run=reports/policies/paper_accbr_partial_h3 episodes=100
+python -m multilift.report reports/policies/paper_accbr_partial_h3

@@ -1,0 +1,55 @@
+"""`python -m multilift.eval` and `python -m multilift.report` on a run folder the test makes."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from multilift.eval.__main__ import main as eval_main
+from multilift.eval.metrics import summarize_episodes
+from multilift.report.__main__ import main as report_main
+
+
+def test_summary_metrics_hand_computed():
+    s = summarize_episodes(np.array([0.1, 0.3, 0.2]), np.deg2rad([10.0, 30.0, 20.0]),
+                           np.array([True, False, True]), np.array([1.0, 2.0, 6.0]))
+    assert s["eval/final_pos_err_m"] == pytest.approx(0.2)
+    assert s["eval/final_att_err_deg"] == pytest.approx(20.0)
+    assert s["eval/survival"] == pytest.approx(2 / 3)
+    assert s["eval/return"] == pytest.approx(3.0)
+
+
+def test_report_writes_learning_curve(tmp_path):
+    pd.DataFrame({"charts/env_steps": [1, 2, 3], "episode/return": [0.0, 1.0, 2.0],
+                  "episode/length": [5, 6, 7], "reward/pos": [0.1, 0.2, 0.3]}).to_csv(
+        tmp_path / "metrics.csv", index=False)
+    report_main([str(tmp_path)])
+    assert (tmp_path / "learning_curve.png").stat().st_size > 1000
+    curve = pd.read_csv(tmp_path / "learning_curve.csv")
+    assert curve["episode/return"].tolist() == [0.0, 1.0, 2.0]
+
+
+def test_eval_cli_scores_a_saved_policy(tmp_path):
+    from hydra import compose, initialize_config_dir
+
+    from multilift.run import CONF_DIR
+    from multilift.train.checkpoint import save_policy
+    from multilift.train.networks import ActorSpec, make_actor
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="config", overrides=["episode_s=0.05", "history=1"])
+    (tmp_path / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    spec = ActorSpec(obs_size=45, action_size=5, num_agents=3, hidden=(8,), activation="elu")
+    import jax
+
+    params = make_actor(spec).init(jax.random.PRNGKey(0))
+    save_policy(tmp_path / "policy", spec, params, np.zeros(45), np.ones(45))
+    summary = eval_main([f"run={tmp_path}", "episodes=3", "seed=5"])
+    saved = json.loads((tmp_path / "eval/random_goals/summary.json").read_text())
+    assert saved == summary and summary["episodes"] == 3
+    assert np.loadtxt(tmp_path / "eval/random_goals/episodes.csv", delimiter=",",
+                      skiprows=1).shape == (3, 4)
+    with pytest.raises(SystemExit, match="bad argument"):
+        eval_main([f"run={tmp_path}", "episodez=3"])
