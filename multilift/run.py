@@ -121,6 +121,8 @@ def configure(cfg: DictConfig, run_dir: Path):
         print(f"[multilift] resuming {run_dir} with its saved config", flush=True)
     env_cfg = env_config_from(cfg)
     train_cfg = train_config_from(cfg, jax.devices()[0].platform != "cpu")
+    if int(cfg.evaluation.episodes) < 1:
+        raise ValueError(f"evaluation.episodes={cfg.evaluation.episodes} must be >= 1")
     num_agents = env_cfg.team.num_mavs
     train_cfg.check_layout(num_agents, train_cfg.num_devices or jax.local_device_count())
     return cfg, run_dir, env_cfg, train_cfg

@@ -28,6 +28,8 @@ def _compose(overrides):
         (["team.load_mass_kg=-1"], "team.load_mass_kg"),
         (["reward.pos_scale=-1"], "reward.pos_scale"),
         (["sampling.goal_z_m=[2,1]"], "sampling.goal_z_m"),
+        (["evaluation.episodes=0"], "evaluation.episodes=0"),
+        (["history=0"], "history=0"),
     ],
 )
 def test_config_errors_name_the_key(overrides, message, tmp_path):
