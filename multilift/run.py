@@ -17,7 +17,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-from multilift.envs.config import RewardWeights, SamplingRanges, TerminationLimits
+from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
 from multilift.train.config import TrainConfig
 
@@ -37,6 +37,9 @@ def register_schemas() -> None:
     cs.store(group="reward", name="default", node=_defaults(RewardWeights()))
     cs.store(group="termination", name="default", node=_defaults(TerminationLimits()))
     cs.store(group="sampling", name="default", node=_defaults(SamplingRanges()))
+    pert = {k: v for k, v in _defaults(Perturbations()).items()
+            if k not in ("failed_mav", "failure_time_s")}  # scenarios own the failure
+    cs.store(group="eval", name="base", node=pert)
 
 
 register_schemas()

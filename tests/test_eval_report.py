@@ -31,25 +31,43 @@ def test_report_writes_learning_curve(tmp_path):
     assert curve["episode/return"].tolist() == [0.0, 1.0, 2.0]
 
 
-def test_eval_cli_scores_a_saved_policy(tmp_path):
+def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
+    """Failure scenario under gazebo_like on a saved (untrained) policy: files, counts, physics."""
+    import jax
     from hydra import compose, initialize_config_dir
 
+    from multilift.eval.mcap_log import read_mcap_counts
     from multilift.run import CONF_DIR
     from multilift.train.checkpoint import save_policy
     from multilift.train.networks import ActorSpec, make_actor
 
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        cfg = compose(config_name="config", overrides=["episode_s=0.05", "history=1"])
+        cfg = compose(config_name="config", overrides=["history=1"])
     (tmp_path / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     spec = ActorSpec(obs_size=45, action_size=5, num_agents=3, hidden=(8,), activation="elu")
-    import jax
-
     params = make_actor(spec).init(jax.random.PRNGKey(0))
     save_policy(tmp_path / "policy", spec, params, np.zeros(45), np.ones(45))
-    summary = eval_main([f"run={tmp_path}", "episodes=3", "seed=5"])
-    saved = json.loads((tmp_path / "eval/random_goals/summary.json").read_text())
-    assert saved == summary and summary["episodes"] == 3
-    assert np.loadtxt(tmp_path / "eval/random_goals/episodes.csv", delimiter=",",
-                      skiprows=1).shape == (3, 4)
-    with pytest.raises(SystemExit, match="bad argument"):
-        eval_main([f"run={tmp_path}", "episodez=3"])
+    summary = eval_main([f"run={tmp_path}", "scenario=failure", "eval=gazebo_like",
+                         "repetitions=2", "seed=5", "scenario.duration_s=0.3",
+                         "scenario.failure_time_s=0.1"])
+    out = tmp_path / "eval" / "failure"
+    saved = json.loads((out / "summary.json").read_text())
+    assert saved["scenario"] == "failure" and saved["repetitions"] == 2
+    assert saved["perturbations"]["obs_latency_steps"] == 1
+    assert summary["eval/crashed"] == saved["eval/crashed"]
+    rows = pd.read_csv(out / "metrics.csv")
+    assert len(rows) == 2 and "eval/pos_rmse_m" in rows
+    assert (out / "timeseries.png").stat().st_size > 1000
+    counts = read_mcap_counts(out / "repetition_00.mcap")
+    assert counts["/meta"] == 1 and 1 <= counts["/load/pose"] <= 30
+    assert counts["/perturbation"] == counts["/load/pose"]
+    from mcap.reader import make_reader
+
+    with open(out / "repetition_00.mcap", "rb") as f:
+        thrusts = [json.loads(msg.data)["thrusts"] for _, _, msg in
+                   make_reader(f).iter_messages(topics=["/rotor_thrusts"])]
+    assert np.allclose(thrusts[-1][0], 0.0)  # MAV 0 lost power at 0.1 s
+    with pytest.raises(SystemExit, match="configuration error"):
+        eval_main([f"run={tmp_path}", "scenario=nonexistent"])
+    with pytest.raises(SystemExit, match="repetitions=0"):
+        eval_main([f"run={tmp_path}", "repetitions=0"])

@@ -47,6 +47,12 @@ def test_misspelt_key_is_refused_by_name():
 def test_every_config_group_option_composes(tmp_path):
     groups = {p.name: sorted(q.stem for q in p.glob("*.yaml"))
               for p in Path(CONF_DIR).iterdir() if p.is_dir()}
+    evaluation_groups = ("eval", "scenario")  # composed by conf/evaluate.yaml
+    for group in evaluation_groups:
+        for option in groups.pop(group):
+            with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+                cfg = compose(config_name="evaluate", overrides=[f"{group}={option}", "run=x"])
+            assert cfg[group] is not None
     for group, options in groups.items():
         for option in options:
             cfg, _, env_cfg, _ = configure(_compose(TINY + [f"{group}={option}"]), tmp_path)

@@ -4,6 +4,7 @@ import dataclasses
 
 from multilift.envs.config import (
     EnvConfig,
+    Perturbations,
     RewardWeights,
     SamplingRanges,
     TerminationLimits,
@@ -15,6 +16,7 @@ _GROUPS = {
     "reward": RewardWeights,
     "termination": TerminationLimits,
     "sampling": SamplingRanges,
+    "perturbations": Perturbations,
 }
 
 

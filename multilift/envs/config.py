@@ -1,6 +1,7 @@
 """Typed environment configuration with early, named validation (no jax here)."""
 
 import dataclasses
+import math
 
 from multilift import constants as c
 from multilift.sim.team import TeamConfig
@@ -75,6 +76,68 @@ class SamplingRanges:
 
 
 @dataclasses.dataclass(frozen=True)
+class Perturbations:
+    """Evaluation perturbations of plant and sensing (0, scale 1.0 or -1 = off)."""
+
+    # Pose-measurement noise on load and MAVs (policy observations), standard deviations.
+    pos_noise_m: float = 0.0
+    att_noise_rad: float = 0.0  # small random rotation, per axis
+    vel_noise_m_s: float = 0.0
+    # Low-level sensor noise (accelerometer specific force, measured rotor speeds), std.
+    accel_noise_m_s2: float = 0.0
+    rotor_speed_noise_rad_s: float = 0.0
+    # Latencies: observations by whole policy steps, commands by physics substeps (1/300 s;
+    # 3 substeps = one policy step), so fractions of a policy step are expressible.
+    obs_latency_steps: int = 0
+    cmd_latency_substeps: int = 0
+    # Rotor model mismatch: plant value = controller's value * scale.
+    rotor_tau_scale: float = 1.0
+    thrust_coeff_scale: float = 1.0
+    # Quadratic aerodynamic drag F = -c |v - w| (v - w), N s^2 / m^2.
+    mav_drag_coeff: float = 0.0
+    load_drag_coeff: float = 0.0
+    # Wind: mean (m/s, world) plus an Ornstein-Uhlenbeck gust of std `gust_std_m_s`.
+    wind_mean_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_std_m_s: float = 0.0
+    gust_time_constant_s: float = 1.0
+    # Rotor downwash on the load: a thrust axis passing within `downwash_radius_m` of the load
+    # centre pushes it along -thrust axis with `downwash_fraction` of that MAV's thrust.
+    downwash_fraction: float = 0.0
+    downwash_radius_m: float = 0.3
+    # In-flight failure: MAV `failed_mav` (-1: none) produces no thrust from `failure_time_s`.
+    failed_mav: int = -1
+    failure_time_s: float = math.inf
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("wind_mean_m_s", "failed_mav", "failure_time_s"):
+                continue
+            if value < 0:
+                raise ValueError(f"perturbations.{f.name}={value!r} must be >= 0")
+        for name in ("obs_latency_steps", "cmd_latency_substeps"):
+            if int(getattr(self, name)) != getattr(self, name):
+                raise ValueError(f"perturbations.{name}={getattr(self, name)!r} must be an integer")
+        if not (self.rotor_tau_scale > 0 and self.thrust_coeff_scale > 0):
+            raise ValueError("perturbations.rotor_tau_scale and thrust_coeff_scale must be > 0")
+        if self.gust_time_constant_s <= 0:
+            raise ValueError(
+                f"perturbations.gust_time_constant_s={self.gust_time_constant_s!r} must be > 0"
+            )
+
+    @property
+    def sensing_noise(self) -> bool:
+        """Whether observations carry pose noise."""
+        return self.pos_noise_m > 0 or self.att_noise_rad > 0 or self.vel_noise_m_s > 0
+
+    @property
+    def aerodynamics(self) -> bool:
+        """Whether drag, wind or downwash forces act."""
+        return (self.mav_drag_coeff > 0 or self.load_drag_coeff > 0
+                or self.downwash_fraction > 0)
+
+
+@dataclasses.dataclass(frozen=True)
 class EnvConfig:
     """Everything that defines one multi-MAV task."""
 
@@ -88,6 +151,7 @@ class EnvConfig:
     sampling: SamplingRanges = SamplingRanges()
     episode_s: float = c.EPISODE_DURATION_S
     action_scales: dict = dataclasses.field(default_factory=dict)  # adapter scale overrides
+    perturbations: Perturbations = Perturbations()  # evaluation only; all off by default
 
     def __post_init__(self):
         _choice("action_space", self.action_space, ACTION_SPACE_NAMES)
@@ -95,6 +159,11 @@ class EnvConfig:
         _choice("critic", self.critic, CRITIC_NAMES)
         if not isinstance(self.history, int) or self.history < 1:
             raise ValueError(f"history={self.history!r} must be an integer >= 1")
+        if not -1 <= self.perturbations.failed_mav < self.team.num_mavs:
+            raise ValueError(
+                f"perturbations.failed_mav={self.perturbations.failed_mav} must be -1 or a MAV "
+                f"index below team.num_mavs={self.team.num_mavs}"
+            )
         if not self.episode_s > 0:
             raise ValueError(f"episode_s={self.episode_s!r} must be > 0")
 

@@ -11,6 +11,8 @@ step, so the low-level controller and the observations see the plant one physics
 late — a fixed, realistic sensing delay shared by training and evaluation.
 """
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -29,6 +31,13 @@ from multilift.envs.observations import (
     flatten_history,
     observation_size,
     stack_history,
+)
+from multilift.envs.perturbations import (
+    delay,
+    downwash_force,
+    gust_step,
+    noisy_kinematics,
+    quadratic_drag,
 )
 from multilift.envs.rewards import reward_terms
 from multilift.envs.sampling import sample_goal, sample_spawn
@@ -50,13 +59,19 @@ class MultiLiftEnv(PipelineEnv):
         self.idx = self.team_model.idx
         self.mav = mav or MavParams(mass_kg=team.mav_mass_kg, inertia_kg_m2=team.mav_inertia_kg_m2)
         self.adapter = make_action_space(cfg.action_space, self.mav, **cfg.action_scales)
+        self.pert = cfg.perturbations
+        # The plant's rotors may differ from the model the controller was tuned on.
+        self.plant = dataclasses.replace(
+            self.mav, tau_s=self.mav.tau_s * self.pert.rotor_tau_scale,
+            thrust_coeff_n_s2=self.mav.thrust_coeff_n_s2 * self.pert.thrust_coeff_scale,
+        )
         self.num_agents = team.num_mavs
         self._obs_fn = OBSERVATIONS[cfg.observation]
         self._critic_fn = CRITICS[cfg.critic]
         self._obs_dim = observation_size(cfg.observation, self.num_agents)
         hover_thrust = np.linalg.norm(hover_mav_forces_n(team), axis=-1)
         self._hover_speed = jnp.asarray(
-            np.sqrt(hover_thrust / (4 * self.mav.thrust_coeff_n_s2))[:, None].repeat(4, 1),
+            np.sqrt(hover_thrust / (4 * self.plant.thrust_coeff_n_s2))[:, None].repeat(4, 1),
             dtype=jnp.float32,
         )
         self._mass_range = cfg.load_mass_range_kg
@@ -86,15 +101,20 @@ class MultiLiftEnv(PipelineEnv):
             body_inertia=self.sys.body_inertia.at[b].multiply(scale),
         )
 
-    def _measure(self, k: Kinematics, prev_vel, rotor_speed) -> Measurement:
+    def _measure(self, k: Kinematics, prev_vel, rotor_speed, key) -> Measurement:
         rot_t = jnp.swapaxes(k.mav_rot, -1, -2)
         accel_world = (k.mav_vel - prev_vel) / self.mav.dt_s
+        k_acc, k_rotor = jax.random.split(key)
+        accel_noise = self.pert.accel_noise_m_s2 * jax.random.normal(k_acc, accel_world.shape)
+        speed_noise = self.pert.rotor_speed_noise_rad_s * jax.random.normal(k_rotor,
+                                                                            rotor_speed.shape)
         return Measurement(
             rot=k.mav_rot,
             vel_world=k.mav_vel,
             ang_vel_body=jnp.einsum("nij,nj->ni", rot_t, k.mav_ang),
-            specific_force_body=jnp.einsum("nij,nj->ni", rot_t, accel_world - _GRAVITY),
-            rotor_speed=rotor_speed,
+            specific_force_body=jnp.einsum("nij,nj->ni", rot_t, accel_world - _GRAVITY)
+            + accel_noise,
+            rotor_speed=rotor_speed + speed_noise,
         )
 
     def _cable_tension(self, k: Kinematics, prev_vel, thrust_world) -> jax.Array:
@@ -105,10 +125,13 @@ class MultiLiftEnv(PipelineEnv):
         return -jnp.sum(cable_force * last_dir, -1)
 
     # ---- observations ------------------------------------------------------------------------
-    def _observe(self, k: Kinematics, goal: dict, history: jax.Array):
-        history = stack_history(history, self._obs_fn(k, goal))
+    def _observe(self, k: Kinematics, goal: dict, history, obs_queue, key):
+        """Actor sees noisy, possibly delayed poses; the critic (training only) sees the truth."""
+        sensed = noisy_kinematics(key, k, self.pert) if self.pert.sensing_noise else k
+        obs_queue, delayed = delay(obs_queue, self._obs_fn(sensed, goal))
+        history = stack_history(history, delayed)
         actor = flatten_history(history)
-        return {"actor": actor, "critic": self._critic_fn(actor, k, goal)}, history
+        return {"actor": actor, "critic": self._critic_fn(actor, k, goal)}, history, obs_queue
 
     # ---- Env API -----------------------------------------------------------------------------
     def reset(self, rng: jax.Array) -> State:
@@ -123,12 +146,14 @@ class MultiLiftEnv(PipelineEnv):
         k = read_kinematics(data, self.idx)
         n = self.num_agents
         rotor_speed = self._hover_speed
-        thrust, _ = body_wrench(rotor_speed, self.mav)
-        meas = self._measure(k, k.mav_vel, rotor_speed)
+        thrust, _ = body_wrench(rotor_speed, self.plant)
+        pert_key = jax.random.fold_in(rng, 7)  # keeps the spawn/goal draws of unperturbed envs
+        meas = self._measure(k, k.mav_vel, rotor_speed, pert_key)
         ctrl = init_controller_state(self.mav, (n,), meas)
-        history = jnp.zeros((self.cfg.history, n, self._obs_dim))
-        history = jnp.broadcast_to(self._obs_fn(k, goal), history.shape)
-        obs, history = self._observe(k, goal, history)
+        first = self._obs_fn(k, goal)
+        history = jnp.broadcast_to(first, (self.cfg.history, n, self._obs_dim))
+        obs_queue = jnp.broadcast_to(first, (self.pert.obs_latency_steps, n, self._obs_dim))
+        obs, history, obs_queue = self._observe(k, goal, history, obs_queue, pert_key)
         info = {
             "goal": goal,
             "load_mass_kg": load_mass,
@@ -140,36 +165,68 @@ class MultiLiftEnv(PipelineEnv):
             "body_rate_cmd": jnp.zeros((n, 3)),
             "prev_action": jnp.zeros((n, self.action_size)),
             "history": history,
+            "obs_queue": obs_queue,
+            "cmd_queue": jnp.zeros((self.pert.cmd_latency_substeps, n, self.action_size)),
+            "pert_key": pert_key,
+            "gust": jnp.zeros(3),
+            "time_s": jnp.zeros(()),
+            "applied_actions": jnp.zeros((self._n_frames, n, self.action_size)),
         }
         metrics = {f"reward/{t}": jnp.zeros(()) for t in REWARD_TERMS}
         metrics.update({f"termination/{t}": jnp.zeros(()) for t in TERMINATION_CAUSES})
         return State(data, obs, jnp.zeros(()), jnp.zeros(()), metrics, info)
 
-    def _substep(self, sys, carry, action):
-        data, rotor_speed, ctrl, prev_vel, prev_thrust = carry
+    def _external_forces(self, k: Kinematics, thrust_axis, thrust, wind):
+        """Aerodynamic forces [N, 3] on the MAVs and [3] on the load (zero when switched off)."""
+        p = self.pert
+        mav = quadratic_drag(k.mav_vel, wind, p.mav_drag_coeff)
+        load = quadratic_drag(k.load_vel, wind, p.load_drag_coeff)
+        load = load + downwash_force(k.mav_pos, thrust_axis, thrust, k.load_pos, p)
+        return mav, load
+
+    def _substep(self, sys, wind, carry, action):
+        data, rotor_speed, ctrl, prev_vel, prev_thrust, cmd_queue, key, time_s = carry
+        key, k_meas = jax.random.split(key)
         k = read_kinematics(data, self.idx)
-        meas = self._measure(k, prev_vel, rotor_speed)
-        cmd, ctrl = self.adapter.command(action, meas, ctrl)
-        rotor_speed = rotor_speed_step(rotor_speed, cmd.speed_cmd, self.mav)
-        thrust, torque_body = body_wrench(rotor_speed, self.mav)
-        force = k.mav_rot[:, :, 2] * thrust[:, None]
+        meas = self._measure(k, prev_vel, rotor_speed, k_meas)
+        cmd_queue, applied = delay(cmd_queue, action)
+        cmd, ctrl = self.adapter.command(applied, meas, ctrl)
+        # A failed MAV has lost power: its rotors stop and it hangs from its cable.
+        alive = jnp.arange(self.num_agents) != self.pert.failed_mav
+        powered = (alive | (time_s < self.pert.failure_time_s)).astype(rotor_speed.dtype)
+        rotor_speed = rotor_speed_step(rotor_speed, cmd.speed_cmd, self.plant) * powered[:, None]
+        thrust, torque_body = body_wrench(rotor_speed, self.plant)
+        axis = k.mav_rot[:, :, 2]
+        force = axis * thrust[:, None]
         torque = jnp.einsum("nij,nj->ni", k.mav_rot, torque_body)
-        data = data.replace(xfrc_applied=mav_wrench_xfrc(self.team_model, force, torque))
-        data = self._pipeline.step(sys, data, jnp.zeros(self.sys.nu))
-        return (data, rotor_speed, ctrl, k.mav_vel, force), (cmd.body_rate_cmd, prev_thrust)
+        xfrc_mav = force
+        if self.pert.aerodynamics:
+            drag, load_force = self._external_forces(k, axis, thrust, wind)
+            xfrc_mav = force + drag
+        xfrc = mav_wrench_xfrc(self.team_model, xfrc_mav, torque)
+        if self.pert.aerodynamics:
+            xfrc = xfrc.at[self.idx.load_body, :3].add(load_force)
+        data = self._pipeline.step(sys, data.replace(xfrc_applied=xfrc), jnp.zeros(self.sys.nu))
+        carry = (data, rotor_speed, ctrl, k.mav_vel, force, cmd_queue, key,
+                 time_s + self.mav.dt_s)
+        return carry, (cmd.body_rate_cmd, prev_thrust, applied)
 
     def step(self, state: State, action: jax.Array) -> State:
         """Advance 1/100 s with action [N, A] in [-1, 1]."""
         info = state.info
         action = jnp.clip(action, -1.0, 1.0)
         sys = self._system(info["load_mass_kg"])
-        carry = (state.pipeline_state, info["rotor_speed"], info["ctrl"],
-                 info["prev_mav_vel"], info["prev_thrust_world"])
+        key, k_sub, k_gust, k_obs = jax.random.split(info["pert_key"], 4)
+        gust = gust_step(k_gust, info["gust"], self.pert, self.mav.dt_s * self._n_frames)
+        wind = jnp.asarray(self.pert.wind_mean_m_s, jnp.float32) + gust
+        carry = (state.pipeline_state, info["rotor_speed"], info["ctrl"], info["prev_mav_vel"],
+                 info["prev_thrust_world"], info["cmd_queue"], k_sub, info["time_s"])
         with jax.default_matmul_precision("highest"):
-            carry, (rate_cmds, thrust_hist) = jax.lax.scan(
-                lambda cr, _: self._substep(sys, cr, action), carry, None, length=self._n_frames
+            carry, (rate_cmds, thrust_hist, applied) = jax.lax.scan(
+                lambda cr, _: self._substep(sys, wind, cr, action), carry, None,
+                length=self._n_frames,
             )
-        data, rotor_speed, ctrl, prev_vel, thrust_world = carry
+        data, rotor_speed, ctrl, prev_vel, thrust_world, cmd_queue, _, time_s = carry
         k = read_kinematics(data, self.idx)
         # k and prev_vel are the last two sensed states; the step between them applied the force
         # that the last substep received as its previous thrust.
@@ -179,19 +236,20 @@ class MultiLiftEnv(PipelineEnv):
             load_pos=k.load_pos, load_quat=k.load_quat, load_normal=k.load_rot[:, 2],
             goal_pos=goal["pos"], goal_quat=goal["quat"], mav_pos=k.mav_pos,
             thrust_axis=k.mav_rot[:, :, 2], action=action, prev_action=info["prev_action"],
-            body_rate_cmd=rate_cmds[-1], rotor_thrust=rotor_thrusts(rotor_speed, self.mav),
+            body_rate_cmd=rate_cmds[-1], rotor_thrust=rotor_thrusts(rotor_speed, self.plant),
             thrust_max_n=self.mav.thrust_max_n, weights=self.cfg.reward, dt=self.dt,
         )
         causes = termination_causes(k, tension, self.cfg.termination, self._slack_n)
         done = jnp.any(jnp.stack(list(causes.values()))).astype(jnp.float32)
-        obs, history = self._observe(k, goal, info["history"])
+        obs, history, obs_queue = self._observe(k, goal, info["history"], info["obs_queue"], k_obs)
         obs = jax.tree_util.tree_map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), obs)
         reward = jnp.where(done > 0, 0.0, sum(terms.values()))
         info = dict(info)
         info.update(
             rotor_speed=rotor_speed, ctrl=ctrl, prev_mav_vel=prev_vel,
             prev_thrust_world=thrust_world, tension_n=tension, body_rate_cmd=rate_cmds[-1],
-            prev_action=action, history=history,
+            prev_action=action, history=history, obs_queue=obs_queue, cmd_queue=cmd_queue,
+            pert_key=key, gust=gust, time_s=time_s, applied_actions=applied,
         )
         metrics = {f"reward/{t}": v for t, v in terms.items()}
         metrics.update({f"termination/{t}": v.astype(jnp.float32) for t, v in causes.items()})

@@ -1,4 +1,9 @@
-"""Noise-free episode evaluation of a policy on goals drawn from a held-out seed."""
+"""Episode rollouts of a policy (or any controller with the same interface), recorded per step.
+
+A controller is `policy(obs_actor [N, Da]) -> action [N, A]`; an optional goal reference
+replaces the env's goal at every step (scenarios). A crashed episode freezes at its crash and
+its `alive` flag drops to 0 from there on.
+"""
 
 from collections.abc import Callable
 
@@ -6,39 +11,79 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from multilift.control.rotor import rotor_thrusts
 from multilift.eval.metrics import summarize_episodes
 from multilift.sim.rotations import quat_angle
 
 
+def _record(env, s, alive, wind) -> dict:
+    """Per-step quantities of one env state (all world frame)."""
+    d, idx = s.pipeline_state, env.idx
+    return {
+        "load_pos": d.xpos[idx.load_body], "load_quat": d.xquat[idx.load_body],
+        "goal_pos": s.info["goal"]["pos"], "goal_quat": s.info["goal"]["quat"],
+        "mav_pos": d.xpos[idx.mav_bodies], "mav_quat": d.xquat[idx.mav_bodies],
+        "mav_vel": d.xd.vel[idx.mav_bodies - 1], "action": s.info["prev_action"],
+        "rotor_thrust": rotor_thrusts(s.info["rotor_speed"], env.plant),
+        "tension": s.info["tension_n"], "alive": alive,
+        **{f"termination/{k.split('/', 1)[1]}": v for k, v in s.metrics.items()
+           if k.startswith("termination/")},
+        "perturbation/wind": wind,
+    }
+
+
+def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = None,
+            record: bool = True):
+    """Run len(keys) episodes in parallel for `steps` policy steps.
+
+    Args:
+      keys: [R, 2] reset keys; goal_ref: optional {"pos": [T, 3], "quat": [T, 4]}.
+    Returns:
+      (final states, per-step series dict of [R, T, ...] arrays or None, returns [R]).
+    """
+    mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
+    if goal_ref is not None:
+        goal_ref = jax.tree_util.tree_map(jnp.asarray, goal_ref)
+
+    def one(key):
+        state = env.reset(key)
+
+        def policy_step(carry, t):
+            s, alive, ret = carry
+            if goal_ref is not None:
+                s = s.replace(info={**s.info, "goal": {"pos": goal_ref["pos"][t],
+                                                       "quat": goal_ref["quat"][t]}})
+            nxt = env.step(s, policy(s.obs["actor"]))
+            ret = ret + alive * nxt.reward
+            keep = alive * (1.0 - nxt.done)
+            s = jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), nxt, s)
+            out = _record(env, s, keep, mean_wind + s.info["gust"]) if record else None
+            return (s, keep, ret), out
+
+        (state, _, ret), series = jax.lax.scan(
+            policy_step, (state, jnp.ones(()), jnp.zeros(())), jnp.arange(steps)
+        )
+        return state, series, ret
+
+    final, series, returns = jax.jit(jax.vmap(one))(keys)
+    if series is not None:
+        series = {k: np.asarray(v) for k, v in series.items()}
+    return final, series, np.asarray(returns)
+
+
 def rollout_episodes(env, policy: Callable, num_episodes: int, seed: int, steps: int):
-    """Run `num_episodes` full episodes; a crashed episode freezes at its crash.
+    """Final errors of `num_episodes` episodes on goals drawn from `seed`.
 
     Returns numpy arrays [E]: final position error (m), final attitude error (rad), survived
     (bool), return.
     """
     keys = jax.random.split(jax.random.PRNGKey(seed), num_episodes)
-
-    def one(key):
-        state = env.reset(key)
-
-        def policy_step(carry, _):
-            s, alive, ret = carry
-            nxt = env.step(s, policy(s.obs["actor"]))
-            ret = ret + alive * nxt.reward
-            keep = alive * (1.0 - nxt.done)
-            s = jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), nxt, s)
-            return (s, keep, ret), None
-
-        (state, alive, ret), _ = jax.lax.scan(
-            policy_step, (state, jnp.ones(()), jnp.zeros(())), None, length=steps
-        )
-        k_pos = state.pipeline_state.xpos[env.idx.load_body]
-        k_quat = state.pipeline_state.xquat[env.idx.load_body]
-        goal = state.info["goal"]
-        return (jnp.linalg.norm(goal["pos"] - k_pos), quat_angle(goal["quat"], k_quat),
-                alive > 0, ret)
-
-    return tuple(np.asarray(x) for x in jax.jit(jax.vmap(one))(keys))
+    final, _, returns = rollout(env, policy, keys, steps, record=False)
+    d, goal = final.pipeline_state, final.info["goal"]
+    pos = jnp.linalg.norm(goal["pos"] - d.xpos[:, env.idx.load_body], axis=-1)
+    att = quat_angle(goal["quat"], d.xquat[:, env.idx.load_body])
+    survived = np.asarray(final.done) == 0  # a crashed episode froze on its done step
+    return np.asarray(pos), np.asarray(att), survived, returns
 
 
 def evaluate_policy(env, policy: Callable, num_episodes: int, seed: int,

@@ -1,0 +1,5 @@
+defaults:
+  - base
+  - _self_
+
+# No perturbation: the training plant.

@@ -1,0 +1,5 @@
+# 2 m displacement with a (30, -20, -90) deg roll/pitch/yaw attitude command (paper, real flight).
+name: setpoint
+duration_s: 20.0
+reference: setpoint
+fixed_start: true

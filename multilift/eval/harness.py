@@ -1,0 +1,113 @@
+"""Scenario evaluation: R repetitions of one scenario on a perturbed plant, scored and logged.
+
+The env is rebuilt from a run's saved config with the scenario's changes (fixed start, heavier
+load, failing MAV) and the preset's perturbations; repetitions differ in their noise seeds (and,
+for random goals, in their goals). Works for any controller `policy(obs_actor) -> action`.
+"""
+
+import dataclasses
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import jax
+import numpy as np
+import pandas as pd
+
+from multilift import constants as c
+from multilift.envs.config import EnvConfig, Perturbations
+from multilift.eval import metrics as m
+from multilift.eval.episodes import rollout
+from multilift.eval.references import SCENARIOS
+
+START_POS_M = (0.0, 0.0, 1.0)  # fixed-start scenarios spawn the load here, level, yaw 0
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """What a scenario changes and which goal reference it follows."""
+
+    name: str
+    duration_s: float
+    reference: str | None = None  # key of references.SCENARIOS; None: the env's sampled goal
+    fixed_start: bool = True
+    load_mass_scale: float = 1.0
+    failed_mav: int = -1
+    failure_time_s: float = float("inf")
+
+    def __post_init__(self):
+        if self.reference is not None and self.reference not in SCENARIOS:
+            raise ValueError(f"scenario.reference={self.reference!r} is not one of "
+                             f"{sorted(SCENARIOS)} or null")
+        if not self.duration_s > 0:
+            raise ValueError(f"scenario.duration_s={self.duration_s!r} must be > 0")
+
+    @property
+    def steps(self) -> int:
+        """Policy steps of one repetition."""
+        return int(round(self.duration_s / (c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP)))
+
+
+def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations) -> EnvConfig:
+    """The evaluation env: the run's task plus the scenario's and the preset's changes."""
+    team = dataclasses.replace(base.team,
+                               load_mass_kg=base.team.load_mass_kg * scenario.load_mass_scale)
+    sampling = base.sampling
+    if scenario.fixed_start:
+        x, y, z = START_POS_M
+        sampling = dataclasses.replace(sampling, spawn_xy_m=0.0, spawn_z_m=(z, z),
+                                       spawn_yaw_deg=0.0)
+    sampling = dataclasses.replace(sampling, load_mass_kg=(team.load_mass_kg,) * 2)
+    pert = dataclasses.replace(pert, failed_mav=scenario.failed_mav,
+                               failure_time_s=scenario.failure_time_s)
+    return dataclasses.replace(base, team=team, sampling=sampling, perturbations=pert,
+                               episode_s=scenario.duration_s)
+
+
+def goal_reference(scenario: Scenario) -> dict | None:
+    """{"pos": [T, 3], "quat": [T, 4]} of the scenario (None: keep the sampled goal)."""
+    if scenario.reference is None:
+        return None
+    t = np.arange(scenario.steps) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
+    pos, quat = SCENARIOS[scenario.reference](np.asarray(START_POS_M), t)
+    return {"pos": np.asarray(pos, np.float32), "quat": np.asarray(quat, np.float32)}
+
+
+def evaluate_scenario(env, policy: Callable, scenario: Scenario, repetitions: int, seed: int):
+    """Run and score; returns (series dict [R, T, ...] with "t" [T], per-repetition rows)."""
+    keys = jax.random.split(jax.random.PRNGKey(seed), repetitions)
+    _, series, returns = rollout(env, policy, keys, scenario.steps, goal_reference(scenario))
+    series["t"] = (np.arange(scenario.steps) + 1) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
+    causes = [k for k in series if k.startswith("termination/")]
+    rows = []
+    for r in range(repetitions):
+        one = {k: v[r] for k, v in series.items() if k != "t"}
+        row = m.score_repetition({**one, "t": series["t"], "alive": one["alive"] > 0})
+        row[m.RETURN] = float(returns[r])
+        row["crash_cause"] = m.crash_cause({k: one[k] > 0 for k in causes}) or ""
+        row["repetition"] = r
+        rows.append(row)
+    return series, rows
+
+
+def write_results(out: Path, scenario: Scenario, series: dict, rows: list[dict], meta: dict,
+                  mcap: bool = True) -> dict:
+    """metrics.csv (one row per repetition), summary.json, plots and one MCAP per repetition."""
+    from multilift.eval.mcap_log import write_mcap
+    from multilift.eval.plots import plot_scenario
+
+    out.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(rows).to_csv(out / "metrics.csv", index=False)
+    numeric = [{k: v for k, v in r.items() if isinstance(v, float)} for r in rows]
+    summary = {"scenario": scenario.name, **meta, **m.aggregate(numeric),
+               "crash_causes": sorted({r["crash_cause"] for r in rows if r["crash_cause"]})}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    plot_scenario(series, out / "timeseries.png", f"{scenario.name} — {meta.get('hardware', '')}")
+    if mcap:
+        for r in range(len(rows)):
+            alive = series["alive"][r] > 0
+            last = int(alive.sum()) + 1 if not alive.all() else len(alive)
+            one = {k: v[r, :last] for k, v in series.items() if k != "t"}
+            write_mcap(out / f"repetition_{r:02d}.mcap", {**one, "t": series["t"][:last]},
+                       {**meta, "repetition": r, "scenario": scenario.name})
+    return summary
