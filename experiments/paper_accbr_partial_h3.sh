@@ -4,5 +4,6 @@
 set -euo pipefail
 python -m multilift.run train=paper train.total_env_steps=52428800 train.checkpoint_every=25 \
   evaluation.episodes=100 hydra.run.dir=/tmp/paper
-python -m multilift.eval run=reports/policies/paper_accbr_partial_h3 episodes=100
+python -m multilift.eval run=reports/policies/paper_accbr_partial_h3 scenario=random_goals eval=clean \
+  repetitions=100 seed=1000003 mcap=false out=reports/policies/paper_accbr_partial_h3/eval/clean/random_goals
 python -m multilift.report reports/policies/paper_accbr_partial_h3

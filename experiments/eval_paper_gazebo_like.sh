@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Issue 4 "real evaluation": the committed paper-configuration policy under eval=gazebo_like on
+# every implemented scenario, 10 repetitions each (run on the 2-core CPU; MCAP logs off to keep
+# the committed folder small — rerun with mcap=true to get one file per repetition).
+set -euo pipefail
+run=reports/policies/paper_accbr_partial_h3
+for scenario in setpoint hover random_goals load_mismatch failure figure_eight; do
+  python -m multilift.eval run=$run scenario=$scenario eval=gazebo_like repetitions=10 seed=0 \
+    mcap=false out=$run/eval/gazebo_like/$scenario
+done
