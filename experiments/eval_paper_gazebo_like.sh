@@ -4,7 +4,7 @@
 # the committed folder small — rerun with mcap=true to get one file per repetition).
 set -euo pipefail
 run=reports/policies/paper_accbr_partial_h3
-for scenario in setpoint hover random_goals load_mismatch failure figure_eight; do
+for scenario in setpoint hover random_goals load_mismatch failure heterogeneous figure_eight; do
   python -m multilift.eval run=$run scenario=$scenario eval=gazebo_like repetitions=10 seed=0 \
     mcap=false out=$run/eval/gazebo_like/$scenario
 done

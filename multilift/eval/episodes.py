@@ -33,11 +33,12 @@ def _record(env, s, alive, wind) -> dict:
 
 
 def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = None,
-            record: bool = True):
+            record: bool = True, override: Callable | None = None):
     """Run len(keys) episodes in parallel for `steps` policy steps.
 
     Args:
-      keys: [R, 2] reset keys; goal_ref: optional {"pos": [T, 3], "quat": [T, 4]}.
+      keys: [R, 2] reset keys; goal_ref: optional {"pos": [T, 3], "quat": [T, 4]};
+      override: optional (state, t, actions [N, A]) -> actions, e.g. a model-based agent.
     Returns:
       (final states, per-step series dict of [R, T, ...] arrays or None, returns [R]).
     """
@@ -53,7 +54,10 @@ def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = Non
             if goal_ref is not None:
                 s = s.replace(info={**s.info, "goal": {"pos": goal_ref["pos"][t],
                                                        "quat": goal_ref["quat"][t]}})
-            nxt = env.step(s, policy(s.obs["actor"]))
+            action = policy(s.obs["actor"])
+            if override is not None:
+                action = override(s, t, action)
+            nxt = env.step(s, action)
             ret = ret + alive * nxt.reward
             keep = alive * (1.0 - nxt.done)
             s = jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), nxt, s)

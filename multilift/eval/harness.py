@@ -11,6 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pandas as pd
 
@@ -18,7 +19,8 @@ from multilift import constants as c
 from multilift.envs.config import EnvConfig, Perturbations
 from multilift.eval import metrics as m
 from multilift.eval.episodes import rollout
-from multilift.eval.references import SCENARIOS
+from multilift.eval.references import SCENARIOS, heterogeneous_offsets
+from multilift.sim.rotations import quat_to_mat
 
 START_POS_M = (0.0, 0.0, 1.0)  # fixed-start scenarios spawn the load here, level, yaw 0
 
@@ -34,6 +36,9 @@ class Scenario:
     load_mass_scale: float = 1.0
     failed_mav: int = -1
     failure_time_s: float = float("inf")
+    model_based_mav: int = -1  # this MAV follows a position controller, not the policy
+    out_time_s: float = 5.0  # ... pulled out 0.7 m from here
+    in_time_s: float = 12.0  # ... pushed in 0.3 m from here
 
     def __post_init__(self):
         if self.reference is not None and self.reference not in SCENARIOS:
@@ -73,10 +78,51 @@ def goal_reference(scenario: Scenario) -> dict | None:
     return {"pos": np.asarray(pos, np.float32), "quat": np.asarray(quat, np.float32)}
 
 
+POSITION_GAIN_1_S2, DAMPING_GAIN_1_S = 4.0, 3.0  # model-based MAV: critically damped PD
+
+
+def model_based_agent(env, scenario: Scenario) -> Callable:
+    """(state, t, actions) -> actions with one MAV driven by a PD position controller.
+
+    Its reference is its nominal place around the load at the goal pose (fixed in the world,
+    so it does not chase the load), moved radially (horizontally, in the goal frame) by
+    references.heterogeneous_offsets: out 0.7 m, then in 0.3 m. The PD output is
+    an acceleration reference expressed in the agent's action space (ACCBR / ACC: acceleration,
+    no rate feed-forward; VEL: velocity).
+    """
+    i = scenario.model_based_mav
+    if env.cfg.action_space == "ctbr":
+        raise ValueError("scenario.model_based_mav needs an action space with an acceleration "
+                         "or velocity reference, not action_space='ctbr'")
+    nominal = env.cfg.team.nominal_mav_positions()[i]
+    radial = np.array([nominal[0], nominal[1], 0.0]) / np.linalg.norm(nominal[:2])
+    t = np.arange(scenario.steps) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
+    offsets = jnp.asarray(heterogeneous_offsets(t, scenario.out_time_s, scenario.in_time_s),
+                          jnp.float32)
+    adapter, n_act = env.adapter, env.action_size
+
+    def override(state, step, actions):
+        d, goal = state.pipeline_state, state.info["goal"]
+        ref = goal["pos"] + quat_to_mat(goal["quat"]) @ jnp.asarray(
+            nominal + offsets[step] * radial, jnp.float32)
+        pos, vel = d.xpos[env.idx.mav_bodies[i]], d.xd.vel[env.idx.mav_bodies[i] - 1]
+        if env.cfg.action_space == "vel":
+            cmd = POSITION_GAIN_1_S2 / DAMPING_GAIN_1_S * (ref - pos) / adapter.vel_scale_m_s
+        else:
+            acc = POSITION_GAIN_1_S2 * (ref - pos) - DAMPING_GAIN_1_S * vel
+            cmd = acc / adapter.acc_scale_m_s2
+        mine = jnp.zeros(n_act).at[:3].set(jnp.clip(cmd, -1.0, 1.0))
+        return actions.at[i].set(mine)
+
+    return override
+
+
 def evaluate_scenario(env, policy: Callable, scenario: Scenario, repetitions: int, seed: int):
     """Run and score; returns (series dict [R, T, ...] with "t" [T], per-repetition rows)."""
     keys = jax.random.split(jax.random.PRNGKey(seed), repetitions)
-    _, series, returns = rollout(env, policy, keys, scenario.steps, goal_reference(scenario))
+    override = model_based_agent(env, scenario) if scenario.model_based_mav >= 0 else None
+    _, series, returns = rollout(env, policy, keys, scenario.steps, goal_reference(scenario),
+                                 override=override)
     series["t"] = (np.arange(scenario.steps) + 1) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
     causes = [k for k in series if k.startswith("termination/")]
     rows = []
