@@ -104,6 +104,8 @@ class Perturbations:
     # centre pushes it along -thrust axis with `downwash_fraction` of that MAV's thrust.
     downwash_fraction: float = 0.0
     downwash_radius_m: float = 0.3
+    # Physics steps per 300 Hz control step (1 = training; 3 = 900 Hz integration).
+    physics_substeps: int = 1
     # In-flight failure: MAV `failed_mav` (-1: none) produces no thrust from `failure_time_s`.
     failed_mav: int = -1
     failure_time_s: float = math.inf
@@ -115,6 +117,10 @@ class Perturbations:
                 continue
             if value < 0:
                 raise ValueError(f"perturbations.{f.name}={value!r} must be >= 0")
+        if not (isinstance(self.physics_substeps, int) and self.physics_substeps >= 1):
+            raise ValueError(
+                f"perturbations.physics_substeps={self.physics_substeps!r} must be an integer >= 1"
+            )
         for name in ("obs_latency_steps", "cmd_latency_substeps"):
             if int(getattr(self, name)) != getattr(self, name):
                 raise ValueError(f"perturbations.{name}={getattr(self, name)!r} must be an integer")

@@ -54,7 +54,11 @@ class MultiLiftEnv(PipelineEnv):
     def __init__(self, cfg: EnvConfig, mav: MavParams | None = None):
         team = cfg.team
         self.cfg = cfg
-        self.team_model = build_team_model(team)
+        # Evaluation may integrate finer than the 300 Hz control rate (k physics steps each).
+        self._physics_per_control = cfg.perturbations.physics_substeps
+        physics_team = dataclasses.replace(
+            team, timestep_s=team.timestep_s / self._physics_per_control)
+        self.team_model = build_team_model(physics_team)
         super().__init__(self.team_model.sys, backend="mjx", n_frames=c.SUBSTEPS_PER_POLICY_STEP)
         self.idx = self.team_model.idx
         self.mav = mav or MavParams(mass_kg=team.mav_mass_kg, inertia_kg_m2=team.mav_inertia_kg_m2)
@@ -78,6 +82,11 @@ class MultiLiftEnv(PipelineEnv):
         self._slack_n = cfg.slack_tension_n
 
     # ---- sizes -------------------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Policy step (s): control substeps x control period, whatever the physics step."""
+        return self.cfg.team.timestep_s * self._n_frames
+
     @property
     def action_size(self) -> int:
         """Per-agent action width."""
@@ -206,7 +215,14 @@ class MultiLiftEnv(PipelineEnv):
         xfrc = mav_wrench_xfrc(self.team_model, xfrc_mav, torque)
         if self.pert.aerodynamics:
             xfrc = xfrc.at[self.idx.load_body, :3].add(load_force)
-        data = self._pipeline.step(sys, data.replace(xfrc_applied=xfrc), jnp.zeros(self.sys.nu))
+        data = data.replace(xfrc_applied=xfrc)
+        if self._physics_per_control == 1:
+            data = self._pipeline.step(sys, data, jnp.zeros(self.sys.nu))
+        else:
+            data = jax.lax.fori_loop(
+                0, self._physics_per_control,
+                lambda _, d: self._pipeline.step(sys, d, jnp.zeros(self.sys.nu)), data,
+            )
         carry = (data, rotor_speed, ctrl, k.mav_vel, force, cmd_queue, key,
                  time_s + self.mav.dt_s)
         return carry, (cmd.body_rate_cmd, prev_thrust, applied)
@@ -217,7 +233,7 @@ class MultiLiftEnv(PipelineEnv):
         action = jnp.clip(action, -1.0, 1.0)
         sys = self._system(info["load_mass_kg"])
         key, k_sub, k_gust, k_obs = jax.random.split(info["pert_key"], 4)
-        gust = gust_step(k_gust, info["gust"], self.pert, self.mav.dt_s * self._n_frames)
+        gust = gust_step(k_gust, info["gust"], self.pert, self.dt)
         wind = jnp.asarray(self.pert.wind_mean_m_s, jnp.float32) + gust
         carry = (state.pipeline_state, info["rotor_speed"], info["ctrl"], info["prev_mav_vel"],
                  info["prev_thrust_world"], info["cmd_queue"], k_sub, info["time_s"])

@@ -100,3 +100,22 @@ def test_bad_perturbation_rejected():
         Perturbations(pos_noise_m=-0.1)
     with pytest.raises(ValueError, match="perturbations.failed_mav=5"):
         make_env(team=3, perturbations={"failed_mav": 5})
+
+
+def test_finer_physics_step_keeps_control_rate_and_agrees():
+    """900 Hz integration under the same 300 Hz control: same policy dt, nearby trajectory."""
+    fine = make_env(team=3, history=1, perturbations={"physics_substeps": 3})
+    base = make_env(team=3, history=1)
+    assert float(fine.sys.opt.timestep) == pytest.approx(1 / 900)
+    assert fine.dt == pytest.approx(base.dt) == pytest.approx(0.01)
+    zero = jnp.zeros((3, base.action_size))
+
+    def run(env):
+        def go(key):
+            s = env.reset(key)
+            s = jax.lax.fori_loop(0, 30, lambda _, x: env.step(x, zero), s)
+            return s.pipeline_state.xpos[env.idx.load_body]
+        return np.asarray(jax.jit(go)(jax.random.PRNGKey(2)))
+
+    a, b = run(fine), run(base)
+    assert np.all(np.isfinite(a)) and np.abs(a - b).max() < 0.01
