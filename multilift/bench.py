@@ -8,7 +8,6 @@ runs after a warm-up that includes compilation.
 
 import argparse
 import json
-import platform
 import statistics
 import sys
 import time
@@ -20,17 +19,8 @@ import mujoco
 from multilift import constants as c
 from multilift.envs import make_env
 from multilift.envs.wrappers import TrainingEnv
+from multilift.hardware import hardware
 from multilift.sim.statics import hover_mav_forces_n
-
-
-def hardware() -> str:
-    """Human-readable name of the accelerator (or CPU) jax runs on."""
-    dev = jax.devices()[0]
-    if dev.platform == "cpu":
-        model = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text()
-                      .splitlines() if ln.startswith("model name")), platform.processor())
-        return f"CPU: {model} ({jax.local_device_count()} jax device)"
-    return f"{dev.platform.upper()}: {dev.device_kind} x{jax.local_device_count()}"
 
 
 def _median_rate(fn, work: float, repeats: int) -> float:

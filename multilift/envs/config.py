@@ -20,6 +20,14 @@ def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
         raise ValueError(f"{key}={value!r} is not one of {sorted(allowed)}")
 
 
+def _non_negative(obj, group: str, skip: tuple[str, ...] = ()) -> None:
+    """Raise naming `group.field` for the first negative numeric field of a dataclass."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if f.name not in skip and value < 0:
+            raise ValueError(f"{group}.{f.name}={value!r} must be >= 0")
+
+
 @dataclasses.dataclass(frozen=True)
 class RewardWeights:
     """lambda_1..lambda_9 of DESIGN.md (scale and sharpness of each term)."""
@@ -35,9 +43,7 @@ class RewardWeights:
     thrust_scale: float = 0.5  # l9
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            if getattr(self, f.name) < 0:
-                raise ValueError(f"reward.{f.name}={getattr(self, f.name)!r} must be >= 0")
+        _non_negative(self, "reward")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,12 +117,7 @@ class Perturbations:
     failure_time_s: float = math.inf
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if f.name in ("wind_mean_m_s", "failed_mav", "failure_time_s"):
-                continue
-            if value < 0:
-                raise ValueError(f"perturbations.{f.name}={value!r} must be >= 0")
+        _non_negative(self, "perturbations", skip=("wind_mean_m_s", "failed_mav", "failure_time_s"))
         if not (isinstance(self.physics_substeps, int) and self.physics_substeps >= 1):
             raise ValueError(
                 f"perturbations.physics_substeps={self.physics_substeps!r} must be an integer >= 1"

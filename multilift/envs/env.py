@@ -208,13 +208,12 @@ class MultiLiftEnv(PipelineEnv):
         axis = k.mav_rot[:, :, 2]
         force = axis * thrust[:, None]
         torque = jnp.einsum("nij,nj->ni", k.mav_rot, torque_body)
-        xfrc_mav = force
         if self.pert.aerodynamics:
             drag, load_force = self._external_forces(k, axis, thrust, wind)
-            xfrc_mav = force + drag
-        xfrc = mav_wrench_xfrc(self.team_model, xfrc_mav, torque)
-        if self.pert.aerodynamics:
+            xfrc = mav_wrench_xfrc(self.team_model, force + drag, torque)
             xfrc = xfrc.at[self.idx.load_body, :3].add(load_force)
+        else:
+            xfrc = mav_wrench_xfrc(self.team_model, force, torque)
         data = data.replace(xfrc_applied=xfrc)
         if self._physics_per_control == 1:
             data = self._pipeline.step(sys, data, jnp.zeros(self.sys.nu))

@@ -59,9 +59,9 @@ def main(argv: list[str] | None = None) -> dict:
         raise SystemExit(f"[multilift.eval] configuration error: {err}") from None
     import jax
 
-    from multilift.bench import hardware
     from multilift.envs.env import MultiLiftEnv
     from multilift.eval.harness import evaluate_scenario, write_results
+    from multilift.hardware import hardware
     from multilift.train.checkpoint import load_policy
 
     env = MultiLiftEnv(env_cfg)

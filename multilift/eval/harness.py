@@ -59,7 +59,7 @@ def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations
                                load_mass_kg=base.team.load_mass_kg * scenario.load_mass_scale)
     sampling = base.sampling
     if scenario.fixed_start:
-        x, y, z = START_POS_M
+        z = START_POS_M[2]  # START_POS_M is on the z axis: spawn_xy_m = 0 puts the load there
         sampling = dataclasses.replace(sampling, spawn_xy_m=0.0, spawn_z_m=(z, z),
                                        spawn_yaw_deg=0.0)
     sampling = dataclasses.replace(sampling, load_mass_kg=(team.load_mass_kg,) * 2)
