@@ -55,6 +55,9 @@ class Scenario:
 
 def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations) -> EnvConfig:
     """The evaluation env: the run's task plus the scenario's and the preset's changes."""
+    if not -1 <= scenario.model_based_mav < base.team.num_mavs:
+        raise ValueError(f"scenario.model_based_mav={scenario.model_based_mav} must be -1 or a "
+                         f"MAV index below team.num_mavs={base.team.num_mavs}")
     team = dataclasses.replace(base.team,
                                load_mass_kg=base.team.load_mass_kg * scenario.load_mass_scale)
     sampling = base.sampling

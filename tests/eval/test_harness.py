@@ -23,6 +23,9 @@ def test_scenario_changes_reach_the_env_config():
     assert cfg.sampling.spawn_xy_m == 0.0 and cfg.episode_s == 2.0 and sc.steps == 200
     with pytest.raises(ValueError, match="scenario.reference='nowhere'"):
         Scenario(name="x", duration_s=1.0, reference="nowhere")
+    with pytest.raises(ValueError, match="scenario.model_based_mav=7"):
+        scenario_env_config(base, Scenario(name="h", duration_s=1.0, model_based_mav=7),
+                            Perturbations())
 
 
 def test_model_based_agent_replaces_one_agent_with_a_pd_pull():
