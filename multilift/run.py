@@ -20,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
 from multilift.train.config import TrainConfig
+from multilift.tune import register_sweeper_plugin
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 
@@ -43,6 +44,7 @@ def register_schemas() -> None:
 
 
 register_schemas()
+register_sweeper_plugin()  # `-m +tune=<study>`: Optuna (conf/hydra/sweeper/optuna.yaml)
 
 
 def _plain(node) -> dict:
@@ -131,8 +133,11 @@ def configure(cfg: DictConfig, run_dir: Path):
     return cfg, run_dir, env_cfg, train_cfg
 
 
-def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg) -> dict:
-    """Train and evaluate one validated configuration into run_dir; return the summary."""
+def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict:
+    """Train and evaluate one validated configuration into run_dir; return the summary.
+
+    `on_log(row)` sees every logged metrics row (multilift.train.runner.train).
+    """
     import jax
 
     from multilift.envs.env import MultiLiftEnv
@@ -155,20 +160,32 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg) -> dict:
     summary = train(
         TrainingEnv(env, env_cfg.episode_steps), train_cfg, run_dir, resume=bool(resume),
         eval_fn=lambda policy: evaluate_policy(env, policy, ev.episodes, ev.seed),
+        on_log=on_log,
     )
     print(_summary_line(summary, untrained), flush=True)
     return summary
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
-def main(cfg: DictConfig) -> None:
-    """Hydra entry; configuration errors exit with the message, not a traceback."""
+def main(cfg: DictConfig) -> dict:
+    """Hydra entry; configuration errors exit with the message, not a traceback.
+
+    In an Optuna trial (multilift.tune) a bad sampled configuration raises instead, so the
+    study records the trial as failed and goes on; the trial reports training rows for
+    pruning and returns its objective's metrics.
+    """
+    from multilift.tune.trial import tuning_trial
+
     logging.getLogger("absl").setLevel(logging.WARNING)
+    trial = tuning_trial()
     try:
         configured = configure(cfg, Path(HydraConfig.get().runtime.output_dir))
     except ValueError as err:
+        if trial is not None:
+            raise
         sys.exit(f"[multilift] configuration error: {err}")
-    run(*configured)
+    summary = run(*configured, on_log=trial.report if trial else None)
+    return trial.metrics(configured[1], summary) if trial else summary
 
 
 if __name__ == "__main__":

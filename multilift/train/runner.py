@@ -86,8 +86,12 @@ class Runner:
         self.start = int(jax.device_get(self.state.iteration))
         (self.run_dir / CONFIG_FILE).write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
 
-    def learn(self, progress: bool) -> float:
-        """Run the remaining iterations; returns this session's wall time in seconds."""
+    def learn(self, progress: bool, on_log: Callable[[dict], None] | None = None) -> float:
+        """Run the remaining iterations; returns this session's wall time in seconds.
+
+        `on_log(row)` is called with every logged metrics row (after it is written); an
+        exception it raises (e.g. a pruned tuning trial) stops the run like any other.
+        """
         cfg, last = self.cfg, self.cfg.num_iterations
         log = MetricsLogger(self.run_dir, last * cfg.steps_per_iteration,
                             resume_from=self.start if self.resumed else None, progress=progress)
@@ -104,6 +108,8 @@ class Runner:
                 row = _host_metrics(metrics, iteration, env_steps, sps, wall)
                 if iteration % cfg.log_every == 0 or iteration == last:
                     log.log(row)
+                    if on_log is not None:
+                        on_log(row)
                 log.progress(env_steps, sps, row[names.EPISODE_RETURN])
                 if iteration % cfg.checkpoint_every == 0 or iteration == last:
                     self.checkpoints.save(iteration, self.state, {
@@ -145,7 +151,8 @@ class Runner:
 
 
 def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = False,
-          progress: bool = True, eval_fn: Callable[[Callable], dict] | None = None) -> dict:
+          progress: bool = True, eval_fn: Callable[[Callable], dict] | None = None,
+          on_log: Callable[[dict], None] | None = None) -> dict:
     """Train MAPPO on a TrainingEnv; write metrics, checkpoints, policy and summary to run_dir.
 
     Args:
@@ -157,6 +164,8 @@ def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = Fa
       progress: show a tqdm bar.
       eval_fn: optional callable(policy_fn) -> dict, run on the final policy; merged into the
         summary. policy_fn maps obs_actor [..., N, Da] to deterministic actions [..., N, A].
+      on_log: optional callable(row) given each metrics row as it is logged (the metrics.csv
+        names; None where undefined), e.g. to report intermediate values to a tuner.
 
     Returns:
       The summary dict (also written to run_dir/summary.json).
@@ -165,5 +174,5 @@ def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = Fa
       TrainingDiverged: a NaN/inf appeared; the newest checkpoint is the last finite state.
     """
     runner = Runner(env, cfg, run_dir, resume)
-    session_s = runner.learn(progress)
+    session_s = runner.learn(progress, on_log)
     return runner.export(session_s, eval_fn)

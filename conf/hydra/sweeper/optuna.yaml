@@ -1,0 +1,32 @@
+# multilift's Optuna sweeper (multilift/tune/sweeper.py); a study in conf/tune/ selects it and
+# sets study_name and params. Every key can be overridden: hydra.sweeper.n_trials=50 ...
+_target_: hydra_plugins.multilift_optuna_sweeper.OptunaSweeper
+_recursive_: false    # the sweeper instantiates sampler and pruner itself (reseeding on resume)
+study_name: ???
+storage: null         # null: sqlite:///<study folder>/study.db; any SQLAlchemy URL (workers share it)
+n_trials: 20          # total over all sessions and workers: rerunning continues the study up to it
+timeout_s: null       # start no new trial after this many seconds (the running one finishes)
+heartbeat_s: 60       # a trial whose process died is marked FAILED after 2 missed heartbeats
+sampler:
+  _target_: optuna.samplers.TPESampler
+  seed: 0             # offset by the study's trial count, so a resumed study draws new points
+  multivariate: true
+pruner: null          # e.g. {_target_: optuna.pruners.MedianPruner, n_startup_trials: 5, n_warmup_steps: 20}
+pruning:              # the intermediate value a pruner sees: a metrics.csv column each iteration
+  metric: episode/return
+  direction: maximize
+objective:            # multilift/tune/objective.py
+  scenario: random_goals  # conf/scenario/ under `eval`; null: the run's held-out goals (summary.json)
+  eval: gazebo_like
+  repetitions: 16
+  seed: 0
+  metrics:
+    eval/pos_rmse_m: minimize
+    eval/att_rmse_deg: minimize
+    eval/crashed: minimize
+  weights:            # null: multi-objective (one per metric); else one weighted score, minimised
+    eval/pos_rmse_m: 1.0
+    eval/att_rmse_deg: 0.0333   # 30 deg weighs like 1 m
+    eval/crashed: 2.0           # crash rate
+compilation_cache: ${hydra.sweep.dir}/jax_cache  # programs the samples do not change compile once
+params: {}            # key -> {low, high[, log, step, type: int]} or {choices: [...]}

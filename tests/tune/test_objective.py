@@ -1,0 +1,52 @@
+"""Objectives: directions, weighted scores, and refusal of missing or non-finite metrics."""
+
+import math
+
+import pytest
+
+from multilift.tune.objective import Objective
+
+METRICS = {"eval/pos_rmse_m": 0.4, "eval/att_rmse_deg": 15.0, "eval/survival": 0.75}
+
+
+def test_multi_objective_keeps_each_metric_and_direction():
+    o = Objective(metrics={"eval/pos_rmse_m": "minimize", "eval/survival": "maximize"})
+    assert o.names == ["eval/pos_rmse_m", "eval/survival"]
+    assert o.directions == ["minimize", "maximize"]
+    assert o.values(METRICS) == [0.4, 0.75]
+
+
+def test_weighted_score_is_minimised_with_maximised_metrics_negated():
+    o = Objective(metrics={"eval/pos_rmse_m": "minimize", "eval/att_rmse_deg": "minimize",
+                           "eval/survival": "maximize"},
+                  weights={"eval/pos_rmse_m": 1.0, "eval/att_rmse_deg": 0.02,
+                           "eval/survival": 2.0})
+    assert o.names == ["score"] and o.directions == ["minimize"]
+    assert o.values(METRICS) == [pytest.approx(0.4 + 0.3 - 1.5)]
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf])
+def test_non_finite_metric_fails_the_trial(value):
+    o = Objective(metrics={"eval/pos_rmse_m": "minimize"})
+    with pytest.raises(ValueError, match="not finite"):
+        o.values({"eval/pos_rmse_m": value})
+
+
+def test_missing_metric_is_named():
+    o = Objective(metrics={"eval/oscillation_m": "minimize"})
+    with pytest.raises(ValueError, match=r"reported no \['eval/oscillation_m'\]"):
+        o.values(METRICS)
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"metrics": {}}, "objective.metrics is empty"),
+    ({"metrics": {"eval/pos_rmse": "minimize"}}, "objective metric 'eval/pos_rmse' is unknown"),
+    ({"metrics": {"eval/pos_rmse_m": "lower"}}, "objective.metrics.eval/pos_rmse_m='lower'"),
+    ({"metrics": {"eval/pos_rmse_m": "minimize"}, "weights": {"eval/survival": 1.0}},
+     "not in both"),
+    ({"metrics": {"eval/pos_rmse_m": "minimize"}, "repetitions": 0},
+     "objective.repetitions=0"),
+])
+def test_bad_objective_config_names_the_key(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        Objective(**kwargs)
