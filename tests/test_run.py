@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
 from multilift.run import CONF_DIR, configure, run
 
@@ -53,9 +54,12 @@ def test_every_config_group_option_composes(tmp_path):
             with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
                 cfg = compose(config_name="evaluate", overrides=[f"{group}={option}", "run=x"])
             assert cfg[group] is not None
+    defaults = OmegaConf.to_container(OmegaConf.load(Path(CONF_DIR) / "config.yaml").defaults)
+    primary = {next(iter(d)) for d in defaults if isinstance(d, dict)}
     for group, options in groups.items():
+        add = "" if group in primary else "+"  # e.g. +tune=<study>, +experiment=<name>
         for option in options:
-            cfg, _, env_cfg, _ = configure(_compose(TINY + [f"{group}={option}"]), tmp_path)
+            cfg, _, env_cfg, _ = configure(_compose(TINY + [f"{add}{group}={option}"]), tmp_path)
             assert cfg is not None and env_cfg.team.num_mavs >= 2
 
 

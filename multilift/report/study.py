@@ -81,9 +81,11 @@ def importances(study: optuna.Study, objective: list[str]) -> pd.DataFrame | Non
         return None
     evaluator = optuna.importance.PedAnovaImportanceEvaluator()
     columns = {}
-    for i, name in enumerate(objective):
+    for i, (name, direction) in enumerate(zip(objective, study.directions, strict=True)):
+        # PED-ANOVA ranks what it takes to reach *low* targets: negate maximised objectives.
+        sign = 1.0 if direction == optuna.study.StudyDirection.MINIMIZE else -1.0
         columns[name] = optuna.importance.get_param_importances(
-            study, evaluator=evaluator, target=lambda t, i=i: t.values[i])
+            study, evaluator=evaluator, target=lambda t, i=i, sign=sign: sign * t.values[i])
     return pd.DataFrame(columns).rename_axis("param")
 
 
