@@ -16,3 +16,6 @@ hydra:
       train.lr_critic: {low: 1.0e-5, high: 2.0e-3, log: true}    # 1e-4
       train.clip_ratio: {low: 0.05, high: 0.3}                   # 0.1
       train.entropy_coef: {low: 1.0e-5, high: 1.0e-2, log: true} # 1e-3
+    enqueue:  # the paper's values first
+      - {train.lr_actor: 5.0e-4, train.lr_critic: 1.0e-4, train.clip_ratio: 0.1,
+         train.entropy_coef: 1.0e-3}

@@ -25,3 +25,7 @@ hydra:
       reward.act_scale: {low: 0.05, high: 2.0, log: true}       # l7 (0.5)
       reward.br_scale: {low: 0.05, high: 2.0, log: true}        # l8 (0.5)
       reward.thrust_scale: {low: 0.05, high: 2.0, log: true}    # l9 (0.5)
+    enqueue:  # the paper's weights first: the baseline every sampled set is compared with
+      - {reward.pos_scale: 1.5, reward.pos_sharpness: 1.5, reward.ori_scale: 1.5,
+         reward.ori_sharpness: 1.5, reward.down_scale: 0.5, reward.down_sharpness: 3.0,
+         reward.act_scale: 0.5, reward.br_scale: 0.5, reward.thrust_scale: 0.5}

@@ -49,7 +49,7 @@ class OptunaSweeper(Sweeper):
     def __init__(self, study_name: str, storage: str | None, n_trials: int,
                  timeout_s: float | None, heartbeat_s: int | None, sampler, pruner,
                  pruning: DictConfig, objective: DictConfig, params: DictConfig,
-                 compilation_cache: str | None = None):
+                 enqueue: list | None = None, compilation_cache: str | None = None):
         super().__init__()
         if int(n_trials) < 1:
             raise ValueError(f"hydra.sweeper.n_trials={n_trials} must be >= 1")
@@ -63,6 +63,11 @@ class OptunaSweeper(Sweeper):
             raise ValueError("hydra.sweeper.pruner needs a single objective (Optuna cannot prune "
                              "multi-objective studies): set objective.weights or pruner=null")
         self.pruning = _plain(pruning)
+        self.enqueue = OmegaConf.to_container(enqueue, resolve=True) if enqueue else []
+        for point in self.enqueue:
+            unknown = sorted(set(point) - set(self.space.distributions))
+            if unknown:
+                raise ValueError(f"hydra.sweeper.enqueue: {unknown} not in hydra.sweeper.params")
         self.compilation_cache = compilation_cache
         self.arguments: list[str] = []
 
@@ -105,6 +110,9 @@ class OptunaSweeper(Sweeper):
         pruner = instantiate(self.pruner_cfg) if self.pruner_cfg is not None else None
         study = open_study(self.study_name, storage, self.objective.directions, pruner=pruner)
         study.sampler = self._sampler(len(study.trials)) or study.sampler
+        if not study.trials:
+            for point in self.enqueue:  # e.g. the paper's values as the study's first trial
+                study.enqueue_trial(point)
         write_study_file(study_dir, self.study_name, self.storage, self.objective.names,
                          self.objective.directions, self.arguments)
         remaining = self.n_trials - len(study.trials)

@@ -36,6 +36,8 @@ def test_raising_trials_fail_and_the_study_goes_on_then_resumes(tmp_path):
     sweep(tmp_path, *args, "hydra.sweeper.n_trials=3")
     study = load(tmp_path)
     assert [t.state for t in study.trials] == [optuna.trial.TrialState.FAIL] * 3
+    assert study.trials[0].params == {"train.lr_actor": 5e-4, "train.lr_critic": 1e-4,
+                                      "train.clip_ratio": 0.1, "train.entropy_coef": 1e-3}
     assert all("train.minibatches=5" in t.user_attrs["error"] for t in study.trials)
     assert [t.user_attrs["run_dir"] for t in study.trials] == [
         str(tmp_path / f"trial_{i}") for i in range(3)]

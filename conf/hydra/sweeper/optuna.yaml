@@ -30,3 +30,4 @@ objective:            # multilift/tune/objective.py
     eval/crashed: 2.0           # crash rate
 compilation_cache: ${hydra.sweep.dir}/jax_cache  # programs the samples do not change compile once
 params: {}            # key -> {low, high[, log, step, type: int]} or {choices: [...]}
+enqueue: []           # points ({key: value}) a new study tries first, e.g. the paper's values
