@@ -110,14 +110,15 @@ class OptunaSweeper(Sweeper):
         pruner = instantiate(self.pruner_cfg) if self.pruner_cfg is not None else None
         study = open_study(self.study_name, storage, self.objective.directions, pruner=pruner)
         study.sampler = self._sampler(len(study.trials)) or study.sampler
+        remaining = self.n_trials - len(study.trials)
         if not study.trials:
             for point in self.enqueue:  # e.g. the paper's values as the study's first trial
                 study.enqueue_trial(point)
         write_study_file(study_dir, self.study_name, self.storage, self.objective.names,
                          self.objective.directions, self.arguments)
-        remaining = self.n_trials - len(study.trials)
-        log.info(f"Optuna study {self.study_name!r} at {url}: {len(study.trials)} trial(s) "
-                 f"so far, {max(remaining, 0)} to go (n_trials={self.n_trials})")
+        log.info(f"Optuna study {self.study_name!r} at {url}: "
+                 f"{self.n_trials - remaining} trial(s) so far, {max(remaining, 0)} to go "
+                 f"(n_trials={self.n_trials})")
         if remaining > 0:
             counted = optuna.study.MaxTrialsCallback(self.n_trials, states=None)
             study.optimize(self._trial, n_trials=remaining, timeout=self.timeout_s,
