@@ -62,7 +62,7 @@ class OptunaSweeper(Sweeper):
         if pruner is not None and len(self.objective.directions) > 1:
             raise ValueError("hydra.sweeper.pruner needs a single objective (Optuna cannot prune "
                              "multi-objective studies): set objective.weights or pruner=null")
-        self.pruning = _plain(pruning)
+        self.pruning = _plain(pruning)  # pruning and compilation_cache act in the jobs (trial.py)
         self.enqueue = OmegaConf.to_container(enqueue, resolve=True) if enqueue else []
         for point in self.enqueue:
             unknown = sorted(set(point) - set(self.space.distributions))
