@@ -59,7 +59,7 @@ def test_bad_search_space_fails_before_any_trial(tmp_path):
 @pytest.mark.slow
 def test_reward_weight_study_trains_reaches_the_reward_resumes_and_reports(tmp_path):
     """3 tiny trials, then a 4th on rerun; each trial's env reward used its sampled weights."""
-    from multilift.report.__main__ import main as report_main
+    from multilift.report.study import study_report
 
     args = ["+tune=reward_weights", *TINY, *HELD_OUT]
     sweep(tmp_path, *args, "hydra.sweeper.n_trials=3", timeout=3000)
@@ -78,6 +78,7 @@ def test_reward_weight_study_trains_reaches_the_reward_resumes_and_reports(tmp_p
         assert ((rates > 0.0) & (rates <= 1.0 + 1e-5)).all()
         summary = json.loads((run_dir / "summary.json").read_text())
         assert t.values == [summary["eval/final_pos_err_m"], summary["eval/survival"]]
-    report_main([str(tmp_path)])
+    study_report(tmp_path, tmp_path / "experiment")
+    assert (tmp_path / "experiment" / "tuned_reward_weights.yaml").exists()
     assert (tmp_path / "report" / "history.png").stat().st_size > 1000
     assert (tmp_path / "report" / "importance.png").stat().st_size > 1000
