@@ -19,6 +19,7 @@ episode_s: 20.0
 evaluation:
   episodes: 32        # held-out goals scored after training (noise-free)
   seed: 1000003       # never used for training
+  every: 0            # also score every this many iterations (metrics.csv eval/...); 0: final only
 
 hydra:
   run:

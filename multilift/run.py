@@ -19,7 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
-from multilift.train.config import TrainConfig
+from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 
@@ -90,12 +90,18 @@ def _git_revision() -> str:
         return "unknown"
 
 
-def _record_run(run_dir: Path, cfg: DictConfig) -> None:
+def _record_run(run_dir: Path, cfg: DictConfig, resumed: bool = False) -> None:
+    """config.yaml, command.txt and git_revision.txt; a resume appends its command and revision."""
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    saved = OmegaConf.to_container(cfg, resolve=True)
+    saved.pop("resume", None)
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(saved)))
+    mode = "a" if resumed else "w"
     command = " ".join(["python -m multilift.run", *sys.argv[1:]])
-    (run_dir / "command.txt").write_text(command + "\n")
-    (run_dir / "git_revision.txt").write_text(_git_revision() + "\n")
+    with (run_dir / "command.txt").open(mode) as f:
+        f.write(command + "\n")
+    with (run_dir / "git_revision.txt").open(mode) as f:
+        f.write(_git_revision() + "\n")
 
 
 def _summary_line(summary: dict, untrained: dict) -> str:
@@ -110,8 +116,27 @@ def _summary_line(summary: dict, untrained: dict) -> str:
     )
 
 
-def configure(cfg: DictConfig, run_dir: Path):
-    """Resolve resume, build and validate the typed configs: (cfg, run_dir, env_cfg, train_cfg)."""
+# Keys a resumed run may change on the command line (budget, bookkeeping, evaluation).
+RESUME_OVERRIDABLE = tuple(f"train.{k}" for k in RUN_ONLY_FIELDS) + ("evaluation.",)
+
+
+def _resume_overrides(cfg: DictConfig, overrides: list[str]) -> dict:
+    """{key: value} of the command-line overrides a resume may apply; others are refused."""
+    keys = [o.split("=", 1)[0].lstrip("+~") for o in overrides]
+    keys = [k for k in keys if k not in ("resume",) and not k.startswith("hydra.")]
+    refused = [k for k in keys if not k.startswith(RESUME_OVERRIDABLE)]
+    if refused:
+        raise ValueError(f"resume: {refused} cannot change in a resumed run (its saved "
+                         f"config.yaml holds them); allowed: {list(RESUME_OVERRIDABLE)}")
+    return {k: OmegaConf.select(cfg, k) for k in keys}
+
+
+def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None):
+    """Resolve resume, build and validate the typed configs: (cfg, run_dir, env_cfg, train_cfg).
+
+    On resume the saved config.yaml is used; `overrides` (the command line's) may extend the
+    budget or change bookkeeping keys (RESUME_OVERRIDABLE), nothing that changes the run.
+    """
     import jax
 
     resume = cfg.get("resume")
@@ -120,12 +145,19 @@ def configure(cfg: DictConfig, run_dir: Path):
         saved = run_dir / "config.yaml"
         if not saved.exists():
             raise ValueError(f"resume={resume!r} is not a run folder (no config.yaml)")
+        changes = _resume_overrides(cfg, list(overrides or []))
         cfg = OmegaConf.merge(OmegaConf.load(saved), {"resume": str(run_dir)})
-        print(f"[multilift] resuming {run_dir} with its saved config", flush=True)
+        for key, value in changes.items():
+            OmegaConf.update(cfg, key, value, force_add=True)
+        print(f"[multilift] resuming {run_dir} with its saved config"
+              + (f", changing {changes}" if changes else ""), flush=True)
     env_cfg = env_config_from(cfg)
     train_cfg = train_config_from(cfg, jax.devices()[0].platform != "cpu")
     if int(cfg.evaluation.episodes) < 1:
         raise ValueError(f"evaluation.episodes={cfg.evaluation.episodes} must be >= 1")
+    if int(cfg.evaluation.get("every", 0)) < 0:
+        raise ValueError(f"evaluation.every={cfg.evaluation.every} must be >= 0 (iterations; "
+                         "0 scores the final policy only)")
     num_agents = env_cfg.team.num_mavs
     train_cfg.check_layout(num_agents, train_cfg.num_devices or jax.local_device_count())
     return cfg, run_dir, env_cfg, train_cfg
@@ -144,8 +176,7 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg) -> dict:
 
     resume = cfg.get("resume")
     env = MultiLiftEnv(env_cfg)
-    if not resume:
-        _record_run(run_dir, cfg)
+    _record_run(run_dir, cfg, resumed=bool(resume))
     ev = cfg.evaluation
     algo = MAPPO(TrainingEnv(env, env_cfg.episode_steps), train_cfg)
     blank = make_policy_fn(algo.actor_spec, algo.actor.init(jax.random.PRNGKey(train_cfg.seed)),
@@ -155,6 +186,7 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg) -> dict:
     summary = train(
         TrainingEnv(env, env_cfg.episode_steps), train_cfg, run_dir, resume=bool(resume),
         eval_fn=lambda policy: evaluate_policy(env, policy, ev.episodes, ev.seed),
+        eval_every=int(ev.get("every", 0)),
     )
     print(_summary_line(summary, untrained), flush=True)
     return summary
@@ -165,7 +197,9 @@ def main(cfg: DictConfig) -> None:
     """Hydra entry; configuration errors exit with the message, not a traceback."""
     logging.getLogger("absl").setLevel(logging.WARNING)
     try:
-        configured = configure(cfg, Path(HydraConfig.get().runtime.output_dir))
+        hydra_cfg = HydraConfig.get()
+        configured = configure(cfg, Path(hydra_cfg.runtime.output_dir),
+                               list(hydra_cfg.overrides.task))
     except ValueError as err:
         sys.exit(f"[multilift] configuration error: {err}")
     run(*configured)

@@ -1,5 +1,6 @@
 """End-to-end: the Hydra entry point composes the real configs, trains, evaluates, records."""
 
+import csv
 import json
 import subprocess
 import sys
@@ -8,6 +9,7 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
+from multilift.eval import episodes
 from multilift.run import CONF_DIR, configure, run
 
 TINY = ["train=tiny", "evaluation.episodes=2", "episode_s=0.2"]
@@ -29,6 +31,7 @@ def _compose(overrides):
         (["reward.pos_scale=-1"], "reward.pos_scale"),
         (["sampling.goal_z_m=[2,1]"], "sampling.goal_z_m"),
         (["evaluation.episodes=0"], "evaluation.episodes=0"),
+        (["evaluation.every=-1"], "evaluation.every=-1"),
         (["history=0"], "history=0"),
     ],
 )
@@ -60,8 +63,16 @@ def test_every_config_group_option_composes(tmp_path):
 
 
 def test_default_entry_point_end_to_end(tmp_path):
-    cfg, run_dir, env_cfg, train_cfg = configure(_compose(TINY), tmp_path / "run")
+    cfg, run_dir, env_cfg, train_cfg = configure(_compose(TINY + ["evaluation.every=1"]),
+                                                 tmp_path / "run")
+    compiles = episodes._compiled_rollout.cache_info().misses
     summary = run(cfg, run_dir, env_cfg, train_cfg)
+    # Untrained, periodic (iteration 1 of 2) and final evaluations share one compiled rollout.
+    assert episodes._compiled_rollout.cache_info().misses == compiles + 1
+    with (run_dir / "metrics.csv").open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [bool(r["eval/return"]) for r in rows] == [True, False]
+    assert 0.0 <= float(rows[0]["eval/survival"]) <= 1.0
     for name in ("config.yaml", "command.txt", "git_revision.txt", "metrics.csv",
                  "summary.json", "untrained_eval.json", "policy/network.json"):
         assert (run_dir / name).exists(), name
@@ -73,6 +84,22 @@ def test_default_entry_point_end_to_end(tmp_path):
         assert name in header
     saved = json.loads((run_dir / "summary.json").read_text())
     assert saved["eval/return"] == summary["eval/return"]
+
+    _resume_with_a_larger_budget(run_dir, train_cfg.steps_per_iteration)
+
+
+def _resume_with_a_larger_budget(run_dir, steps_per_iteration):
+    """A finished run continues for one more iteration when its budget grows on resume."""
+    extend = [f"resume={run_dir}", f"train.total_env_steps={3 * steps_per_iteration}"]
+    cfg, same_dir, env_cfg, train_cfg = configure(_compose(extend), Path("unused"), extend)
+    assert same_dir == run_dir and train_cfg.total_env_steps == 3 * steps_per_iteration
+    run(cfg, same_dir, env_cfg, train_cfg)
+    with (run_dir / "metrics.csv").open(newline="") as f:
+        assert [int(r["charts/iteration"]) for r in csv.DictReader(f)] == [1, 2, 3]
+    assert len((run_dir / "command.txt").read_text().splitlines()) == 2
+    refused = [f"resume={run_dir}", "team.num_mavs=4"]
+    with pytest.raises(ValueError, match="team.num_mavs"):
+        configure(_compose(refused), Path("unused"), refused)
 
 
 def test_cli_rejects_bad_key_without_traceback(tmp_path):

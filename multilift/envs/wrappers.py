@@ -18,6 +18,8 @@ import jax
 import jax.numpy as jnp
 from brax.envs.base import Env, State
 
+RESET_SLICE_DIVISOR = 32  # at most batch // this many envs restart on a step without a full reset
+
 
 def _where_done(done: jax.Array, new: Any, old: Any) -> Any:
     """Select `new` where done, leaf by leaf; done [B] broadcasts over trailing axes."""
@@ -57,7 +59,8 @@ class TrainingEnv:
         )
         return state.replace(info=info)
 
-    def _step_one(self, state: State, action: jax.Array) -> State:
+    def _advance(self, state: State, action: jax.Array) -> State:
+        """One env step with episode bookkeeping; no reset yet."""
         nstate = self.env.step(state, action)
         steps = state.info["steps"] + 1.0
         timed_out = (steps >= self.episode_steps).astype(jnp.float32)
@@ -73,21 +76,44 @@ class TrainingEnv:
             episode_return=ret,
             episode_length=steps,
         )
-        nstate = nstate.replace(done=done, info=info)
-        fresh = self._reset_one(state.info["reset_key"])
-        fresh.info.update(
-            truncation=info["truncation"],
-            last_obs=nstate.obs,
-            episode_return=ret,
-            episode_length=steps,
-        )
-        fresh = fresh.replace(done=done, reward=nstate.reward, metrics=nstate.metrics)
-        return _where_done(done, fresh, nstate)
+        return nstate.replace(done=done, info=info)
+
+    @staticmethod
+    def _restart(fresh: State, ended: State) -> State:
+        """A fresh episode's state that still reports the step that ended the last one."""
+        info = dict(fresh.info)
+        info.update({k: ended.info[k] for k in
+                     ("truncation", "last_obs", "episode_return", "episode_length")})
+        return fresh.replace(info=info, done=ended.done, reward=ended.reward,
+                             metrics=ended.metrics)
+
+    def _fresh(self, keys: jax.Array, ended: State) -> State:
+        return jax.vmap(self._restart)(jax.vmap(self._reset_one)(keys), ended)
 
     def reset(self, keys: jax.Array) -> State:
         """keys [B, 2] -> batched State."""
         return jax.vmap(self._reset_one)(keys)
 
     def step(self, state: State, action: jax.Array) -> State:
-        """state (batched), action [B, N, A] in [-1, 1] -> next batched State."""
-        return jax.vmap(self._step_one)(state, action)
+        """state (batched), action [B, N, A] in [-1, 1] -> next batched State.
+
+        Ended episodes restart from a fresh reset drawn from their own reset key. Only few envs
+        end on any one step, so resets are computed for a slice of at most B // 32 of them
+        (gathered, reset, scattered back); a step where more end resets the whole batch. Both
+        paths give identical states: the reset of an env depends on its key alone.
+        """
+        nstate = jax.vmap(self._advance)(state, action)
+        done, keys = nstate.done, state.info["reset_key"]
+        width = max(1, done.shape[0] // RESET_SLICE_DIVISOR)
+
+        def whole(_):
+            return _where_done(done, self._fresh(keys, nstate), nstate)
+
+        def sliced(_):
+            idx = jnp.nonzero(done > 0, size=width, fill_value=0)[0]
+            ended = jax.tree_util.tree_map(lambda x: x[idx], nstate)
+            picked = _where_done(done[idx], self._fresh(keys[idx], ended), ended)
+            # Padding repeats index 0 with its own (reset or kept) state: duplicates agree.
+            return jax.tree_util.tree_map(lambda x, y: x.at[idx].set(y), nstate, picked)
+
+        return jax.lax.cond(jnp.sum(done > 0) > width, whole, sliced, None)

@@ -5,6 +5,7 @@ replaces the env's goal at every step (scenarios). A crashed episode freezes at 
 its `alive` flag drops to 0 from there on.
 """
 
+import functools
 from collections.abc import Callable
 
 import jax
@@ -14,6 +15,7 @@ import numpy as np
 from multilift.control.rotor import rotor_thrusts
 from multilift.eval.metrics import summarize_episodes
 from multilift.sim.rotations import quat_angle
+from multilift.train.networks import Policy
 
 
 def _record(env, s, alive, wind) -> dict:
@@ -32,29 +34,28 @@ def _record(env, s, alive, wind) -> dict:
     }
 
 
-def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = None,
-            record: bool = True, override: Callable | None = None):
-    """Run len(keys) episodes in parallel for `steps` policy steps.
+def _as_pure(policy: Callable) -> tuple[Callable, object]:
+    """(apply(params, obs), params) of a Policy; a plain callable gets params None."""
+    if isinstance(policy, Policy):
+        return policy.apply, policy.params
+    return (lambda _, obs: policy(obs)), None
 
-    Args:
-      keys: [R, 2] reset keys; goal_ref: optional {"pos": [T, 3], "quat": [T, 4]};
-      override: optional (state, t, actions [N, A]) -> actions, e.g. a model-based agent.
-    Returns:
-      (final states, per-step series dict of [R, T, ...] arrays or None, returns [R]).
-    """
+
+@functools.lru_cache(maxsize=8)
+def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
+                      override: Callable | None, with_reference: bool) -> Callable:
+    """jit(vmap) of one episode: (params, goal_ref, keys [R, 2]) -> (final, series, returns)."""
     mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
-    if goal_ref is not None:
-        goal_ref = jax.tree_util.tree_map(jnp.asarray, goal_ref)
 
-    def one(key):
+    def one(params, goal_ref, key):
         state = env.reset(key)
 
         def policy_step(carry, t):
             s, alive, ret = carry
-            if goal_ref is not None:
+            if with_reference:
                 s = s.replace(info={**s.info, "goal": {"pos": goal_ref["pos"][t],
                                                        "quat": goal_ref["quat"][t]}})
-            action = policy(s.obs["actor"])
+            action = apply(params, s.obs["actor"])
             if override is not None:
                 action = override(s, t, action)
             nxt = env.step(s, action)
@@ -69,7 +70,26 @@ def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = Non
         )
         return state, series, ret
 
-    final, series, returns = jax.jit(jax.vmap(one))(keys)
+    return jax.jit(jax.vmap(one, in_axes=(None, None, 0)))
+
+
+def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = None,
+            record: bool = True, override: Callable | None = None):
+    """Run len(keys) episodes in parallel for `steps` policy steps.
+
+    Args:
+      policy: a `Policy` (its weights are arguments of the compiled program, which is reused
+        across calls) or any callable obs_actor [N, Da] -> action [N, A];
+      keys: [R, 2] reset keys; goal_ref: optional {"pos": [T, 3], "quat": [T, 4]};
+      override: optional (state, t, actions [N, A]) -> actions, e.g. a model-based agent.
+    Returns:
+      (final states, per-step series dict of [R, T, ...] arrays or None, returns [R]).
+    """
+    if goal_ref is not None:
+        goal_ref = jax.tree_util.tree_map(jnp.asarray, goal_ref)
+    apply, params = _as_pure(policy)
+    run = _compiled_rollout(env, apply, int(steps), record, override, goal_ref is not None)
+    final, series, returns = run(params, goal_ref, keys)
     if series is not None:
         series = {k: np.asarray(v) for k, v in series.items()}
     return final, series, np.asarray(returns)

@@ -78,6 +78,11 @@ class MetricsLogger:
             extra = sorted(k for k in metrics if k not in FIXED_METRICS)
             self.columns = [k for k in FIXED_METRICS if k in metrics] + extra
             self._rewrite([])
+        elif set(metrics) - set(self.columns):  # e.g. the first periodic evaluation: widen
+            with self.path.open(newline="") as f:
+                rows = list(csv.DictReader(f))
+            self.columns += sorted(set(metrics) - set(self.columns))
+            self._rewrite(rows)
         with self.path.open("a", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=self.columns, extrasaction="ignore")
             writer.writerow({k: _format(metrics.get(k)) for k in self.columns})

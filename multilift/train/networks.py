@@ -5,6 +5,7 @@ observations give one output per agent from shared parameters.
 """
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -121,17 +122,43 @@ def normalize(x: jax.Array, mean: jax.Array, std: jax.Array, clip: float) -> jax
     return jnp.clip((x - mean) / std, -clip, clip)
 
 
-def make_policy_fn(spec: ActorSpec, params: Params, obs_mean: jax.Array,
-                   obs_std: jax.Array) -> Callable[[jax.Array], jax.Array]:
-    """Deterministic policy: obs_actor [..., N, Da] -> action [..., N, A] in [-1, 1]."""
+@dataclass(frozen=True, eq=False)
+class Policy:
+    """A deterministic controller as a pure function and its weights: `policy(obs)` is
+    `apply(params, obs)`. Rollouts take `params` as an argument, so one compiled program serves
+    every set of weights of the same network (untrained, periodic and final evaluations)."""
+
+    apply: Callable[[Params, jax.Array], jax.Array]
+    params: Params
+
+    def __call__(self, obs: jax.Array) -> jax.Array:
+        return self.apply(self.params, jnp.asarray(obs, jnp.float32))
+
+
+@functools.cache
+def _deterministic_apply(spec: ActorSpec) -> Callable[[Params, jax.Array], jax.Array]:
+    """One jitted `(weights, obs) -> mean action` per network spec."""
     actor = make_actor(spec)
 
     @jax.jit
-    def policy(params, obs_mean, obs_std, obs):
+    def apply(weights, obs):
+        params, obs_mean, obs_std = weights
         if spec.normalize_observations:
             obs = normalize(obs, obs_mean, obs_std, spec.obs_clip)
         mean, _ = actor.apply(params, obs)
         return jnp.clip(mean, -1.0, 1.0)
 
-    # Weights are passed as arguments, not closed over, so they are not baked into the program.
-    return lambda obs: policy(params, obs_mean, obs_std, jnp.asarray(obs, jnp.float32))
+    return apply
+
+
+def make_policy_fn(spec: ActorSpec, params: Params, obs_mean: jax.Array,
+                   obs_std: jax.Array) -> Policy:
+    """Deterministic policy: obs_actor [..., N, Da] -> action [..., N, A] in [-1, 1].
+
+    Scalar statistics broadcast to the observation size, so an untrained policy (mean 0, std 1)
+    and a trained one share one compiled rollout.
+    """
+    def stat(x):
+        return jnp.broadcast_to(jnp.asarray(x, jnp.float32), (spec.obs_size,))
+
+    return Policy(_deterministic_apply(spec), (params, stat(obs_mean), stat(obs_std)))

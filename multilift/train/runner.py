@@ -86,8 +86,17 @@ class Runner:
         self.start = int(jax.device_get(self.state.iteration))
         (self.run_dir / CONFIG_FILE).write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
 
-    def learn(self, progress: bool) -> float:
-        """Run the remaining iterations; returns this session's wall time in seconds."""
+    def policy(self):
+        """The current deterministic policy (a `Policy`)."""
+        return make_policy_fn(self.algo.actor_spec, *self.algo.policy_arrays(self.state))
+
+    def learn(self, progress: bool, eval_fn: Callable | None = None, eval_every: int = 0) -> float:
+        """Run the remaining iterations; returns this session's wall time in seconds.
+
+        With eval_fn and eval_every > 0, every eval_every-th iteration (but the last, which
+        export scores) also logs eval_fn(policy) in its metrics row; its time is excluded from
+        the wall time, so time-to-target reads off `charts/wall_time_s` of training alone.
+        """
         cfg, last = self.cfg, self.cfg.num_iterations
         log = MetricsLogger(self.run_dir, last * cfg.steps_per_iteration,
                             resume_from=self.start if self.resumed else None, progress=progress)
@@ -102,6 +111,11 @@ class Runner:
                 sps = cfg.steps_per_iteration / (now - tick)
                 wall = self.wall_before + now - begin
                 row = _host_metrics(metrics, iteration, env_steps, sps, wall)
+                if eval_fn is not None and eval_every and iteration % eval_every == 0 \
+                        and iteration != last:
+                    paused = time.perf_counter()
+                    row.update(eval_fn(self.policy()))
+                    begin += time.perf_counter() - paused
                 if iteration % cfg.log_every == 0 or iteration == last:
                     log.log(row)
                 log.progress(env_steps, sps, row[names.EPISODE_RETURN])
@@ -137,15 +151,16 @@ class Runner:
             "sps": trained / session_s if trained else None,
         }
         if eval_fn is not None:
-            policy = make_policy_fn(self.algo.actor_spec, params, obs_mean, obs_std)
-            summary.update(eval_fn(policy))
+            summary.update(eval_fn(make_policy_fn(self.algo.actor_spec, params, obs_mean,
+                                                  obs_std)))
         text = json.dumps(summary, indent=2, default=float) + "\n"
         (self.run_dir / SUMMARY_FILE).write_text(text)
         return summary
 
 
 def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = False,
-          progress: bool = True, eval_fn: Callable[[Callable], dict] | None = None) -> dict:
+          progress: bool = True, eval_fn: Callable[[Callable], dict] | None = None,
+          eval_every: int = 0) -> dict:
     """Train MAPPO on a TrainingEnv; write metrics, checkpoints, policy and summary to run_dir.
 
     Args:
@@ -157,6 +172,8 @@ def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = Fa
       progress: show a tqdm bar.
       eval_fn: optional callable(policy_fn) -> dict, run on the final policy; merged into the
         summary. policy_fn maps obs_actor [..., N, Da] to deterministic actions [..., N, A].
+      eval_every: also score the policy with eval_fn every this many iterations (0: final
+        only); the results land in metrics.csv as extra columns of those rows.
 
     Returns:
       The summary dict (also written to run_dir/summary.json).
@@ -165,5 +182,5 @@ def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = Fa
       TrainingDiverged: a NaN/inf appeared; the newest checkpoint is the last finite state.
     """
     runner = Runner(env, cfg, run_dir, resume)
-    session_s = runner.learn(progress)
+    session_s = runner.learn(progress, eval_fn, eval_every)
     return runner.export(session_s, eval_fn)
