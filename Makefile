@@ -21,6 +21,8 @@ test-all: install-dev
 
 bench: install
 	$(PY) -m multilift.bench
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 XLA_FLAGS=--xla_cpu_multi_thread_eigen=false \
+		taskset -c 0 $(PY) -m multilift.export.compute
 
 report: install
 	$(PY) -m multilift.report

@@ -1,10 +1,12 @@
 # python -m multilift.eval run=<run or policy folder> scenario=<name> eval=<preset> repetitions=R seed=S
+# controller=geometric: the centralized baseline on the same plant (run= optional, the task only)
 defaults:
+  - controller: policy
   - eval: clean
   - scenario: random_goals
   - _self_
 
-run: ???
+run: ???             # required for controller=policy
 repetitions: 10
 seed: 0
 out: null            # default: <run>/eval/<scenario>

@@ -17,6 +17,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from multilift.baselines.config import GeometricGains
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
 from multilift.train.config import TrainConfig
@@ -40,6 +41,8 @@ def register_schemas() -> None:
     pert = {k: v for k, v in _defaults(Perturbations()).items()
             if k not in ("failed_mav", "failure_time_s")}  # scenarios own the failure
     cs.store(group="eval", name="base", node=pert)
+    cs.store(group="controller", name="geometric_base",
+             node={"name": "geometric", **_defaults(GeometricGains())})
 
 
 register_schemas()

@@ -3,7 +3,9 @@
 Rebuilds the env from the folder's `config.yaml` and the policy from `policy/` (or the folder
 itself), applies the scenario and the perturbation preset (`conf/scenario/`, `conf/eval/`), and
 writes `eval/<scenario>/` (or `out=`): metrics.csv, summary.json, timeseries.png and one MCAP
-file per repetition.
+file per repetition. `controller=geometric` scores the centralized baseline instead, on the same
+plant (`run=` then only supplies the task; default the paper task; output
+`runs/geometric/<scenario>` unless `out=`).
 """
 
 import dataclasses
@@ -23,17 +25,24 @@ def _compose(overrides: list[str]):
 
 
 def configure(overrides: list[str]):
-    """(cfg, policy folder, env config, Scenario); ValueError names a bad key."""
+    """(cfg, run folder or None, Controller, nominal task, eval env config, Scenario).
+
+    Raises ValueError naming a bad key."""
+    from multilift.envs import env_config
     from multilift.envs.config import Perturbations
+    from multilift.eval.controllers import make_controller
     from multilift.eval.harness import Scenario, scenario_env_config
     from multilift.run import env_config_from
 
     cfg = _compose(overrides)
-    if OmegaConf.is_missing(cfg, "run"):
+    folder = None if OmegaConf.is_missing(cfg, "run") else Path(cfg.run)
+    policy_dir = folder and (folder / "policy" if (folder / "policy" / "network.json").exists()
+                             else folder)
+    controller = make_controller(OmegaConf.to_container(cfg.controller, resolve=True), policy_dir)
+    if folder is None and controller.needs_run:
         raise ValueError("run=<run or policy folder> is required")
-    folder = Path(cfg.run)
-    policy_dir = folder / "policy" if (folder / "policy" / "network.json").exists() else folder
-    if not (policy_dir / "network.json").exists() or not (folder / "config.yaml").exists():
+    if folder is not None and (not (folder / "config.yaml").exists() or (
+            controller.needs_run and not (policy_dir / "network.json").exists())):
         raise ValueError(f"run={str(folder)!r} holds no config.yaml and policy/network.json")
     if int(cfg.repetitions) < 1:
         raise ValueError(f"repetitions={cfg.repetitions} must be >= 1")
@@ -45,15 +54,15 @@ def configure(overrides: list[str]):
     scenario = Scenario(**sc)
     pert = OmegaConf.to_container(cfg.eval, resolve=True)
     pert["wind_mean_m_s"] = tuple(pert["wind_mean_m_s"])
-    base = env_config_from(OmegaConf.load(folder / "config.yaml"))
-    env_cfg = scenario_env_config(base, scenario, Perturbations(**pert))
-    return cfg, folder, policy_dir, env_cfg, scenario
+    base = env_config_from(OmegaConf.load(folder / "config.yaml")) if folder else env_config()
+    env_cfg = scenario_env_config(controller.observe(base), scenario, Perturbations(**pert))
+    return cfg, folder, controller, base, env_cfg, scenario
 
 
 def main(argv: list[str] | None = None) -> dict:
     """Evaluate a saved policy on one scenario; returns the summary dict."""
     try:
-        cfg, folder, policy_dir, env_cfg, scenario = configure(
+        cfg, folder, controller, base, env_cfg, scenario = configure(
             sys.argv[1:] if argv is None else argv)
     except (ValueError, HydraException) as err:
         raise SystemExit(f"[multilift.eval] configuration error: {err}") from None
@@ -62,14 +71,16 @@ def main(argv: list[str] | None = None) -> dict:
     from multilift.envs.env import MultiLiftEnv
     from multilift.eval.harness import evaluate_scenario, write_results
     from multilift.hardware import hardware
-    from multilift.train.checkpoint import load_policy
 
     env = MultiLiftEnv(env_cfg)
-    policy = load_policy(policy_dir)
+    policy = controller.build(env, base)
     series, rows = evaluate_scenario(env, policy, scenario, int(cfg.repetitions), int(cfg.seed))
-    out = Path(cfg.out) if cfg.out else folder / "eval" / scenario.name
+    default_out = (folder / "eval" if controller.name == "policy"
+                   else Path("runs") / controller.name)
+    out = Path(cfg.out) if cfg.out else default_out / scenario.name
     preset = OmegaConf.to_container(cfg.eval, resolve=True)
     meta = {"run": str(folder), "repetitions": int(cfg.repetitions), "seed": int(cfg.seed),
+            "controller": OmegaConf.to_container(cfg.controller, resolve=True),
             "perturbations": preset, "hardware": hardware(), "jax": jax.__version__}
     summary = write_results(out, scenario, series, rows, meta, mcap=bool(cfg.mcap))
     shown = ("eval/pos_rmse_m", "eval/att_rmse_deg", "eval/final_pos_m", "eval/final_att_deg",

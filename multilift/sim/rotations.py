@@ -62,3 +62,36 @@ def vector_angle(u, v):
     """Angle (rad) between vectors [..., 3]."""
     cross = jnp.linalg.norm(jnp.cross(u, v), axis=-1)
     return jnp.arctan2(cross, jnp.sum(u * v, axis=-1))
+
+
+def mat_to_quat(rot):
+    """Unit quaternion [..., 4] (w >= 0) of a rotation matrix [..., 3, 3] (Shepperd's method).
+
+    Each of the four candidate formulas divides by the largest of (w, x, y, z), so the result
+    stays accurate at every angle, 180 deg included.
+    """
+    m = rot
+    tr = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    cands = jnp.stack([
+        jnp.stack([1 + tr, m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
+                   m[..., 1, 0] - m[..., 0, 1]], -1),
+        jnp.stack([m[..., 2, 1] - m[..., 1, 2], 1 + 2 * m[..., 0, 0] - tr,
+                   m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0]], -1),
+        jnp.stack([m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0],
+                   1 + 2 * m[..., 1, 1] - tr, m[..., 1, 2] + m[..., 2, 1]], -1),
+        jnp.stack([m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0],
+                   m[..., 1, 2] + m[..., 2, 1], 1 + 2 * m[..., 2, 2] - tr], -1),
+    ], -2)  # row k is 4 q_k * q: the best-conditioned row has the largest diagonal entry
+    diag = jnp.stack([1 + tr, 1 + 2 * m[..., 0, 0] - tr, 1 + 2 * m[..., 1, 1] - tr,
+                      1 + 2 * m[..., 2, 2] - tr], -1)
+    best = jnp.take_along_axis(cands, jnp.argmax(diag, -1)[..., None, None], -2)[..., 0, :]
+    q = best / jnp.linalg.norm(best, axis=-1, keepdims=True)
+    return q * jnp.where(q[..., :1] < 0, -1.0, 1.0)
+
+
+def rotation_vector(rot):
+    """Axis times angle [..., 3] (rad, angle in [0, pi]) of a rotation matrix [..., 3, 3]."""
+    q = mat_to_quat(rot)
+    sin_half = jnp.linalg.norm(q[..., 1:], axis=-1, keepdims=True)
+    angle = 2.0 * jnp.arctan2(sin_half, q[..., :1])
+    return q[..., 1:] * angle / jnp.maximum(sin_half, 1e-12)

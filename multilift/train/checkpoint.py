@@ -14,11 +14,10 @@ import numpy as np
 import orbax.checkpoint as ocp
 from flax import traverse_util
 
+from multilift.export.numpy_policy import NETWORK_FILE, WEIGHTS_FILE
+from multilift.export.numpy_policy import OBS_MEAN as _OBS_MEAN
+from multilift.export.numpy_policy import OBS_STD as _OBS_STD
 from multilift.train.networks import ActorSpec, make_policy_fn
-
-NETWORK_FILE = "network.json"
-WEIGHTS_FILE = "weights.npz"
-_OBS_MEAN, _OBS_STD = "obs_normalizer/mean", "obs_normalizer/std"
 
 
 def _non_empty(tree: Any) -> dict[str, Any]:

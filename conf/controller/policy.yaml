@@ -1,0 +1,2 @@
+# The saved policy of `run=` (default).
+name: policy

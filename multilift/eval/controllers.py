@@ -1,0 +1,58 @@
+"""What the harness can score, selected by `controller=<name>`: the saved policy of a run, or a
+model-based baseline. Each entry says how the controller must observe the task and builds
+`policy(obs_actor [N, Da]) -> action [N, A]` for the evaluation env; the plant, scenario and
+perturbations are the same for all.
+"""
+
+import dataclasses
+from collections.abc import Callable
+from pathlib import Path
+
+from multilift.envs.config import EnvConfig
+
+
+@dataclasses.dataclass(frozen=True)
+class Controller:
+    """A controller the harness runs: its observation needs and its constructor."""
+
+    name: str
+    observe: Callable[[EnvConfig], EnvConfig]  # the task as this controller observes it
+    build: Callable[..., Callable]  # (env, nominal EnvConfig) -> policy
+    needs_run: bool  # a saved policy folder is required (not only a task)
+
+
+def _policy(options: dict, policy_dir: Path | None) -> Controller:
+    def build(env, nominal):
+        from multilift.train.checkpoint import load_policy
+
+        return load_policy(policy_dir)
+
+    return Controller("policy", lambda cfg: cfg, build, needs_run=True)
+
+
+def _geometric(options: dict, policy_dir: Path | None) -> Controller:
+    from multilift.baselines.config import GeometricGains
+    from multilift.baselines.geometric import geometric_env_config, make_geometric_controller
+
+    allowed = sorted(f.name for f in dataclasses.fields(GeometricGains))
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValueError(f"unknown controller key(s) {unknown}; allowed: {allowed}")
+    gains = GeometricGains(**options)
+
+    def build(env, nominal):  # the model is the nominal team, not the scenario's plant
+        return make_geometric_controller(env, nominal.team, gains)
+
+    return Controller("geometric", geometric_env_config, build, needs_run=False)
+
+
+CONTROLLERS = {"policy": _policy, "geometric": _geometric}
+
+
+def make_controller(options: dict, policy_dir: Path | None) -> Controller:
+    """Controller from the `controller` config group ({"name": ..., **options})."""
+    options = dict(options)
+    name = options.pop("name", None)
+    if name not in CONTROLLERS:
+        raise ValueError(f"controller={name!r} is not one of {sorted(CONTROLLERS)}")
+    return CONTROLLERS[name](options, policy_dir)

@@ -1,0 +1,1 @@
+"""Deployable policies: the saved actor folder read and run with NumPy alone."""
