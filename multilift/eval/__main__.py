@@ -2,8 +2,8 @@
 
 Rebuilds the env from the folder's `config.yaml` and the policy from `policy/` (or the folder
 itself), applies the scenario and the perturbation preset (`conf/scenario/`, `conf/eval/`), and
-writes `eval/<scenario>/` (or `out=`): metrics.csv, summary.json, timeseries.png and one MCAP
-file per repetition.
+writes `eval/<scenario>/` (or `out=`): metrics.csv, summary.json, timeseries.png, one MCAP
+file per repetition and (`video=true`, where an OpenGL backend exists) rep0.mp4.
 """
 
 import dataclasses
@@ -37,6 +37,9 @@ def configure(overrides: list[str]):
         raise ValueError(f"run={str(folder)!r} holds no config.yaml and policy/network.json")
     if int(cfg.repetitions) < 1:
         raise ValueError(f"repetitions={cfg.repetitions} must be >= 1")
+    for key in ("video_width", "video_height", "video_fps"):
+        if not cfg[key] > 0:
+            raise ValueError(f"{key}={cfg[key]!r} must be > 0")
     sc = OmegaConf.to_container(cfg.scenario, resolve=True)
     allowed = {f.name for f in dataclasses.fields(Scenario)}
     if set(sc) - allowed:
@@ -48,6 +51,21 @@ def configure(overrides: list[str]):
     base = env_config_from(OmegaConf.load(folder / "config.yaml"))
     env_cfg = scenario_env_config(base, scenario, Perturbations(**pert))
     return cfg, folder, policy_dir, env_cfg, scenario
+
+
+def _video(out: Path, series: dict, env, cfg) -> None:
+    from multilift.eval.harness import write_video
+    from multilift.eval.video import GL_BACKENDS, find_gl_backend
+
+    backend = find_gl_backend()
+    if backend is None:
+        print(f"[multilift.eval] no OpenGL backend could render (tried MUJOCO_GL or "
+              f"{list(GL_BACKENDS)}): no video. Install Mesa's EGL (libegl1, libegl-mesa0) or "
+              f"OSMesa (libosmesa6), or pass video=false.", flush=True)
+        return
+    path = write_video(out, series, env.team_model.mj_model, backend, width=int(cfg.video_width),
+                       height=int(cfg.video_height), fps=float(cfg.video_fps))
+    print(f"[multilift.eval] video ({backend}): {path}", flush=True)
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -72,6 +90,8 @@ def main(argv: list[str] | None = None) -> dict:
     meta = {"run": str(folder), "repetitions": int(cfg.repetitions), "seed": int(cfg.seed),
             "perturbations": preset, "hardware": hardware(), "jax": jax.__version__}
     summary = write_results(out, scenario, series, rows, meta, mcap=bool(cfg.mcap))
+    if cfg.video:
+        _video(out, series, env, cfg)
     shown = ("eval/pos_rmse_m", "eval/att_rmse_deg", "eval/final_pos_m", "eval/final_att_deg",
              "eval/crashed", "eval/time_to_target_s", "eval/oscillation_m")
     print(f"[multilift.eval] {scenario.name} x{cfg.repetitions}: " + ", ".join(

@@ -29,6 +29,7 @@ def _record(env, s, alive, wind) -> dict:
         **{f"termination/{k.split('/', 1)[1]}": v for k, v in s.metrics.items()
            if k.startswith("termination/")},
         "perturbation/wind": wind,
+        "qpos": d.qpos,  # the whole state, for replay (video)
     }
 
 

@@ -21,8 +21,13 @@ from multilift.eval import metrics as m
 from multilift.eval.episodes import rollout
 from multilift.eval.references import SCENARIOS, heterogeneous_offsets
 from multilift.sim.rotations import quat_to_mat
+from multilift.sim.team import TeamConfig
 
 START_POS_M = (0.0, 0.0, 1.0)  # fixed-start scenarios spawn the load here, level, yaw 0
+# Team keys a scenario may change (the policy's team size and the load mass, which
+# `load_mass_scale` sets, stay as trained).
+SCENARIO_TEAM_KEYS = tuple(sorted({f.name for f in dataclasses.fields(TeamConfig)}
+                                  - {"num_mavs", "load_mass_kg"}))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,7 +38,8 @@ class Scenario:
     duration_s: float
     reference: str | None = None  # key of references.SCENARIOS; None: the env's sampled goal
     fixed_start: bool = True
-    load_mass_scale: float = 1.0
+    load_mass_scale: float = 1.0  # total load mass (rigid box + loose items) / the trained one
+    team: dict = dataclasses.field(default_factory=dict)  # e.g. {"loose_items": 4}
     failed_mav: int = -1
     failure_time_s: float = float("inf")
     model_based_mav: int = -1  # this MAV follows a position controller, not the policy
@@ -46,6 +52,10 @@ class Scenario:
                              f"{sorted(SCENARIOS)} or null")
         if not self.duration_s > 0:
             raise ValueError(f"scenario.duration_s={self.duration_s!r} must be > 0")
+        unknown = sorted(set(self.team) - set(SCENARIO_TEAM_KEYS))
+        if unknown:
+            raise ValueError(f"unknown scenario.team key(s) {unknown}; allowed: "
+                             f"{list(SCENARIO_TEAM_KEYS)}")
 
     @property
     def steps(self) -> int:
@@ -58,8 +68,14 @@ def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations
     if not -1 <= scenario.model_based_mav < base.team.num_mavs:
         raise ValueError(f"scenario.model_based_mav={scenario.model_based_mav} must be -1 or a "
                          f"MAV index below team.num_mavs={base.team.num_mavs}")
-    team = dataclasses.replace(base.team,
-                               load_mass_kg=base.team.load_mass_kg * scenario.load_mass_scale)
+    changed = dataclasses.replace(
+        base.team, **{k: tuple(v) if isinstance(v, list) else v for k, v in scenario.team.items()})
+    total_kg = base.team.total_load_mass_kg * scenario.load_mass_scale
+    items_kg = changed.total_load_mass_kg - changed.load_mass_kg
+    if not items_kg < total_kg:
+        raise ValueError(f"scenario.team loose items ({items_kg:.3f} kg) must weigh less than "
+                         f"the scenario's total load mass ({total_kg:.3f} kg)")
+    team = dataclasses.replace(changed, load_mass_kg=total_kg - items_kg)
     sampling = base.sampling
     if scenario.fixed_start:
         z = START_POS_M[2]  # START_POS_M is on the z axis: spawn_xy_m = 0 puts the load there
@@ -154,9 +170,24 @@ def write_results(out: Path, scenario: Scenario, series: dict, rows: list[dict],
     plot_scenario(series, out / "timeseries.png", f"{scenario.name} — {meta.get('hardware', '')}")
     if mcap:
         for r in range(len(rows)):
-            alive = series["alive"][r] > 0
-            last = int(alive.sum()) + 1 if not alive.all() else len(alive)
-            one = {k: v[r, :last] for k, v in series.items() if k != "t"}
-            write_mcap(out / f"repetition_{r:02d}.mcap", {**one, "t": series["t"][:last]},
+            write_mcap(out / f"repetition_{r:02d}.mcap", recorded_repetition(series, r),
                        {**meta, "repetition": r, "scenario": scenario.name})
     return summary
+
+
+def recorded_repetition(series: dict, r: int) -> dict:
+    """Repetition r's series [T', ...] with "t", cut one step after its crash (if any)."""
+    alive = series["alive"][r] > 0
+    last = int(alive.sum()) + 1 if not alive.all() else len(alive)
+    return {**{k: v[r, :last] for k, v in series.items() if k != "t"}, "t": series["t"][:last]}
+
+
+def write_video(out: Path, series: dict, model, backend: str, repetition: int = 0,
+                **video) -> Path:
+    """`out`/rep<r>.mp4 (or .gif) of one repetition replayed on the native model `model`."""
+    from multilift.eval.video import render_video
+
+    one = recorded_repetition(series, repetition)
+    return render_video(model, one["qpos"], one["goal_pos"], one["goal_quat"],
+                        c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP,
+                        out / f"rep{repetition}.mp4", backend, **video)

@@ -18,6 +18,7 @@ from multilift.sim.team import TeamConfig
 
 MAV_HALF_SIZE_M = (0.08, 0.08, 0.025)
 ROTOR_RADIUS_M = 0.05
+LOOSE_ITEM_RADIUS_M = 0.02  # drawn size and inertia of a loose item (a small ball)
 
 
 def _fmt(values) -> str:
@@ -47,6 +48,7 @@ def body_names(team: TeamConfig) -> dict[str, list[str]]:
         "load": ["load"],
         "mavs": [f"mav{i}" for i in range(n)],
         "cables": [[f"cable{i}_{k}" for k in range(s)] for i in range(n)],
+        "loose_items": [f"load_item{k}" for k in range(team.loose_items)],
     }
 
 
@@ -90,6 +92,29 @@ def _add_cable(parent: ET.Element, i: int, attach: np.ndarray, direction: np.nda
     _add_mav(body, f"mav{i}", (0.0, 0.0, seg_len), _quat_conj(tilt), team)
 
 
+def _add_loose_items(load: ET.Element, team: TeamConfig) -> None:
+    """Point masses on the load's floor, each sliding along load x and y within joint limits.
+
+    Limits, damping and dry friction keep them inside the box without contacts (no collision
+    work in MJX); they are added after the cables so every other body, joint and qpos address
+    keeps its index.
+    """
+    inertia = 0.4 * team.loose_item_mass_kg * LOOSE_ITEM_RADIUS_M**2
+    travel = team.loose_item_travel_m
+    for k, (name, rest) in enumerate(zip(body_names(team)["loose_items"],
+                                         team.loose_item_rest_m(), strict=True)):
+        item = ET.SubElement(load, "body", name=name, pos=_fmt(rest))
+        for axis_name, axis in (("x", "1 0 0"), ("y", "0 1 0")):
+            ET.SubElement(item, "joint", name=f"load_item{k}_{axis_name}", type="slide",
+                          axis=axis, range=_fmt((-travel, travel)),
+                          damping=_fmt(team.loose_item_damping_ns_m),
+                          frictionloss=_fmt(team.loose_item_friction_n))
+        ET.SubElement(item, "inertial", pos="0 0 0", mass=_fmt(team.loose_item_mass_kg),
+                      diaginertia=_fmt((inertia,) * 3))
+        ET.SubElement(item, "geom", name=name, type="sphere", size=_fmt(LOOSE_ITEM_RADIUS_M),
+                      mass="0", contype="0", conaffinity="0", rgba="0.9 0.8 0.1 1")
+
+
 def build_mjcf(team: TeamConfig) -> str:
     """MJCF text of the team, load at the origin of its free joint (spawn sets the pose)."""
     root = ET.Element("mujoco", model=f"flycrane_{team.num_mavs}")
@@ -116,6 +141,7 @@ def build_mjcf(team: TeamConfig) -> str:
     for i, (a, u) in enumerate(zip(team.attachment_points(), team.cable_directions(), strict=True)):
         ET.SubElement(load, "site", name=f"load_attach{i}", pos=_fmt(a), size="0.01")
         _add_cable(load, i, a, u, team)
+    _add_loose_items(load, team)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode")
 

@@ -13,7 +13,7 @@ def hover_tensions_n(team: TeamConfig) -> np.ndarray:
     solution is taken where more than three cables make the problem under-determined.
     """
     u = team.cable_directions()
-    weight = (team.load_mass_kg + team.num_mavs * team.cable_mass_kg / 2) * c.GRAVITY_M_S2
+    weight = (team.total_load_mass_kg + team.num_mavs * team.cable_mass_kg / 2) * c.GRAVITY_M_S2
     tensions, *_ = np.linalg.lstsq(u.T, np.array([0.0, 0.0, weight]), rcond=None)
     return tensions
 

@@ -12,6 +12,7 @@ import numpy as np
 from multilift import constants as c
 
 MIN_MAVS, MAX_MAVS = 2, 8
+MAX_LOOSE_ITEMS = 16
 
 
 @dataclasses.dataclass(frozen=True)
@@ -23,6 +24,12 @@ class TeamConfig:
     attachment points along lines that all meet on the load's vertical axis below it ("focal
     point"), tilted outward by `cable_tilt_deg` on average; that makes the nominal pose a
     moment-free equilibrium for any attachment layout.
+
+    Loose items (the load-mismatch scenario's "freely moving items"; none by default, and then
+    the model is exactly the one without them): point masses lying on the load's floor, each on
+    two slide joints along the load's x and y axes, limited to +- `loose_item_travel_m` around
+    its rest place, with viscous damping and dry friction. `load_mass_kg` is the rigid box
+    alone; `total_load_mass_kg` adds the items.
     """
 
     num_mavs: int = 3
@@ -41,6 +48,11 @@ class TeamConfig:
     joint_armature_kg_m2: float = 1e-4
     joint_damping_nms: float = 1e-3
     contacts: bool = False
+    loose_items: int = 0
+    loose_item_mass_kg: float = 0.054
+    loose_item_travel_m: float = 0.1  # each way along load x and y from the rest place
+    loose_item_damping_ns_m: float = 0.05
+    loose_item_friction_n: float = 0.05  # dry friction (MuJoCo frictionloss) per slide joint
     timestep_s: float = c.PHYSICS_DT_S
 
     def __post_init__(self):
@@ -71,9 +83,26 @@ class TeamConfig:
                 f"team.attachments_m has {len(self.attachments_m)} points for "
                 f"team.num_mavs={self.num_mavs}"
             )
-        for key in ("joint_armature_kg_m2", "joint_damping_nms"):
+        for key in ("joint_armature_kg_m2", "joint_damping_nms", "loose_item_travel_m",
+                    "loose_item_damping_ns_m", "loose_item_friction_n"):
             if getattr(self, key) < 0:
                 raise ValueError(f"team.{key}={getattr(self, key)!r} must be >= 0")
+        self._check_loose_items()
+
+    def _check_loose_items(self) -> None:
+        n = self.loose_items
+        if not isinstance(n, int) or not 0 <= n <= MAX_LOOSE_ITEMS:
+            raise ValueError(f"team.loose_items={n!r} must be an integer in [0, {MAX_LOOSE_ITEMS}]")
+        if n and not self.loose_item_mass_kg > 0:
+            raise ValueError(f"team.loose_item_mass_kg={self.loose_item_mass_kg!r} must be > 0")
+        if n:
+            reach = np.abs(self.loose_item_rest_m()[:, :2]).max(0) + self.loose_item_travel_m
+            if np.any(reach > np.asarray(self.load_half_size_m[:2])):
+                raise ValueError(
+                    f"team.loose_item_travel_m={self.loose_item_travel_m!r} lets the items leave "
+                    f"the load (rest places reach {reach.tolist()} m, half size "
+                    f"{list(self.load_half_size_m[:2])} m)"
+                )
 
     @property
     def ring_radius_m(self) -> float:
@@ -88,6 +117,22 @@ class TeamConfig:
         if self.cable_segments is not None:
             return self.cable_segments
         return 1 if self.num_mavs <= 3 else 3
+
+    @property
+    def total_load_mass_kg(self) -> float:
+        """Rigid load plus loose items (kg)."""
+        return self.load_mass_kg + self.loose_items * self.loose_item_mass_kg
+
+    def loose_item_rest_m(self) -> np.ndarray:
+        """[K, 3] rest places of the loose items in the load frame: evenly on an ellipse at half
+        the box's half size (one item: at the centre), on its floor, so their centroid lies on
+        the load's vertical axis and the nominal hover stays moment-free."""
+        n = self.loose_items
+        angles = np.pi / 4 + 2.0 * np.pi * np.arange(n) / max(n, 1)
+        hx, hy, hz = self.load_half_size_m
+        r = 0.5 if n > 1 else 0.0
+        return np.stack([r * hx * np.cos(angles), r * hy * np.sin(angles),
+                         np.full_like(angles, -hz)], -1)
 
     def attachment_points(self) -> np.ndarray:
         """[N, 3] cable attachment points in the load frame (m)."""
