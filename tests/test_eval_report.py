@@ -58,6 +58,12 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     rows = pd.read_csv(out / "metrics.csv")
     assert len(rows) == 2 and "eval/pos_rmse_m" in rows
     assert (out / "timeseries.png").stat().st_size > 1000
+    from multilift.eval.video import find_gl_backend
+
+    if find_gl_backend() is not None:  # video=true by default: repetition 0, cut at its crash
+        import imageio.v2 as imageio
+
+        assert 1 <= len(imageio.mimread(out / "rep0.mp4", memtest=False)) <= 9  # 0.3 s, 30 fps
     counts = read_mcap_counts(out / "repetition_00.mcap")
     assert counts["/meta"] == 1 and 1 <= counts["/load/pose"] <= 30
     assert counts["/perturbation"] == counts["/load/pose"]

@@ -11,6 +11,7 @@ that encoder is missing.
 """
 
 import copy
+import functools
 import importlib
 import os
 import subprocess
@@ -31,11 +32,12 @@ _PROBE = ("import mujoco; from mujoco.{0} import GLContext; c = GLContext(16, 16
           "c.make_current(); mujoco.MjrContext(mujoco.MjModel.from_xml_string('<mujoco/>'), 100)")
 
 
+@functools.cache
 def find_gl_backend() -> str | None:
     """First OpenGL backend that can create a MuJoCo render context here (None: none can).
 
-    `MUJOCO_GL`, when set, is the only candidate. Each candidate is probed in a subprocess,
-    because a failed backend can leave PyOpenGL bound to the wrong platform.
+    `MUJOCO_GL`, when set, is the only candidate. Each candidate is probed (once per process)
+    in a subprocess, because a failed backend can leave PyOpenGL bound to the wrong platform.
     """
     wanted = os.environ.get("MUJOCO_GL", "").strip().lower()
     for name in (wanted,) if wanted else GL_BACKENDS:
@@ -49,8 +51,9 @@ def find_gl_backend() -> str | None:
 
 
 def frame_steps(num_steps: int, dt_s: float, fps: float) -> np.ndarray:
-    """Indices of the recorded steps shown, one per 1/fps: step k holds the state at (k+1) dt."""
-    count = int(np.floor(num_steps * dt_s * fps + 1e-9))
+    """Indices of the recorded steps shown, one per 1/fps (at least one): step k holds the state
+    at (k+1) dt."""
+    count = max(1, int(np.floor(num_steps * dt_s * fps + 1e-9)))
     shown = np.round((np.arange(count) + 1) / (fps * dt_s)).astype(int) - 1
     return np.clip(shown, 0, num_steps - 1)
 
@@ -157,7 +160,5 @@ def render_video(model: mujoco.MjModel, qpos: np.ndarray, goal_pos: np.ndarray,
                   for k in frame_steps(len(qpos), dt_s, fps)]
     finally:
         renderer.close()
-    if not frames:
-        raise ValueError(f"{len(qpos)} steps of {dt_s} s are shorter than one frame at {fps} fps")
     path.parent.mkdir(parents=True, exist_ok=True)
     return _encode(Path(path), frames, fps)
