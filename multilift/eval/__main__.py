@@ -53,6 +53,16 @@ def configure(overrides: list[str]):
     return cfg, folder, policy_dir, env_cfg, scenario
 
 
+def _changed_fields(obj) -> dict:
+    """Fields of a dataclass that differ from their defaults (what a config file set)."""
+    def default(f):
+        return f.default_factory() if f.default is dataclasses.MISSING else f.default
+
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+            or getattr(obj, f.name) != default(f)}
+
+
 def _video(out: Path, series: dict, env, cfg) -> None:
     from multilift.eval.harness import write_video
     from multilift.eval.video import GL_BACKENDS, find_gl_backend
@@ -88,7 +98,8 @@ def main(argv: list[str] | None = None) -> dict:
     out = Path(cfg.out) if cfg.out else folder / "eval" / scenario.name
     preset = OmegaConf.to_container(cfg.eval, resolve=True)
     meta = {"run": str(folder), "repetitions": int(cfg.repetitions), "seed": int(cfg.seed),
-            "perturbations": preset, "hardware": hardware(), "jax": jax.__version__}
+            "scenario_config": _changed_fields(scenario), "perturbations": preset,
+            "hardware": hardware(), "jax": jax.__version__}
     summary = write_results(out, scenario, series, rows, meta, mcap=bool(cfg.mcap))
     if cfg.video:
         _video(out, series, env, cfg)

@@ -21,11 +21,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from multilift.sim.mjcf import LOOSE_ITEM_PREFIX
+
 GL_BACKENDS = ("egl", "osmesa")  # tried in this order unless MUJOCO_GL names one
 GHOST_RGBA = (0.2, 0.9, 0.3, 0.35)
 AXIS_RGBA = ((0.9, 0.1, 0.1, 0.8), (0.1, 0.8, 0.1, 0.8), (0.1, 0.2, 0.9, 0.8))
 AXIS_LENGTH_M, AXIS_WIDTH_M = 0.4, 0.012
 HEADLIGHT_AMBIENT, HEADLIGHT_DIFFUSE = 0.45, 0.6
+LOAD_ALPHA_WITH_ITEMS = 0.45
 CAMERA_DISTANCE_M, CAMERA_AZIMUTH_DEG, CAMERA_ELEVATION_DEG = 5.0, 120.0, -20.0
 
 _PROBE = ("import mujoco; from mujoco.{0} import GLContext; c = GLContext(16, 16); "
@@ -66,9 +69,13 @@ class FrameRenderer:
         if width > vis.offwidth or height > vis.offheight:
             raise ValueError(f"video size {width}x{height} exceeds the model's offscreen buffer "
                              f"{vis.offwidth}x{vis.offheight}")
-        model = copy.copy(model)  # brighter headlight for the software renderer, on a copy
+        model = copy.copy(model)  # drawing changes only, on a copy: brighter headlight for
+        # the software renderer, a see-through box where loose items ride inside
         model.vis.headlight.ambient[:] = HEADLIGHT_AMBIENT
         model.vis.headlight.diffuse[:] = HEADLIGHT_DIFFUSE
+        box = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "load")
+        if any(model.body(b).name.startswith(LOOSE_ITEM_PREFIX) for b in range(model.nbody)):
+            model.geom_rgba[box, 3] = LOAD_ALPHA_WITH_ITEMS  # see the loose items inside
         self.model, self.width, self.height = model, width, height
         self._gl = importlib.import_module(f"mujoco.{backend}").GLContext(width, height)
         self._gl.make_current()
@@ -85,7 +92,6 @@ class FrameRenderer:
         self._cam.elevation = CAMERA_ELEVATION_DEG
         self._data = mujoco.MjData(model)
         self._load = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "load")
-        box = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "load")
         self._load_half_size = np.array(model.geom_size[box], dtype=float)
         self._viewport = mujoco.MjrRect(0, 0, width, height)
 

@@ -19,6 +19,10 @@ from multilift.sim.team import TeamConfig
 MAV_HALF_SIZE_M = (0.08, 0.08, 0.025)
 ROTOR_RADIUS_M = 0.05
 LOOSE_ITEM_RADIUS_M = 0.02  # drawn size and inertia of a loose item (a small ball)
+LOOSE_ITEM_PREFIX = "load_item"  # bodies load_item<k>, slide joints load_item<k>_x / _y
+# Limit stiffness of the item slides: a 0.01 s time constant (MuJoCo's default 0.02 s lets an
+# item leaning on its limit overshoot by ~1 cm); still > 2 physics steps of 3.3 ms.
+LOOSE_ITEM_LIMIT_SOLREF = (0.01, 1.0)
 
 
 def _fmt(values) -> str:
@@ -48,7 +52,7 @@ def body_names(team: TeamConfig) -> dict[str, list[str]]:
         "load": ["load"],
         "mavs": [f"mav{i}" for i in range(n)],
         "cables": [[f"cable{i}_{k}" for k in range(s)] for i in range(n)],
-        "loose_items": [f"load_item{k}" for k in range(team.loose_items)],
+        "loose_items": [f"{LOOSE_ITEM_PREFIX}{k}" for k in range(team.loose_items)],
     }
 
 
@@ -101,12 +105,12 @@ def _add_loose_items(load: ET.Element, team: TeamConfig) -> None:
     """
     inertia = 0.4 * team.loose_item_mass_kg * LOOSE_ITEM_RADIUS_M**2
     travel = team.loose_item_travel_m
-    for k, (name, rest) in enumerate(zip(body_names(team)["loose_items"],
-                                         team.loose_item_rest_m(), strict=True)):
+    for name, rest in zip(body_names(team)["loose_items"], team.loose_item_rest_m(), strict=True):
         item = ET.SubElement(load, "body", name=name, pos=_fmt(rest))
         for axis_name, axis in (("x", "1 0 0"), ("y", "0 1 0")):
-            ET.SubElement(item, "joint", name=f"load_item{k}_{axis_name}", type="slide",
+            ET.SubElement(item, "joint", name=f"{name}_{axis_name}", type="slide",
                           axis=axis, range=_fmt((-travel, travel)),
+                          solreflimit=_fmt(LOOSE_ITEM_LIMIT_SOLREF),
                           damping=_fmt(team.loose_item_damping_ns_m),
                           frictionloss=_fmt(team.loose_item_friction_n))
         ET.SubElement(item, "inertial", pos="0 0 0", mass=_fmt(team.loose_item_mass_kg),

@@ -83,7 +83,7 @@ def test_items_slide_back_under_acceleration_and_shift_the_com():
     com_rest = _load_com_in_load_frame(rest, rest_data, ON)
     model, data = _pushed(ON)
     q = data.qpos[_item_qpos(model, ON)]
-    np.testing.assert_allclose(q[:, 0], -ON.loose_item_travel_m, atol=0.01)  # soft limit
+    np.testing.assert_allclose(q[:, 0], -ON.loose_item_travel_m, atol=3e-3)  # soft limit
     np.testing.assert_allclose(q[:, 1], 0.0, atol=1e-3)
     shift = _load_com_in_load_frame(model, data, ON) - com_rest
     expected = -4 * 0.054 * ON.loose_item_travel_m / ON.total_load_mass_kg  # ~ -13 mm
