@@ -4,7 +4,7 @@
 #   bash experiments/gpu_session2.sh bench [secs]              # benchmark rows (issues 2 and 3)
 #   bash experiments/gpu_session2.sh train <env_steps> <secs>  # start or continue the paper run
 # `train` starts reports/policies/paper_accbr_partial_h3's successor (bf16 networks, evaluation
-# every 25 iterations on 100 held-out goals) in /tmp/paper_bf16, or resumes it with a new
+# every 50 iterations on 100 held-out goals) in /tmp/paper_bf16, or resumes it with a new
 # budget; it stops after <secs> (the run resumes from its last checkpoint on the next call) and
 # copies the small files, plus the newest checkpoint in 15 MiB parts, into $OUT.
 set -u
@@ -24,7 +24,7 @@ train)
     args=(resume="$RUN" train.total_env_steps="$2")
   else
     args=(train=paper train.network_dtype=bfloat16 train.total_env_steps="$2"
-          train.checkpoint_every=10 evaluation.episodes=100 evaluation.every=25
+          train.checkpoint_every=10 evaluation.episodes=100 evaluation.every=50
           hydra.run.dir="$RUN")
   fi
   timeout "$3" python3 -m multilift.run "${args[@]}" 2>&1 | grep -v -i -E "warn|absl" \
