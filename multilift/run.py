@@ -17,6 +17,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from multilift.ablation.config import base_node as ablation_base_node
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
 from multilift.train.config import TrainConfig
@@ -40,6 +41,7 @@ def register_schemas() -> None:
     pert = {k: v for k, v in _defaults(Perturbations()).items()
             if k not in ("failed_mav", "failure_time_s")}  # scenarios own the failure
     cs.store(group="eval", name="base", node=pert)
+    cs.store(group="ablation", name="base", node=ablation_base_node(), package="_global_")
 
 
 register_schemas()
@@ -98,6 +100,16 @@ def _record_run(run_dir: Path, cfg: DictConfig) -> None:
     (run_dir / "git_revision.txt").write_text(_git_revision() + "\n")
 
 
+def _note_hardware(run_dir: Path) -> None:
+    """Add this machine to hardware.txt (a resumed run may have trained on several)."""
+    from multilift.hardware import hardware
+
+    path, line = run_dir / "hardware.txt", hardware()
+    lines = path.read_text().splitlines() if path.exists() else []
+    if line not in lines:
+        path.write_text("\n".join([*lines, line]) + "\n")
+
+
 def _summary_line(summary: dict, untrained: dict) -> str:
     from multilift.eval import metrics as m
 
@@ -146,6 +158,7 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg) -> dict:
     env = MultiLiftEnv(env_cfg)
     if not resume:
         _record_run(run_dir, cfg)
+    _note_hardware(run_dir)
     ev = cfg.evaluation
     algo = MAPPO(TrainingEnv(env, env_cfg.episode_steps), train_cfg)
     blank = make_policy_fn(algo.actor_spec, algo.actor.init(jax.random.PRNGKey(train_cfg.seed)),
@@ -161,11 +174,16 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg) -> dict:
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
-def main(cfg: DictConfig) -> None:
+def main(cfg: DictConfig) -> dict | None:
     """Hydra entry; configuration errors exit with the message, not a traceback."""
     logging.getLogger("absl").setLevel(logging.WARNING)
+    output_dir = Path(HydraConfig.get().runtime.output_dir)
+    if cfg.get("ablation") is not None:  # `+ablation=<name>`: a cell of an ablation sweep
+        from multilift.ablation.cell import run_cell
+
+        return run_cell(cfg, output_dir)
     try:
-        configured = configure(cfg, Path(HydraConfig.get().runtime.output_dir))
+        configured = configure(cfg, output_dir)
     except ValueError as err:
         sys.exit(f"[multilift] configuration error: {err}")
     run(*configured)

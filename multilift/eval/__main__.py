@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import HydraException
 from omegaconf import OmegaConf
 
@@ -18,6 +19,8 @@ from omegaconf import OmegaConf
 def _compose(overrides: list[str]):
     from multilift.run import CONF_DIR
 
+    if GlobalHydra.instance().is_initialized():  # inside a running app (an ablation cell)
+        return compose(config_name="evaluate", overrides=overrides)
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         return compose(config_name="evaluate", overrides=overrides)
 

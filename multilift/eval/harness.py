@@ -141,12 +141,14 @@ def evaluate_scenario(env, policy: Callable, scenario: Scenario, repetitions: in
 
 def write_results(out: Path, scenario: Scenario, series: dict, rows: list[dict], meta: dict,
                   mcap: bool = True) -> dict:
-    """metrics.csv (one row per repetition), summary.json, plots and one MCAP per repetition."""
+    """metrics.csv (one row per repetition), timeseries.csv, summary.json, plots, MCAP files."""
     from multilift.eval.mcap_log import write_mcap
     from multilift.eval.plots import plot_scenario
+    from multilift.eval.timeseries import TIMESERIES_FILE, error_series
 
     out.mkdir(parents=True, exist_ok=True)
     pd.DataFrame(rows).to_csv(out / "metrics.csv", index=False)
+    error_series(series).to_csv(out / TIMESERIES_FILE, index=False)
     numeric = [{k: v for k, v in r.items() if isinstance(v, float)} for r in rows]
     summary = {"scenario": scenario.name, **meta, **m.aggregate(numeric),
                "crash_causes": sorted({r["crash_cause"] for r in rows if r["crash_cause"]})}

@@ -1,22 +1,45 @@
-"""`python -m multilift.report <run folders ...>`: learning curves (PNG + CSV) per run folder."""
+"""`python -m multilift.report [--out reports] <sweep or run folders ...>`.
 
+A folder of ablation cells (or one cell) becomes `<out>/<ablation>/` (multilift/report/ablation.py;
+cells of one ablation from several folders are merged); a plain run folder gets its learning
+curve (PNG + CSV) beside its metrics.csv. Reads files only: importing this never imports jax.
+"""
+
+import argparse
 import sys
 from pathlib import Path
 
+import pandas as pd
+
+from multilift.ablation.layout import find_cells
+from multilift.report.ablation import write_report
 from multilift.report.curves import learning_curve
+from multilift.report.results import cell_rows
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Write each folder's learning curve; folders without metrics.csv are reported, not fatal."""
-    folders = [Path(a) for a in (sys.argv[1:] if argv is None else argv)]
-    if not folders:
-        raise SystemExit("usage: python -m multilift.report <run folder> [...]")
-    for folder in folders:
-        if not (folder / "metrics.csv").exists():
-            print(f"[multilift.report] skipped {folder}: no metrics.csv")
-            continue
-        for path in learning_curve(folder):
-            print(f"[multilift.report] wrote {path}")
+def main(argv: list[str] | None = None) -> list[Path]:
+    """Build every report the folders allow; returns the files written."""
+    parser = argparse.ArgumentParser(prog="python -m multilift.report")
+    parser.add_argument("folders", nargs="+", type=Path, help="sweep, cell or run folders")
+    parser.add_argument("--out", type=Path, default=Path("reports"),
+                        help="where <ablation>/ folders go (default: reports)")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    written, sweeps = [], []
+    for folder in args.folders:
+        cells = find_cells(folder)
+        if cells:
+            sweeps.append(cell_rows(cells))
+        elif (folder / "metrics.csv").exists():
+            written += learning_curve(folder)
+        else:
+            print(f"[multilift.report] skipped {folder}: no ablation cells and no metrics.csv")
+    if sweeps:
+        rows = pd.concat(sweeps, ignore_index=True)
+        for name, group in rows.groupby("ablation", sort=False):
+            written += write_report(name, group.reset_index(drop=True), args.out)
+    for path in written:
+        print(f"[multilift.report] wrote {path}")
+    return written
 
 
 if __name__ == "__main__":

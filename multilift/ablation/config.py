@@ -1,0 +1,86 @@
+"""The `ablation` config node: the sweep's seeds and budget, and how each cell is evaluated.
+
+`conf/ablation/<name>.yaml` picks the swept axis (`hydra.sweeper.params`), the value that names a
+cell in reports (`ablation.cell`) and the paper's scenarios for that ablation; everything they
+share is the `ablation/base` node below, registered in Hydra by `multilift.run`. No jax here.
+"""
+
+import dataclasses
+from pathlib import Path
+
+# Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting).
+SWEEP_KEYS = ("seeds", "budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s",
+              "retry_failed")
+
+
+@dataclasses.dataclass(frozen=True)
+class AblationConfig:
+    """One ablation sweep; validated on construction (names the bad `ablation.<key>`)."""
+
+    name: str  # the report folder: reports/<name>/
+    cell: str  # this cell's value of the swept axis (e.g. "vel", "5")
+    seeds: int = 3  # seeds 0 .. seeds-1 per cell
+    budget_env_steps: int = 1_000_000_000  # training budget of every cell (paper: 1e9)
+    scenarios: tuple[str, ...] = ()  # conf/scenario options evaluated after training
+    eval: str = "gazebo_like"  # conf/eval preset of those evaluations
+    repetitions: int = 10  # per scenario (the paper's Gazebo runs: 10)
+    eval_seed: int = 0  # the same noise seeds for every cell
+    scenario_duration_s: float | None = None  # None: each scenario's own duration
+    retry_failed: bool = False  # rerun cells recorded as failed (else they are skipped)
+
+    def __post_init__(self):
+        object.__setattr__(self, "cell", str(self.cell))
+        object.__setattr__(self, "scenarios", tuple(self.scenarios))
+        for key in ("seeds", "budget_env_steps", "repetitions", "eval_seed"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or float(value) != int(value):
+                raise ValueError(f"ablation.{key}={value!r} must be an integer")
+            object.__setattr__(self, key, int(value))
+        for key in ("seeds", "budget_env_steps", "repetitions"):
+            if getattr(self, key) < 1:
+                raise ValueError(f"ablation.{key}={getattr(self, key)} must be >= 1")
+        if not self.scenarios:
+            raise ValueError("ablation.scenarios is empty: name at least one conf/scenario option")
+        duration = self.scenario_duration_s
+        if duration is not None and not float(duration) > 0:
+            raise ValueError(f"ablation.scenario_duration_s={duration!r} must be > 0 or null")
+
+    def check_options(self, conf_dir: Path) -> None:
+        """Raise ValueError unless the scenarios and the preset exist under conf_dir."""
+        for group, chosen in (("scenario", self.scenarios), ("eval", (self.eval,))):
+            options = sorted(p.stem for p in (Path(conf_dir) / group).glob("*.yaml"))
+            key = "scenarios" if group == "scenario" else "eval"
+            for name in chosen:
+                if name not in options:
+                    raise ValueError(f"ablation.{key}: {name!r} is not one of {options}")
+
+
+def ablation_config(node: dict, conf_dir: Path) -> AblationConfig:
+    """Typed, checked AblationConfig of a resolved `ablation` node."""
+    allowed = {f.name for f in dataclasses.fields(AblationConfig)}
+    unknown = sorted(set(node) - allowed)
+    if unknown:
+        raise ValueError(f"unknown ablation key(s) {unknown}; allowed: {sorted(allowed)}")
+    spec = AblationConfig(**node)
+    spec.check_options(conf_dir)
+    return spec
+
+
+def base_node() -> dict:
+    """`ablation/base` (package _global_): the typed defaults plus the sweep's Hydra settings."""
+    defaults = {f.name: f.default for f in dataclasses.fields(AblationConfig)
+                if f.default is not dataclasses.MISSING}
+    return {
+        "ablation": {"name": "???", "cell": "???", **defaults, "scenarios": []},
+        "train": {"total_env_steps": "${ablation.budget_env_steps}"},  # the budget: one key
+        "hydra": {
+            "mode": "MULTIRUN",  # no `-m` needed
+            # A fixed folder (no time stamp): rerunning the same command continues the sweep.
+            "sweep": {"dir": "multirun/ablations/${ablation.name}"},
+            "sweeper": {"params": {"seed": "range(${ablation.seeds})"}},
+            "callbacks": {"ablation_status": {
+                "_target_": "multilift.ablation.status.SweepStatus"}},
+            "job": {"config": {"override_dirname": {"exclude_keys": [
+                "seed", "resume", "ablation", *(f"ablation.{k}" for k in SWEEP_KEYS)]}}},
+        },
+    }

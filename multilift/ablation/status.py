@@ -1,0 +1,61 @@
+"""The end-of-sweep status: one line per cell folder (Hydra callback; reads files only)."""
+
+from pathlib import Path
+
+from hydra.experimental.callback import Callback
+
+from multilift.ablation import layout
+from multilift.eval import metrics as m
+
+STATUS_FILE = "status.txt"
+
+
+def _scores(cell_dir: Path, preset: str, scenarios) -> str:
+    parts = []
+    for scenario in scenarios:
+        s = layout.read_json(layout.eval_dir(cell_dir, preset, scenario) / layout.SUMMARY_FILE)
+        if s is not None:
+            parts.append(f"{scenario} {s[m.POS_RMSE]:.2f} m / {s[m.ATT_RMSE]:.1f} deg, "
+                         f"crash {100 * s[m.CRASHED]:.0f} %")
+    return "; ".join(parts)
+
+
+def cell_line(cell_dir: Path) -> tuple[str, str]:
+    """(state, `<folder>  <state>  <details>  (last: <outcome>)`) of one cell folder."""
+    cell_dir = Path(cell_dir)
+    info = layout.read_json(cell_dir / layout.CELL_FILE) or {}
+    preset, scenarios = info.get("eval") or "", info.get("scenarios") or []
+    state = layout.cell_state(cell_dir, preset, scenarios)
+    if state == layout.FAILED:
+        failure = layout.read_json(cell_dir / layout.FAILED_FILE)
+        detail = f"at {failure['stage']}: {failure['type']}: {failure['error']}".splitlines()[0]
+    elif state == layout.INTERRUPTED:
+        it = layout.latest_checkpoint(cell_dir)
+        detail = f"resumes from iteration {it}" if it is not None else "restarts (no checkpoint)"
+    else:
+        summary = layout.read_json(cell_dir / layout.SUMMARY_FILE) or {}
+        detail = f"{summary.get('env_steps', 0):,} env steps"
+        scores = _scores(cell_dir, preset, scenarios)
+        detail += f" | {scores}" if scores else ""
+        missing = layout.missing_scenarios(cell_dir, preset, scenarios)
+        detail += f" | not evaluated: {', '.join(missing)}" if missing else ""
+    return state, f"{cell_dir.name:<40} {state:<11} {detail}  (last: {info.get('outcome', '?')})"
+
+
+def status_lines(sweep_dir: Path) -> list[str]:
+    """One line per cell folder of the sweep, then a count per state."""
+    cells = layout.find_cells(sweep_dir)
+    states, lines = zip(*(cell_line(c) for c in cells), strict=True) if cells else ((), ())
+    counts = ", ".join(f"{states.count(s)} {s}" for s in dict.fromkeys(states))
+    return [*lines, f"{len(cells)} cells in {sweep_dir}: {counts or 'none'}"]
+
+
+class SweepStatus(Callback):
+    """Print (and write to <sweep>/status.txt) the status of every cell when the sweep ends."""
+
+    def on_multirun_end(self, config, **kwargs) -> None:
+        sweep_dir = Path(config.hydra.sweep.dir)
+        lines = status_lines(sweep_dir)
+        if sweep_dir.is_dir():
+            (sweep_dir / STATUS_FILE).write_text("\n".join(lines) + "\n")
+        print("[multilift.ablation] sweep status\n" + "\n".join(lines), flush=True)

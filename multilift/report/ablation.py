@@ -1,0 +1,195 @@
+"""reports/<ablation>/: the table (markdown + CSV, ours beside the paper's) and the paper's figures.
+
+Per-scenario numbers are mean ± std over every evaluated repetition of every finished seed;
+held-out numbers (noise-free random goals after training, summary.json) over seeds.
+"""
+
+import dataclasses
+import shutil
+from pathlib import Path
+
+import pandas as pd
+
+from multilift.ablation import layout
+from multilift.eval import metrics as m
+from multilift.report import results
+from multilift.report.figures import FIGURES, FigureData
+from multilift.report.paper import SOURCE, paper_result
+from multilift.report.tables import fmt, markdown, pooled, value
+
+
+@dataclasses.dataclass(frozen=True)
+class AblationReport:
+    """How one ablation is shown: the axis label, the cell order, the columns, the figures."""
+
+    axis: str
+    order: tuple[str, ...] = ()  # empty: numeric (or alphabetical) order of the cell values
+    shown: tuple[str, ...] = ("rmse", "crash")  # per-scenario columns, keys of COLUMNS
+    figures: tuple[str, ...] = ("training_curves", "error_vs_time")  # keys of FIGURES
+
+
+REPORTS = {
+    "action_space": AblationReport("action space", ("accbr", "ctbr", "acc", "vel"),
+                                   ("rmse", "crash", "oscillation", "final")),
+    "observation": AblationReport("observation", ("full", "augmented", "partial"),
+                                  figures=("training_curves", "error_vs_time", "figure_eight")),
+    "critic": AblationReport("critic", ("centralized", "local")),
+    "history": AblationReport("H", shown=("return", "rmse", "crash"),
+                              figures=("training_curves", "test_reward", "error_vs_time")),
+    "team_size": AblationReport("MAVs"),
+}
+GENERIC = AblationReport("cell")
+
+
+def _percent(stats, cell, col) -> str:
+    mean, std, n = value(stats, cell, col)
+    return f"{fmt(mean, std, n, digits=0, scale=100)} %" if n else "—"
+
+
+def _rmse(stats, cell) -> str:
+    pos, att = value(stats, cell, m.POS_RMSE), value(stats, cell, m.ATT_RMSE)
+    return f"{fmt(*pos)} m / {fmt(*att, digits=1)} deg" if pos[2] else "—"
+
+
+def _final(stats, cell) -> str:
+    pos, att = value(stats, cell, m.FINAL_POS), value(stats, cell, m.FINAL_ATT)
+    return f"{fmt(*pos)} m / {fmt(*att, digits=1)} deg" if pos[2] else "—"
+
+
+# Per-scenario markdown columns: header -> text of one cell's pooled statistics.
+COLUMNS = {
+    "rmse": ("pos / att RMSE", _rmse),
+    "crash": ("crash rate", lambda s, c: _percent(s, c, m.CRASHED)),
+    "oscillation": ("oscillation (m)", lambda s, c: fmt(*value(s, c, m.OSCILLATION), digits=3)),
+    "final": ("final pos / att", _final),
+    "return": ("return", lambda s, c: fmt(*value(s, c, m.RETURN), digits=1)),
+}
+RUN_METRICS = (m.POS_RMSE, m.ATT_RMSE, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.OSCILLATION,
+               m.TIME_TO_TARGET, m.RETURN)
+
+
+def cell_order(cells, preferred: tuple[str, ...]) -> tuple[str, ...]:
+    """The preferred order first, then the rest numerically (or alphabetically)."""
+    rest = sorted(set(cells) - set(preferred),
+                  key=lambda c: (0, float(c), c) if c.replace(".", "", 1).isdigit() else (1, 0, c))
+    return tuple(c for c in preferred if c in set(cells)) + tuple(rest)
+
+
+def _seeds_text(group: pd.DataFrame) -> str:
+    done = int((group["state"] == layout.DONE).sum())
+    text = f"{done}/{len(group)}"
+    failed = int((group["state"] == layout.FAILED).sum())
+    unfinished = len(group) - done - failed
+    text += f", {failed} failed" if failed else ""
+    return text + (f", {unfinished} unfinished" if unfinished else "")
+
+
+def _paper_csv(name: str, cell: str, scenarios) -> dict:
+    out = {}
+    for scenario in scenarios:
+        p = paper_result(name, cell, scenario)
+        if p is not None:
+            out.update({f"paper/{scenario}/pos_rmse_m": p.pos_rmse_m,
+                        f"paper/{scenario}/att_rmse_deg": p.att_rmse_deg,
+                        f"paper/{scenario}/note": p.note})
+    return out
+
+
+def tables(name: str, rows: pd.DataFrame, spec: AblationReport, order) -> tuple[str, pd.DataFrame]:
+    """(markdown table, CSV frame) of one ablation: one row per cell value."""
+    scenarios = FigureData(rows, order, spec.axis, "", Path()).scenarios
+    done = rows[rows["state"] == layout.DONE]
+    held = pooled(done, results.HELD_OUT)
+    stats = {s: pooled(results.eval_runs(done, s), RUN_METRICS) for s in scenarios}
+    with_paper = [s for s in scenarios if any(paper_result(name, c, s) for c in order)]
+    header = [spec.axis, "seeds", "env steps", "held-out final err", "held-out survival"]
+    for s in scenarios:
+        header += [f"{s}: {COLUMNS[k][0]}" for k in spec.shown]
+        header += [f"{s}: paper"] if s in with_paper else []
+    md_rows, csv_rows = [], []
+    for cell in order:
+        group = rows[rows["cell"] == cell]
+        errors = sorted({e for e in group["error"] if e})
+        steps = group["env_steps"].dropna()
+        row = [cell, _seeds_text(group), f"{int(steps.max()):,}" if len(steps) else "—",
+               f"{fmt(*value(held, cell, m.FINAL_POS_ERR))} m / "
+               f"{fmt(*value(held, cell, m.FINAL_ATT_ERR), digits=1)} deg"
+               if value(held, cell, m.FINAL_POS_ERR)[2] else "—",
+               _percent(held, cell, m.SURVIVAL)]
+        for s in scenarios:
+            row += [COLUMNS[k][1](stats[s], cell) for k in spec.shown]
+            if s in with_paper:
+                p = paper_result(name, cell, s)
+                row.append(p.text() if p else "—")
+        if errors and not len(done[done["cell"] == cell]):
+            row[2] = "**failed**: " + "; ".join(errors).replace("|", "/")
+        md_rows.append(row)
+        csv = {"cell": cell, "seeds": len(group),
+               "seeds_done": int((group["state"] == layout.DONE).sum()),
+               "seeds_failed": int((group["state"] == layout.FAILED).sum()),
+               "errors": "; ".join(errors), "env_steps": steps.max() if len(steps) else None}
+        for col in results.HELD_OUT:
+            mean, std, n = value(held, cell, col)
+            csv.update({f"held_out/{col}": mean, f"held_out/{col}_std": std,
+                        f"held_out/{col}_n": n})
+        for s in scenarios:
+            for col in RUN_METRICS:
+                mean, std, n = value(stats[s], cell, col)
+                csv.update({f"{s}/{col}": mean, f"{s}/{col}_std": std, f"{s}/{col}_n": n})
+        csv_rows.append({**csv, **_paper_csv(name, cell, scenarios)})
+    return markdown(header, md_rows), pd.DataFrame(csv_rows)
+
+
+def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
+    """(one-line hardware title for figures, markdown lines: hardware, command, source)."""
+    trained = list(dict.fromkeys(h for h in rows["hardware"] if h))
+    evaluated = results.eval_hardware(rows)
+    title = (f"{name} ablation — trained on {' + '.join(trained) or 'hardware not recorded'}; "
+             f"evaluated on {' + '.join(evaluated) or '—'}")
+    commands = list(dict.fromkeys(c for c in rows["command"] if c))
+    lines = [f"- trained on: {', '.join(trained) or 'hardware not recorded'}",
+             f"- evaluated on: {', '.join(evaluated) or '—'}",
+             *[f"- command: `{c}`" for c in commands],
+             f"- paper: {SOURCE.get(name, 'no reported numbers')}"]
+    return title, "\n".join(lines)
+
+
+def copy_inputs(rows: pd.DataFrame, dest: Path) -> None:
+    """Keep the small files a report is built from under dest/<cell folder> (no checkpoints,
+    no policy), so `make report` rebuilds it from the repository alone."""
+    for folder in map(Path, rows["folder"]):
+        target = dest / folder.name
+        if folder.resolve() == target.resolve():
+            continue
+        for path in folder.rglob("*"):
+            rel = path.relative_to(folder)
+            if path.is_file() and _kept(rel):
+                (target / rel).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(path, target / rel)
+
+
+def _kept(rel: Path) -> bool:
+    if rel.parts[0] == "eval":
+        return rel.suffix in (".json", ".csv")
+    return len(rel.parts) == 1 and rel.suffix in (".json", ".csv", ".txt", ".yaml")
+
+
+def write_report(name: str, rows: pd.DataFrame, out_root: Path) -> list[Path]:
+    """Write reports/<name>/ (table.md, table.csv, figures, cells/); returns the files written."""
+    spec = REPORTS.get(name, GENERIC)
+    out = Path(out_root) / name
+    out.mkdir(parents=True, exist_ok=True)
+    copy_inputs(rows, out / "cells")
+    order = cell_order(rows["cell"].unique(), spec.order)
+    title, provenance = _provenance(name, rows)
+    data = FigureData(rows, order, spec.axis, title, out)
+    figures = [p for f in spec.figures for p in FIGURES[f](data)]
+    md, csv = tables(name, rows, spec, order)
+    csv.to_csv(out / "table.csv", index=False)
+    text = (f"# {name} ablation\n\n{provenance}\n\nPer scenario: mean ± std over every "
+            f"evaluated repetition of every finished seed, under the `{rows['eval'].iloc[0]}` "
+            "preset (n per number in table.csv). Held-out: median final error and survival on "
+            "noise-free random goals after training, mean ± std over seeds.\n\n" + md + "\n"
+            + "".join(f"![{p.stem}]({p.name})\n" for p in figures))
+    (out / "table.md").write_text(text)
+    return [out / "table.md", out / "table.csv", *figures]

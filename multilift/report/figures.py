@@ -1,0 +1,169 @@
+"""The paper's ablation figures from sweep data (matplotlib only); each names its hardware.
+
+Every figure function takes a `FigureData` and returns the paths it wrote (none when the sweep
+holds no data for it); `FIGURES` is the registry the ablation reports pick from.
+"""
+
+import dataclasses
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from multilift.eval import metrics as m  # noqa: E402
+from multilift.report import results  # noqa: E402
+from multilift.report.tables import pooled  # noqa: E402
+
+ERROR_PANELS = (("pos_err_m", "position error (m)"), ("att_err_deg", "attitude error (deg)"))
+
+
+@dataclasses.dataclass(frozen=True)
+class FigureData:
+    """What a figure needs: the cell rows, their order and label, the hardware line, a folder."""
+
+    rows: pd.DataFrame  # results.cell_rows
+    order: tuple[str, ...]  # cell values, in the order drawn
+    axis: str  # what the cells vary, e.g. "action space"
+    title: str  # ablation name and hardware, shown on every figure
+    out: Path
+
+    @property
+    def scenarios(self) -> list[str]:
+        return list(dict.fromkeys(s for ss in self.rows["scenarios"] for s in ss))
+
+
+def _save(fig, path: Path, title: str) -> Path:
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def pooled_series(series: pd.DataFrame, name: str) -> pd.DataFrame:
+    """Mean and std over every flying repetition of every seed, per time: t_s, mean, std, alive.
+
+    Pools the per-seed means and stds of `name` weighted by their alive counts (exact for
+    population statistics); `alive` is the flying fraction of all repetitions.
+    """
+    n = series["alive"]
+    mean, std = series[f"{name}_mean"].fillna(0.0), series[f"{name}_std"].fillna(0.0)
+    parts = series.assign(w=n, wm=n * mean, wq=n * (std**2 + mean**2)).groupby("t_s")
+    total = parts["w"].sum()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mu = parts["wm"].sum() / total
+        var = (parts["wq"].sum() / total - mu**2).clip(lower=0.0)
+    alive = total / parts["repetitions"].sum()
+    return pd.DataFrame({"mean": mu, "std": np.sqrt(var), "alive": alive}).reset_index()
+
+
+def _error_panels(axes, series: pd.DataFrame, order, label) -> None:
+    """Position and attitude error (mean ± std band) and flying fraction vs time, per cell."""
+    for i, cell in enumerate(order):
+        one = series[series["cell"] == cell]
+        if one.empty:
+            continue
+        for ax, (name, _) in zip(axes, ERROR_PANELS, strict=False):
+            p = pooled_series(one, name)
+            ax.plot(p["t_s"], p["mean"], color=f"C{i}", label=f"{label} {cell}")
+            ax.fill_between(p["t_s"], p["mean"] - p["std"], p["mean"] + p["std"],
+                            color=f"C{i}", alpha=0.2)
+        if len(axes) > len(ERROR_PANELS):
+            axes[-1].plot(p["t_s"], 100 * p["alive"], color=f"C{i}")
+    for ax, (_, ylabel) in zip(axes, ERROR_PANELS, strict=False):
+        ax.set_ylabel(ylabel)
+    if len(axes) > len(ERROR_PANELS):
+        axes[-1].set_ylabel("repetitions still flying (%)")
+        axes[-1].set_ylim(-5, 105)
+    for ax in axes:
+        ax.set_xlabel("time (s)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+
+
+def training_curves(data: FigureData) -> list[Path]:
+    """Episode return and length vs env steps: mean over seeds, band ± std over seeds."""
+    curves = results.learning_curves(data.rows)
+    if curves.empty:
+        return []
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    panels = (("episode/return", "episode return"), ("episode/length", "episode length (steps)"))
+    for i, cell in enumerate(data.order):
+        one = curves[curves["cell"] == cell]
+        for ax, (col, ylabel) in zip(axes, panels, strict=True):
+            if one.empty or col not in one:
+                continue
+            seeds = one.pivot_table(index="charts/env_steps", columns="seed", values=col)
+            seeds = seeds.rolling(5, min_periods=1).mean()
+            mean, std = seeds.mean(axis=1), seeds.std(axis=1, ddof=0)
+            x = seeds.index.to_numpy() / 1e6
+            ax.plot(x, mean, color=f"C{i}", label=f"{data.axis} {cell} ({seeds.shape[1]} seeds)")
+            ax.fill_between(x, mean - std, mean + std, color=f"C{i}", alpha=0.2)
+            ax.set_ylabel(ylabel)
+    for ax in axes:
+        ax.set_xlabel("env steps (M)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return [_save(fig, data.out / "training_curves.png", data.title)]
+
+
+def error_vs_time(data: FigureData) -> list[Path]:
+    """Per scenario (but the figure eight): errors and flying fraction vs time, per cell."""
+    written = []
+    for scenario in data.scenarios:
+        series = results.scenario_series(data.rows, scenario)
+        if scenario == "figure_eight" or series.empty:
+            continue
+        fig, axes = plt.subplots(1, 3, figsize=(15, 3.8))
+        _error_panels(axes, series, data.order, data.axis)
+        path = data.out / f"error_vs_time_{scenario}.png"
+        written.append(_save(fig, path, f"{scenario} — {data.title}"))
+    return written
+
+
+def figure_eight(data: FigureData) -> list[Path]:
+    """Top view of the reference and of each cell's load path (first seed, repetition 0),
+    beside the position error vs time."""
+    series = results.scenario_series(data.rows, "figure_eight")
+    if series.empty:
+        return []
+    fig, (top, err) = plt.subplots(1, 2, figsize=(12, 4.8), width_ratios=(1, 1.4))
+    first = series[series["seed"] == series["seed"].min()]
+    ref = first[first["cell"] == first["cell"].iloc[0]]
+    top.plot(ref["goal_x_m"], ref["goal_y_m"], "k--", lw=1.2, label="reference")
+    for i, cell in enumerate(data.order):
+        one = first[first["cell"] == cell]
+        if not one.empty:
+            top.plot(one["load_x_m"], one["load_y_m"], color=f"C{i}", label=f"{data.axis} {cell}")
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.set_aspect("equal", adjustable="datalim")
+    top.grid(alpha=0.3)
+    top.legend(fontsize=8)
+    _error_panels([err], series, data.order, data.axis)
+    return [_save(fig, data.out / "figure_eight.png", f"figure eight — {data.title}")]
+
+
+def test_reward(data: FigureData) -> list[Path]:
+    """Bar chart of the test-time return (random goals under the preset), mean ± std over runs."""
+    runs = results.eval_runs(data.rows, "random_goals")
+    stats = pooled(runs, [m.RETURN])
+    if stats.empty:
+        return []
+    cells = [c for c in data.order if c in stats.index]
+    fig, ax = plt.subplots(figsize=(1.4 * len(cells) + 3, 3.8))
+    ax.bar(range(len(cells)), stats.loc[cells, m.RETURN],
+           yerr=stats.loc[cells, f"{m.RETURN}_std"], color=[f"C{i}" for i in range(len(cells))],
+           capsize=4)
+    ax.set_xticks(range(len(cells)), [f"{data.axis} {c}" for c in cells])
+    ax.set_ylabel("test-time return (random goals)")
+    ax.grid(alpha=0.3, axis="y")
+    return [_save(fig, data.out / "test_reward.png", data.title)]
+
+
+FIGURES = {"training_curves": training_curves, "error_vs_time": error_vs_time,
+           "figure_eight": figure_eight, "test_reward": test_reward}

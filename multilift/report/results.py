@@ -1,0 +1,82 @@
+"""Sweep folders as pandas tables: one row per cell, per evaluated repetition, per logged step.
+
+Reads the files an ablation cell leaves (multilift/ablation/layout.py); never imports jax.
+"""
+
+from pathlib import Path
+
+import pandas as pd
+
+from multilift.ablation import layout
+from multilift.eval import metrics as m
+from multilift.eval.timeseries import TIMESERIES_FILE
+from multilift.report.curves import hardware_of
+
+HELD_OUT = (m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN)  # summary.json, noise-free
+CURVES = ("charts/env_steps", "episode/return", "episode/length")
+
+
+def _failure_text(cell: Path) -> str:
+    failure = layout.read_json(cell / layout.FAILED_FILE)
+    return f"{failure['type']}: {failure['error']}".splitlines()[0] if failure else ""
+
+
+def cell_rows(cells: list[Path]) -> pd.DataFrame:
+    """One row per cell folder: identity, state, error, budget, held-out metrics, hardware."""
+    rows = []
+    for cell in cells:
+        info = layout.read_json(cell / layout.CELL_FILE)
+        summary = layout.read_json(cell / layout.SUMMARY_FILE) or {}
+        command = cell / "command.txt"
+        rows.append({
+            "folder": str(cell), "ablation": info["ablation"], "cell": str(info["cell"]),
+            "seed": int(info["seed"]), "eval": info["eval"],
+            "scenarios": tuple(info["scenarios"]),
+            "state": layout.cell_state(cell, info["eval"], info["scenarios"]),
+            "error": _failure_text(cell), "env_steps": summary.get("env_steps"),
+            "wall_time_s": summary.get("wall_time_s"),
+            **{name: summary.get(name) for name in HELD_OUT},
+            "hardware": "; ".join(hardware_of(cell).splitlines())
+            if (cell / layout.HARDWARE_FILE).exists() else "",
+            "command": command.read_text().strip() if command.exists() else "",
+        })
+    return pd.DataFrame(rows)
+
+
+def _concat(rows: pd.DataFrame, path_of, columns=None) -> pd.DataFrame:
+    """The CSV at path_of(row) of every row that has one, tagged with its cell and seed."""
+    frames = []
+    for row in rows.itertuples():
+        path = path_of(row)
+        if path.exists():
+            frame = pd.read_csv(path)
+            frame = frame[[c for c in columns if c in frame]] if columns else frame
+            frames.append(frame.assign(cell=row.cell, seed=row.seed))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def eval_runs(rows: pd.DataFrame, scenario: str) -> pd.DataFrame:
+    """Every evaluated repetition of the scenario (metrics.csv rows) with cell and seed."""
+    return _concat(rows, lambda r: layout.eval_dir(r.folder, r.eval, scenario) / "metrics.csv")
+
+
+def scenario_series(rows: pd.DataFrame, scenario: str) -> pd.DataFrame:
+    """The scenario's timeseries.csv rows of every cell, with cell and seed."""
+    return _concat(rows, lambda r: layout.eval_dir(r.folder, r.eval, scenario) / TIMESERIES_FILE)
+
+
+def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:
+    """env steps, episode return and length of every logged iteration, with cell and seed."""
+    return _concat(rows, lambda r: Path(r.folder) / "metrics.csv", CURVES)
+
+
+def eval_hardware(rows: pd.DataFrame) -> list[str]:
+    """The machines the evaluations ran on (from their summary.json), in first-seen order."""
+    seen = []
+    for row in rows.itertuples():
+        for scenario in row.scenarios:
+            s = layout.read_json(layout.eval_dir(row.folder, row.eval, scenario)
+                                 / layout.SUMMARY_FILE)
+            if s and s.get("hardware") and s["hardware"] not in seen:
+                seen.append(s["hardware"])
+    return seen
