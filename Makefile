@@ -23,7 +23,7 @@ bench: install
 	$(PY) -m multilift.bench
 
 report: install
-	$(PY) -m multilift.report
+	PY=$(PY) bash experiments/report.sh
 
 lint: install-dev
 	$(PY) -m ruff check multilift tests

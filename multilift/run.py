@@ -115,7 +115,7 @@ def _summary_line(summary: dict, untrained: dict) -> str:
 
     return (
         f"[multilift] {summary.get('env_steps', 0):,} env steps in "
-        f"{summary.get('wall_time_s', 0):.0f} s ({summary.get('sps', 0):,.0f}/s) | held-out "
+        f"{summary.get('wall_time_s', 0):.0f} s ({summary.get('sps') or 0:,.0f}/s) | held-out "
         f"return {untrained[m.RETURN]:.2f} untrained -> {summary[m.RETURN]:.2f} trained | final "
         f"error {summary[m.FINAL_POS_ERR]:.2f} m, {summary[m.FINAL_ATT_ERR]:.1f} deg | "
         f"survival {100 * summary[m.SURVIVAL]:.0f} %"

@@ -48,6 +48,8 @@ def test_every_config_group_option_composes(tmp_path):
     groups = {p.name: sorted(q.stem for q in p.glob("*.yaml"))
               for p in Path(CONF_DIR).iterdir() if p.is_dir()}
     evaluation_groups = ("eval", "scenario")  # composed by conf/evaluate.yaml
+    for sweep_group in ("ablation", "hydra"):  # sweeps: tests/ablation/test_config.py
+        groups.pop(sweep_group)
     for group in evaluation_groups:
         for option in groups.pop(group):
             with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
@@ -62,7 +64,7 @@ def test_every_config_group_option_composes(tmp_path):
 def test_default_entry_point_end_to_end(tmp_path):
     cfg, run_dir, env_cfg, train_cfg = configure(_compose(TINY), tmp_path / "run")
     summary = run(cfg, run_dir, env_cfg, train_cfg)
-    for name in ("config.yaml", "command.txt", "git_revision.txt", "metrics.csv",
+    for name in ("config.yaml", "command.txt", "git_revision.txt", "hardware.txt", "metrics.csv",
                  "summary.json", "untrained_eval.json", "policy/network.json"):
         assert (run_dir / name).exists(), name
     assert summary["charts/env_steps"] == train_cfg.total_env_steps

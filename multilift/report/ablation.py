@@ -95,49 +95,69 @@ def _paper_csv(name: str, cell: str, scenarios) -> dict:
     return out
 
 
+@dataclasses.dataclass(frozen=True)
+class _Pooled:
+    """The pooled statistics of one ablation: held-out (over seeds), per scenario (over runs)."""
+
+    held: pd.DataFrame
+    scenarios: dict[str, pd.DataFrame]
+
+    @classmethod
+    def of(cls, done: pd.DataFrame, scenarios) -> "_Pooled":
+        return cls(pooled(done, results.HELD_OUT),
+                   {s: pooled(results.eval_runs(done, s), RUN_METRICS) for s in scenarios})
+
+
+def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
+                  spec: AblationReport, with_paper) -> list[str]:
+    steps = group["env_steps"].dropna()
+    held_pos = value(stats.held, cell, m.FINAL_POS_ERR)
+    row = [cell, _seeds_text(group), f"{int(steps.max()):,}" if len(steps) else "—",
+           f"{fmt(*held_pos)} m / {fmt(*value(stats.held, cell, m.FINAL_ATT_ERR), digits=1)} "
+           "deg" if held_pos[2] else "—", _percent(stats.held, cell, m.SURVIVAL)]
+    for s, table in stats.scenarios.items():
+        row += [COLUMNS[k][1](table, cell) for k in spec.shown]
+        if s in with_paper:
+            p = paper_result(name, cell, s)
+            row.append(p.text() if p else "—")
+    errors = sorted({e for e in group["error"] if e})
+    if errors and not (group["state"] == layout.DONE).any():
+        row[2] = "**failed**: " + "; ".join(errors).replace("|", "/")
+    return row
+
+
+def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
+    steps = group["env_steps"].dropna()
+    row = {"cell": cell, "seeds": len(group),
+           "seeds_done": int((group["state"] == layout.DONE).sum()),
+           "seeds_failed": int((group["state"] == layout.FAILED).sum()),
+           "errors": "; ".join(sorted({e for e in group["error"] if e})),
+           "env_steps": steps.max() if len(steps) else None,
+           "trained_on": " + ".join(dict.fromkeys(h for h in group["hardware"] if h)),
+           "evaluated_on": " + ".join(results.eval_hardware(group))}
+    columns = [("held_out", stats.held, results.HELD_OUT)]
+    columns += [(s, table, RUN_METRICS) for s, table in stats.scenarios.items()]
+    for prefix, table, names in columns:
+        for col in names:
+            mean, std, n = value(table, cell, col)
+            row.update({f"{prefix}/{col}": mean, f"{prefix}/{col}_std": std,
+                        f"{prefix}/{col}_n": n})
+    return {**row, **_paper_csv(name, cell, stats.scenarios)}
+
+
 def tables(name: str, rows: pd.DataFrame, spec: AblationReport, order) -> tuple[str, pd.DataFrame]:
     """(markdown table, CSV frame) of one ablation: one row per cell value."""
-    scenarios = FigureData(rows, order, spec.axis, "", Path()).scenarios
-    done = rows[rows["state"] == layout.DONE]
-    held = pooled(done, results.HELD_OUT)
-    stats = {s: pooled(results.eval_runs(done, s), RUN_METRICS) for s in scenarios}
+    scenarios = results.scenarios_of(rows)
+    stats = _Pooled.of(rows[rows["state"] == layout.DONE], scenarios)
     with_paper = [s for s in scenarios if any(paper_result(name, c, s) for c in order)]
     header = [spec.axis, "seeds", "env steps", "held-out final err", "held-out survival"]
     for s in scenarios:
         header += [f"{s}: {COLUMNS[k][0]}" for k in spec.shown]
         header += [f"{s}: paper"] if s in with_paper else []
-    md_rows, csv_rows = [], []
-    for cell in order:
-        group = rows[rows["cell"] == cell]
-        errors = sorted({e for e in group["error"] if e})
-        steps = group["env_steps"].dropna()
-        row = [cell, _seeds_text(group), f"{int(steps.max()):,}" if len(steps) else "—",
-               f"{fmt(*value(held, cell, m.FINAL_POS_ERR))} m / "
-               f"{fmt(*value(held, cell, m.FINAL_ATT_ERR), digits=1)} deg"
-               if value(held, cell, m.FINAL_POS_ERR)[2] else "—",
-               _percent(held, cell, m.SURVIVAL)]
-        for s in scenarios:
-            row += [COLUMNS[k][1](stats[s], cell) for k in spec.shown]
-            if s in with_paper:
-                p = paper_result(name, cell, s)
-                row.append(p.text() if p else "—")
-        if errors and not len(done[done["cell"] == cell]):
-            row[2] = "**failed**: " + "; ".join(errors).replace("|", "/")
-        md_rows.append(row)
-        csv = {"cell": cell, "seeds": len(group),
-               "seeds_done": int((group["state"] == layout.DONE).sum()),
-               "seeds_failed": int((group["state"] == layout.FAILED).sum()),
-               "errors": "; ".join(errors), "env_steps": steps.max() if len(steps) else None}
-        for col in results.HELD_OUT:
-            mean, std, n = value(held, cell, col)
-            csv.update({f"held_out/{col}": mean, f"held_out/{col}_std": std,
-                        f"held_out/{col}_n": n})
-        for s in scenarios:
-            for col in RUN_METRICS:
-                mean, std, n = value(stats[s], cell, col)
-                csv.update({f"{s}/{col}": mean, f"{s}/{col}_std": std, f"{s}/{col}_n": n})
-        csv_rows.append({**csv, **_paper_csv(name, cell, scenarios)})
-    return markdown(header, md_rows), pd.DataFrame(csv_rows)
+    groups = {cell: rows[rows["cell"] == cell] for cell in order}
+    md = [_markdown_row(name, c, g, stats, spec, with_paper) for c, g in groups.items()]
+    csv = [_csv_row(name, c, g, stats) for c, g in groups.items()]
+    return markdown(header, md), pd.DataFrame(csv)
 
 
 def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
@@ -161,6 +181,7 @@ def copy_inputs(rows: pd.DataFrame, dest: Path) -> None:
         target = dest / folder.name
         if folder.resolve() == target.resolve():
             continue
+        shutil.rmtree(target, ignore_errors=True)  # no stale file (an old failed.json) survives
         for path in folder.rglob("*"):
             rel = path.relative_to(folder)
             if path.is_file() and _kept(rel):

@@ -33,7 +33,7 @@ class FigureData:
 
     @property
     def scenarios(self) -> list[str]:
-        return list(dict.fromkeys(s for ss in self.rows["scenarios"] for s in ss))
+        return results.scenarios_of(self.rows)
 
 
 def _save(fig, path: Path, title: str) -> Path:

@@ -16,6 +16,11 @@ HELD_OUT = (m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN)  # summary.j
 CURVES = ("charts/env_steps", "episode/return", "episode/length")
 
 
+def scenarios_of(rows: pd.DataFrame) -> list[str]:
+    """Every scenario any cell was to be evaluated on, in first-seen order."""
+    return list(dict.fromkeys(s for scenarios in rows["scenarios"] for s in scenarios))
+
+
 def _failure_text(cell: Path) -> str:
     failure = layout.read_json(cell / layout.FAILED_FILE)
     return f"{failure['type']}: {failure['error']}".splitlines()[0] if failure else ""

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# `make report`: rebuild every report under reports/ from the files committed beside it.
+# - reports/policies/paper_accbr_partial_h3: its learning curve (PNG + CSV) from its metrics.csv;
+# - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
+#   files of the sweep cells (copied there when the report was first built from the sweep folder,
+#   see experiments/ablations_gpu.sh).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PY:-python3}
+folders=(reports/policies/paper_accbr_partial_h3)
+for ablation in action_space observation critic history team_size; do
+  if [ -d "reports/$ablation/cells" ]; then
+    folders+=("reports/$ablation/cells")
+  fi
+done
+"$PY" -m multilift.report --out reports "${folders[@]}"

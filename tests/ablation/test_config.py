@@ -1,0 +1,98 @@
+"""The ablation configs compose, sweep only existing options, and keep the budget in one key."""
+
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from hydra.utils import get_class
+from omegaconf import OmegaConf
+
+from multilift.ablation.config import AblationConfig, ablation_config
+from multilift.run import CONF_DIR, configure
+
+ABLATIONS = sorted(p.stem for p in (Path(CONF_DIR) / "ablation").glob("*.yaml"))
+SHRINK = ["train=tiny", "evaluation.episodes=1"]
+
+
+def _compose(overrides, hydra_config=False):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        return compose(config_name="config", overrides=overrides,
+                       return_hydra_config=hydra_config)
+
+
+def _swept(name: str) -> tuple[str, list[str]]:
+    params = _compose([f"+ablation={name}"], hydra_config=True).hydra.sweeper.params
+    (axis,) = [k for k in params if k != "seed"]
+    return axis, params[axis].split(",")
+
+
+def test_the_five_ablations_sweep_the_paper_axes():
+    assert ABLATIONS == ["action_space", "critic", "history", "observation", "team_size"]
+    assert _swept("action_space") == ("action_space", ["accbr", "ctbr", "acc", "vel"])
+    assert _swept("observation") == ("observation", ["full", "augmented", "partial"])
+    assert _swept("critic") == ("critic", ["centralized", "local"])
+    assert _swept("history") == ("history", ["1", "2", "3", "5", "10"])
+    assert _swept("team_size") == ("team", ["n3", "n4", "n5", "n6"])
+
+
+@pytest.mark.parametrize("name", ABLATIONS)
+def test_every_cell_composes_validates_and_names_itself(name, tmp_path):
+    axis, values = _swept(name)
+    for v in values:
+        cfg = _compose([f"+ablation={name}", f"{axis}={v}", *SHRINK])
+        spec = ablation_config(OmegaConf.to_container(cfg.ablation, resolve=True), CONF_DIR)
+        assert spec.name == name and spec.seeds == 3 and spec.eval == "gazebo_like"
+        _, _, env_cfg, _ = configure(cfg, tmp_path)
+        named = {"action_space": env_cfg.action_space, "observation": env_cfg.observation,
+                 "critic": env_cfg.critic, "history": str(env_cfg.history),
+                 "team_size": f"n{env_cfg.team.num_mavs}"}[name]
+        assert named == v and spec.cell in (v, v.lstrip("n"))
+    hydra = _compose([f"+ablation={name}"], hydra_config=True).hydra
+    assert hydra.mode.name == "MULTIRUN" and hydra.sweeper.params.seed == "range(3)"
+    assert hydra.sweep.dir == f"multirun/ablations/{name}"  # fixed: a rerun continues it
+
+
+def test_budget_is_one_key_and_defaults_to_the_paper():
+    cfg = _compose(["+ablation=critic"])
+    assert cfg.train.total_env_steps == 1_000_000_000 and cfg.train.num_envs == 4096
+    small = _compose(["+ablation=critic", "ablation.budget_env_steps=1234", "train=tiny"])
+    assert small.train.total_env_steps == 1234 and small.train.num_envs == 4
+    seeds = _compose(["+ablation=critic", "ablation.seeds=2"], hydra_config=True)
+    assert seeds.hydra.sweeper.params.seed == "range(2)"
+    excluded = seeds.hydra.job.config.override_dirname.exclude_keys
+    assert {"seed", "ablation", "ablation.seeds", "ablation.budget_env_steps"} <= set(excluded)
+
+
+@pytest.mark.parametrize("change,message", [
+    ({"scenarios": ["setpoint", "loop"]}, r"ablation.scenarios: 'loop' is not one of \["),
+    ({"eval": "gazebo"}, "ablation.eval: 'gazebo' is not one of"),
+    ({"seeds": 0}, "ablation.seeds=0 must be >= 1"),
+    ({"budget_env_steps": 2.5}, "ablation.budget_env_steps=2.5 must be an integer"),
+    ({"scenarios": []}, "ablation.scenarios is empty"),
+    ({"scenario_duration_s": 0}, "ablation.scenario_duration_s=0"),
+    ({"repeats": 3}, r"unknown ablation key\(s\) \['repeats'\]"),
+])
+def test_bad_ablation_settings_are_refused_by_name(change, message):
+    node = {"name": "critic", "cell": "local", "scenarios": ["setpoint"], **change}
+    with pytest.raises(ValueError, match=message):
+        ablation_config(node, CONF_DIR)
+
+
+@pytest.mark.parametrize("launcher,target", [
+    ("basic", "hydra._internal.core_plugins.basic_launcher.BasicLauncher"),
+    ("joblib", "hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher"),
+    ("submitit_slurm", "hydra_plugins.hydra_submitit_launcher.submitit_launcher.SlurmLauncher"),
+    ("submitit_local", "hydra_plugins.hydra_submitit_launcher.submitit_launcher.LocalLauncher"),
+    ("ray", "hydra_plugins.hydra_ray_launcher.ray_launcher.RayLauncher"),
+])
+def test_launcher_configs_compose_with_an_ablation(launcher, target):
+    cfg = _compose(["+ablation=team_size", f"hydra/launcher={launcher}"], hydra_config=True)
+    assert cfg.hydra.launcher._target_ == target
+    if launcher != "ray":  # the ray plugin is not in the dev extra (it brings Ray itself)
+        assert get_class(target).__name__ == target.rsplit(".", 1)[1]
+
+
+def test_ablation_defaults_match_the_dataclass():
+    cfg = _compose(["+ablation=history"])
+    assert cfg.ablation.repetitions == AblationConfig.repetitions == 10
+    assert cfg.ablation.cell == 3 and list(cfg.ablation.scenarios) == ["random_goals"]

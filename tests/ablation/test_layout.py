@@ -1,0 +1,44 @@
+"""Cell states from the files a cell leaves, and the status line of each (synthetic folders)."""
+
+from multilift.ablation import layout
+from multilift.ablation.status import status_lines
+from tests.report.synthetic import PRESET, make_cell, run
+
+
+def test_cell_states_follow_the_files(tmp_path):
+    done = make_cell(tmp_path, "critic", "local", 0, {"setpoint": [run(0.1, 5.0)]})
+    assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.DONE
+    assert layout.cell_state(done, PRESET, ["setpoint", "hover"]) == layout.TRAINED
+    assert layout.missing_scenarios(done, PRESET, ["hover", "setpoint"]) == ["hover"]
+    (done / layout.SUMMARY_FILE).unlink()  # killed before training finished
+    assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.INTERRUPTED
+    (done / layout.CONFIG_FILE).unlink()
+    assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.NEW
+    failed = make_cell(tmp_path, "critic", "centralized", 0, {"setpoint": []}, error="boom")
+    assert layout.cell_state(failed, PRESET, ["setpoint"]) == layout.FAILED
+    assert layout.find_cells(tmp_path) == sorted([done, failed])
+    assert layout.find_cells(done) == [done]
+
+
+def test_layout_names_match_the_trainer():
+    from multilift.train import runner
+
+    assert layout.SUMMARY_FILE == runner.SUMMARY_FILE
+    assert layout.CHECKPOINT_DIR == runner.CHECKPOINT_DIR
+
+
+def test_status_has_one_line_per_cell_and_a_count(tmp_path):
+    make_cell(tmp_path, "critic", "local", 0, {"setpoint": [run(0.25, 12.0, crashed=1.0)]})
+    interrupted = make_cell(tmp_path, "critic", "local", 1, {"setpoint": [run(0.1, 1.0)]})
+    (interrupted / layout.SUMMARY_FILE).unlink()
+    (interrupted / layout.CHECKPOINT_DIR / "40").mkdir(parents=True)
+    make_cell(tmp_path, "critic", "centralized", 0, {"setpoint": []}, error="history=0 bad")
+    lines = status_lines(tmp_path)
+    assert len(lines) == 4
+    by_name = {line.split()[0]: line for line in lines[:-1]}
+    assert "done" in by_name["critic=local,seed=0"]
+    assert "setpoint 0.25 m / 12.0 deg, crash 100 %" in by_name["critic=local,seed=0"]
+    assert "resumes from iteration 40" in by_name["critic=local,seed=1"]
+    assert "failed" in by_name["critic=centralized,seed=0"]
+    assert "ValueError: history=0 bad" in by_name["critic=centralized,seed=0"]
+    assert lines[-1].startswith("3 cells in") and "1 done" in lines[-1]

@@ -1,0 +1,98 @@
+"""A tiny ablation sweep through the real entry point: one cell trains and is evaluated, one is
+forced to fail (an invalid override) and is recorded; a rerun skips both; the report builds."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from multilift.ablation import layout
+from multilift.eval import metrics as m
+from multilift.report.__main__ import main as report_main
+
+ROOT = Path(__file__).resolve().parents[2]
+# history=0 passes composition but not validation: that cell must fail and the other finish.
+TINY_SWEEP = ["+ablation=history", "history=1,0", "ablation.seeds=1", "train=tiny",
+              "ablation.budget_env_steps=64", "ablation.repetitions=1",
+              "ablation.scenario_duration_s=0.1", "evaluation.episodes=1", "episode_s=0.1"]
+
+
+def _sweep(sweep_dir: Path) -> str:
+    env = {**os.environ, "JAX_DISABLE_MOST_OPTIMIZATIONS": "1"}  # tiny shapes: compile fast
+    proc = subprocess.run([sys.executable, "-m", "multilift.run", *TINY_SWEEP,
+                           f"hydra.sweep.dir={sweep_dir}"], capture_output=True, text=True,
+                          timeout=900, cwd=ROOT, env=env)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    return proc.stdout
+
+
+def _cells(sweep_dir: Path) -> dict[str, Path]:
+    return {layout.read_json(c / layout.CELL_FILE)["cell"]: c for c in layout.find_cells(sweep_dir)}
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    sweep_dir = tmp_path_factory.mktemp("sweep") / "history"
+    return sweep_dir, _sweep(sweep_dir)
+
+
+def test_tiny_sweep_trains_evaluates_records_the_failure_and_reports(sweep, tmp_path):
+    sweep_dir, stdout = sweep
+    cells = _cells(sweep_dir)
+    assert set(cells) == {"1", "0"}
+    done, failed = cells["1"], cells["0"]
+    evaluated = layout.eval_dir(done, "gazebo_like", "random_goals")
+    for name in ("summary.json", "hardware.txt", "metrics.csv", "policy/network.json"):
+        assert (done / name).exists(), name
+    for name in ("summary.json", "metrics.csv", "timeseries.csv"):
+        assert (evaluated / name).exists(), name
+    assert layout.read_json(done / layout.CELL_FILE)["outcome"] == "trained"
+    failure = layout.read_json(failed / layout.FAILED_FILE)
+    assert failure["stage"] == "train" and "history=0" in failure["error"]
+    assert not (failed / layout.SUMMARY_FILE).exists()
+    status = stdout.split("sweep status", 1)[1].splitlines()
+    assert any(done.name in line and " done " in line for line in status)
+    assert any(failed.name in line and " failed " in line for line in status)
+    assert "2 cells in" in status[-1] and (sweep_dir / "status.txt").exists()
+
+    report_main([str(sweep_dir), "--out", str(tmp_path)])
+    out = tmp_path / "history"
+    table = pd.read_csv(out / "table.csv").set_index("cell")
+    scored = json.loads((evaluated / "summary.json").read_text())
+    assert table.loc[1, f"random_goals/{m.POS_RMSE}"] == pytest.approx(scored[m.POS_RMSE])
+    assert table.loc[0, "seeds_failed"] == 1
+    assert "**failed**" in (out / "table.md").read_text()
+    for name in ("training_curves.png", "test_reward.png", "error_vs_time_random_goals.png"):
+        assert (out / name).stat().st_size > 5000, name
+
+
+def test_rerunning_the_sweep_skips_finished_and_failed_cells(sweep):
+    sweep_dir, _ = sweep
+    cells = _cells(sweep_dir)
+    stamp = (cells["1"] / layout.SUMMARY_FILE).stat().st_mtime_ns
+    _sweep(sweep_dir)
+    assert layout.read_json(cells["1"] / layout.CELL_FILE)["outcome"] == "skipped (done)"
+    assert layout.read_json(cells["0"] / layout.CELL_FILE)["outcome"].startswith(
+        "skipped (failed before")
+    assert (cells["1"] / layout.SUMMARY_FILE).stat().st_mtime_ns == stamp
+
+
+@pytest.mark.slow
+def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
+    """Killed after its last checkpoint, before the summary and evaluations: the rerun
+    continues from the checkpoint (no iteration trained twice) and evaluates."""
+    sweep_dir = tmp_path / "history"
+    shutil.copytree(sweep[0], sweep_dir)
+    cell = _cells(sweep_dir)["1"]
+    rows = pd.read_csv(cell / "metrics.csv")
+    (cell / layout.SUMMARY_FILE).unlink()
+    shutil.rmtree(cell / "eval")
+    _sweep(sweep_dir)
+    assert layout.read_json(cell / layout.CELL_FILE)["outcome"] == "resumed"
+    assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
+    pd.testing.assert_frame_equal(pd.read_csv(cell / "metrics.csv"), rows)

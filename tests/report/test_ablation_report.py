@@ -1,0 +1,117 @@
+"""`python -m multilift.report` on synthetic sweeps: the numbers in the tables, every figure."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from multilift.eval import metrics as m
+from multilift.report.__main__ import main as report_main
+from multilift.report.ablation import REPORTS
+from tests.report.synthetic import make_cell, run
+
+CONF = Path(__file__).resolve().parents[2] / "conf" / "ablation"
+HELD = {m.FINAL_POS_ERR: 0.2, m.FINAL_ATT_ERR: 10.0, m.SURVIVAL: 1.0, m.RETURN: 5.0}
+
+
+def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(tmp_path):
+    sweep = tmp_path / "sweep"
+    make_cell(sweep, "action_space", "accbr", 0, {"setpoint": [run(0.1, 10), run(0.3, 30)]},
+              held_out=HELD)
+    make_cell(sweep, "action_space", "accbr", 1, {"setpoint": [run(0.5, 50)]},
+              held_out={**HELD, m.FINAL_POS_ERR: 0.4, m.SURVIVAL: 0.5})
+    make_cell(sweep, "action_space", "vel", 0,
+              {"setpoint": [run(0.2, 20, crashed=1.0), run(0.2, 20)]}, held_out=HELD)
+    make_cell(sweep, "action_space", "ctbr", 0, {"setpoint": []}, error="diverged at iteration 3")
+    report_main([str(sweep), "--out", str(tmp_path / "reports")])
+    out = tmp_path / "reports" / "action_space"
+    table = pd.read_csv(out / "table.csv").set_index("cell")
+    assert list(table.index) == ["accbr", "ctbr", "vel"]  # the paper's order
+    accbr = table.loc["accbr"]
+    assert accbr["setpoint/eval/pos_rmse_m"] == pytest.approx(0.3)
+    assert accbr["setpoint/eval/pos_rmse_m_std"] == pytest.approx(np.std([0.1, 0.3, 0.5]))
+    assert accbr["setpoint/eval/pos_rmse_m_n"] == 3
+    assert accbr[f"held_out/{m.FINAL_POS_ERR}"] == pytest.approx(0.3)
+    assert accbr[f"held_out/{m.SURVIVAL}_std"] == pytest.approx(0.25)
+    assert accbr["paper/setpoint/pos_rmse_m"] == pytest.approx(0.64)
+    assert table.loc["vel", "setpoint/eval/crashed"] == pytest.approx(0.5)
+    assert table.loc["ctbr", "seeds_failed"] == 1 and table.loc["ctbr", "seeds_done"] == 0
+    assert "diverged at iteration 3" in table.loc["ctbr", "errors"]
+    text = (out / "table.md").read_text()
+    rows = {line.split("|")[1].strip(): line for line in text.splitlines()
+            if line.startswith("| ") and not line.startswith("| action space")}
+    assert "0.30 ± 0.16 m / 30.0 ± 16.3 deg" in rows["accbr"]
+    assert "0.64 m / 33.87 deg" in rows["accbr"]
+    assert "**failed**" in rows["ctbr"] and "cannot take off" in rows["ctbr"]
+    assert "50 %" in rows["vel"] and "hazardous oscillation" in rows["vel"]
+    assert "trained on: GPU: X" in text and "evaluated on: CPU: Y" in text
+    for name in ("training_curves.png", "error_vs_time_setpoint.png"):
+        assert (out / name).stat().st_size > 5000, name
+    before = (out / "table.csv").read_text()
+    report_main([str(out / "cells"), "--out", str(tmp_path / "reports")])  # `make report`
+    assert (out / "table.csv").read_text() == before
+
+
+def _expected_figures(name: str, scenarios: list[str]) -> list[str]:
+    files = {"training_curves": ["training_curves.png"], "test_reward": ["test_reward.png"],
+             "figure_eight": ["figure_eight.png"],
+             "error_vs_time": [f"error_vs_time_{s}.png" for s in scenarios if s != "figure_eight"]}
+    return [f for fig in REPORTS[name].figures for f in files[fig]]
+
+
+@pytest.mark.parametrize("name", sorted(REPORTS))
+def test_every_ablation_report_writes_its_figures(name, tmp_path):
+    ablation = OmegaConf.load(CONF / f"{name}.yaml").ablation
+    scenarios = list(ablation.scenarios)
+    cells = {"action_space": ["accbr", "vel"], "observation": ["full", "partial"],
+             "critic": ["centralized", "local"], "history": ["10", "3"],
+             "team_size": ["4", "3"]}[name]
+    sweep = tmp_path / "sweep"
+    for i, cell in enumerate(cells):
+        runs = {s: [run(0.1 * (i + 1), 5.0, ret=2.0 + i), run(0.2, 6.0, crashed=1.0)]
+                for s in scenarios}
+        make_cell(sweep, name, cell, 0, runs, returns=(0.0, 1.0 + i, 3.0), held_out=HELD)
+    make_cell(sweep, name, "failing", 0, {s: [] for s in scenarios}, error="bad override")
+    reports = tmp_path / "reports"
+    report_main([str(sweep), "--out", str(reports)])
+    out = reports / name
+    for file in _expected_figures(name, scenarios):
+        assert (out / file).stat().st_size > 5000, file
+    table = pd.read_csv(out / "table.csv").set_index("cell")
+    assert set(table.index) == {*cells, "failing"}
+    if name in ("history", "team_size"):  # numeric cells in numeric order
+        assert list(table.index[:2]) == ["3", "4" if name == "team_size" else "10"]
+    for s in scenarios:
+        assert table.loc[cells[1], f"{s}/eval/pos_rmse_m"] == pytest.approx(0.2)
+        assert table.loc[cells[1], f"{s}/{m.CRASHED}"] == pytest.approx(0.5)
+    assert "**failed**: ValueError: bad override" in (out / "table.md").read_text()
+
+
+def test_importing_the_report_does_not_import_jax():
+    code = ("import sys, multilift.report.__main__, multilift.report.ablation; "
+            "sys.exit(any(n == 'jax' or n.startswith('jax.') for n in sys.modules))")
+    root = Path(__file__).resolve().parents[2]
+    assert subprocess.run([sys.executable, "-c", code], cwd=root).returncode == 0
+
+
+def test_pooled_series_equals_statistics_over_all_repetitions_of_all_seeds():
+    from multilift.eval.timeseries import error_series
+    from multilift.report.figures import pooled_series
+    from tests.report.synthetic import scenario_series
+
+    rng = np.random.default_rng(0)
+    frames, errors = [], []
+    for seed in range(2):
+        series = scenario_series(0.0, steps=4, repetitions=3)
+        series["load_pos"][..., 2] -= rng.uniform(0.1, 1.0, (3, 4))  # random heights below goal
+        errors.append(series["goal_pos"][..., 2] - series["load_pos"][..., 2])
+        frames.append(error_series(series, stride=1).assign(cell="a", seed=seed))
+    pooled = pooled_series(pd.concat(frames), "pos_err_m")
+    every = np.concatenate(errors)  # [6, T]
+    assert pooled["mean"].to_numpy() == pytest.approx(every.mean(0))
+    assert pooled["std"].to_numpy() == pytest.approx(every.std(0))
+    assert pooled["alive"].tolist() == [1.0] * 4
