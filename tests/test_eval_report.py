@@ -58,6 +58,8 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     rows = pd.read_csv(out / "metrics.csv")
     assert len(rows) == 2 and "eval/pos_rmse_m" in rows
     assert (out / "timeseries.png").stat().st_size > 1000
+    series = pd.read_csv(out / "timeseries.csv")  # 30 steps at 25 Hz, both repetitions
+    assert len(series) == 8 and set(series["repetitions"]) == {2}
     counts = read_mcap_counts(out / "repetition_00.mcap")
     assert counts["/meta"] == 1 and 1 <= counts["/load/pose"] <= 30
     assert counts["/perturbation"] == counts["/load/pose"]

@@ -1,5 +1,5 @@
 """A tiny ablation sweep through the real entry point: one cell trains and is evaluated, one is
-forced to fail (an invalid override) and is recorded; a rerun skips both; the report builds."""
+forced to fail (an invalid override) and is recorded; the report builds; a rerun skips both."""
 
 import json
 import os
@@ -41,7 +41,8 @@ def sweep(tmp_path_factory):
     return sweep_dir, _sweep(sweep_dir)
 
 
-def test_tiny_sweep_trains_evaluates_records_the_failure_and_reports(sweep, tmp_path):
+def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_rerun(sweep,
+                                                                                  tmp_path):
     sweep_dir, stdout = sweep
     cells = _cells(sweep_dir)
     assert set(cells) == {"1", "0"}
@@ -70,29 +71,31 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_and_reports(sweep, tmp_
     for name in ("training_curves.png", "test_reward.png", "error_vs_time_random_goals.png"):
         assert (out / name).stat().st_size > 5000, name
 
-
-def test_rerunning_the_sweep_skips_finished_and_failed_cells(sweep):
-    sweep_dir, _ = sweep
-    cells = _cells(sweep_dir)
-    stamp = (cells["1"] / layout.SUMMARY_FILE).stat().st_mtime_ns
+    # Rerunning the same command skips the finished and the failed cell (one test, so that
+    # xdist does not run the sweep fixture on two workers).
+    stamp = (done / layout.SUMMARY_FILE).stat().st_mtime_ns
     _sweep(sweep_dir)
-    assert layout.read_json(cells["1"] / layout.CELL_FILE)["outcome"] == "skipped (done)"
-    assert layout.read_json(cells["0"] / layout.CELL_FILE)["outcome"].startswith(
+    assert layout.read_json(done / layout.CELL_FILE)["outcome"] == "skipped (done)"
+    assert layout.read_json(failed / layout.CELL_FILE)["outcome"].startswith(
         "skipped (failed before")
-    assert (cells["1"] / layout.SUMMARY_FILE).stat().st_mtime_ns == stamp
+    assert (done / layout.SUMMARY_FILE).stat().st_mtime_ns == stamp
 
 
 @pytest.mark.slow
 def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
-    """Killed after its last checkpoint, before the summary and evaluations: the rerun
-    continues from the checkpoint (no iteration trained twice) and evaluates."""
+    """Killed after the checkpoint of iteration 1 of 2: the rerun trains iteration 2 from it
+    (the same metrics as uninterrupted, on the CPU), then evaluates."""
     sweep_dir = tmp_path / "history"
     shutil.copytree(sweep[0], sweep_dir)
     cell = _cells(sweep_dir)["1"]
-    rows = pd.read_csv(cell / "metrics.csv")
+    timing = ["charts/sps", "charts/wall_time_s"]
+    uninterrupted = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
+    assert layout.latest_checkpoint(cell) == 2
+    shutil.rmtree(cell / layout.CHECKPOINT_DIR / "2")
     (cell / layout.SUMMARY_FILE).unlink()
     shutil.rmtree(cell / "eval")
     _sweep(sweep_dir)
     assert layout.read_json(cell / layout.CELL_FILE)["outcome"] == "resumed"
     assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
-    pd.testing.assert_frame_equal(pd.read_csv(cell / "metrics.csv"), rows)
+    resumed = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
+    pd.testing.assert_frame_equal(resumed, uninterrupted)
