@@ -86,7 +86,12 @@ def run_cell(cfg: DictConfig, cell_dir: Path) -> dict:
                                    "skipped (failed before; ablation.retry_failed=true retries)")
         (cell_dir / layout.FAILED_FILE).unlink()
         state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
-    _record_outcome(cell_dir, identity, "running")
+    _record_outcome(cell_dir, identity, "running")  # stays so if the process is killed
+    return _record_outcome(cell_dir, identity, _advance(cfg, cell_dir, spec, state))
+
+
+def _advance(cfg: DictConfig, cell_dir: Path, spec: AblationConfig, state: str) -> str:
+    """Train or resume if needed, then evaluate what is missing; returns the outcome."""
     stage = "train"
     try:
         if state in (layout.NEW, layout.INTERRUPTED):
@@ -96,7 +101,6 @@ def run_cell(cfg: DictConfig, cell_dir: Path) -> dict:
             evaluate_cell(cell_dir, spec, scenario)
     except Exception as err:  # one failing cell must not stop the sweep
         _record_failure(cell_dir, stage, err)
-        return _record_outcome(cell_dir, identity, "failed")
-    outcome = {layout.NEW: "trained", layout.INTERRUPTED: "resumed",
-               layout.TRAINED: "evaluated"}[state]
-    return _record_outcome(cell_dir, identity, outcome)
+        return "failed"
+    done = {layout.NEW: "trained", layout.INTERRUPTED: "resumed", layout.TRAINED: "evaluated"}
+    return done[state]
