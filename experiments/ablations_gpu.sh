@@ -8,7 +8,8 @@
 # Time per cell on an H200 (3 MAVs, from reports/benchmarks.md: ~0.6 M env steps/s while
 # training, ~40 s of compilation): ~45 s training + ~1-2 min compiling and evaluating; 6 MAVs
 # train ~3x slower. 18 cells x 2 seeds = 36 cell runs: ~1.5 h of device time, ~10 commands.
-# SEEDS=1 halves it; ABLATIONS="action_space critic" runs a subset.
+# SEEDS=1 halves it; ABLATIONS="action_space critic" runs a subset; EXTRA="key=value ..." adds
+# overrides to every sweep (e.g. EXTRA="train=tiny ..." for a dry run on a CPU).
 #
 # Resumable: rerun the same command until it prints no "interrupted"/"new" cell. Finished cells
 # are skipped, the interrupted one resumes from its last checkpoint (every 5 iterations), failed
@@ -37,8 +38,8 @@ for ablation in $ABLATIONS; do
   if [ "$left" -le 60 ]; then echo "[ablations_gpu] time is up before $ablation"; break; fi
   timeout --signal=INT --kill-after=30 "$left" python3 -m multilift.run +ablation="$ablation" \
     ablation.seeds="$SEEDS" ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" \
-    train.checkpoint_every=5 hydra.sweep.dir="$sweep" 2>&1 \
-    | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in"
+    train.checkpoint_every=5 hydra.sweep.dir="$sweep" ${EXTRA:-} 2>&1 \
+    | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
 done
 python3 -m multilift.report --out reports runs/ablations/* | tail -3
 if [ "$OUT" != "." ]; then

@@ -2,13 +2,16 @@
 
 `conf/ablation/<name>.yaml` picks the swept axis (`hydra.sweeper.params`), the value that names a
 cell in reports (`ablation.cell`) and the paper's scenarios for that ablation; everything they
-share is the `ablation/base` node below, registered in Hydra by `multilift.run`. No jax here.
+share is the `ablation/base` node below, registered in Hydra by `multilift.run`.
 """
 
 import dataclasses
 from pathlib import Path
 
-# Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting).
+from multilift.train.config import RUN_ONLY_FIELDS
+
+# Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting),
+# like the train keys that change neither the update nor the trajectory (checkpoint_every...).
 SWEEP_KEYS = ("seeds", "budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s",
               "retry_failed")
 
@@ -81,6 +84,7 @@ def base_node() -> dict:
             "callbacks": {"ablation_status": {
                 "_target_": "multilift.ablation.status.SweepStatus"}},
             "job": {"config": {"override_dirname": {"exclude_keys": [
-                "seed", "resume", "ablation", *(f"ablation.{k}" for k in SWEEP_KEYS)]}}},
+                "seed", "resume", "ablation", *(f"ablation.{k}" for k in SWEEP_KEYS),
+                *(f"train.{k}" for k in RUN_ONLY_FIELDS)]}}},
         },
     }

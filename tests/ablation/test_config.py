@@ -60,7 +60,8 @@ def test_budget_is_one_key_and_defaults_to_the_paper():
     seeds = _compose(["+ablation=critic", "ablation.seeds=2"], hydra_config=True)
     assert seeds.hydra.sweeper.params.seed == "range(2)"
     excluded = seeds.hydra.job.config.override_dirname.exclude_keys
-    assert {"seed", "ablation", "ablation.seeds", "ablation.budget_env_steps"} <= set(excluded)
+    assert {"seed", "ablation", "ablation.seeds", "ablation.budget_env_steps",
+            "train.checkpoint_every"} <= set(excluded)
 
 
 @pytest.mark.parametrize("change,message", [
