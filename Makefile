@@ -25,7 +25,7 @@ bench: install
 		taskset -c 0 $(PY) -m multilift.export.compute
 
 report: install
-	$(PY) -m multilift.report
+	PY=$(PY) bash experiments/report.sh
 
 lint: install-dev
 	$(PY) -m ruff check multilift tests

@@ -17,6 +17,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
@@ -44,6 +45,7 @@ def register_schemas() -> None:
     cs.store(group="eval", name="base", node=pert)
     cs.store(group="controller", name="geometric_base",
              node={"name": "geometric", **_defaults(GeometricGains())})
+    cs.store(group="ablation", name="base", node=ablation_base_node(), package="_global_")
 
 
 register_schemas()
@@ -109,12 +111,22 @@ def _record_run(run_dir: Path, cfg: DictConfig, resumed: bool = False) -> None:
         f.write(_git_revision() + "\n")
 
 
+def _note_hardware(run_dir: Path) -> None:
+    """Add this machine to hardware.txt (a resumed run may have trained on several)."""
+    from multilift.hardware import hardware
+
+    path, line = run_dir / "hardware.txt", hardware()
+    lines = path.read_text().splitlines() if path.exists() else []
+    if line not in lines:
+        path.write_text("\n".join([*lines, line]) + "\n")
+
+
 def _summary_line(summary: dict, untrained: dict) -> str:
     from multilift.eval import metrics as m
 
     return (
         f"[multilift] {summary.get('env_steps', 0):,} env steps in "
-        f"{summary.get('wall_time_s', 0):.0f} s ({summary.get('sps', 0):,.0f}/s) | held-out "
+        f"{summary.get('wall_time_s', 0):.0f} s ({summary.get('sps') or 0:,.0f}/s) | held-out "
         f"return {untrained[m.RETURN]:.2f} untrained -> {summary[m.RETURN]:.2f} trained | final "
         f"error {summary[m.FINAL_POS_ERR]:.2f} m, {summary[m.FINAL_ATT_ERR]:.1f} deg | "
         f"survival {100 * summary[m.SURVIVAL]:.0f} %"
@@ -185,6 +197,7 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict
     resume = cfg.get("resume")
     env = MultiLiftEnv(env_cfg)
     _record_run(run_dir, cfg, resumed=bool(resume))
+    _note_hardware(run_dir)
     ev = cfg.evaluation
     algo = MAPPO(TrainingEnv(env, env_cfg.episode_steps), train_cfg)
     blank = make_policy_fn(algo.actor_spec, algo.actor.init(jax.random.PRNGKey(train_cfg.seed)),
@@ -202,21 +215,26 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
-def main(cfg: DictConfig) -> dict:
+def main(cfg: DictConfig) -> dict | None:
     """Hydra entry; configuration errors exit with the message, not a traceback.
 
-    In an Optuna trial (multilift.tune) a bad sampled configuration raises instead, so the
-    study records the trial as failed and goes on; the trial reports training rows for
-    pruning and returns its objective's metrics.
+    `+ablation=<name>` jobs run as ablation cells (multilift.ablation). In an Optuna trial
+    (multilift.tune) a bad sampled configuration raises instead, so the study records the trial
+    as failed and goes on; the trial reports training rows for pruning and returns its
+    objective's metrics.
     """
     from multilift.tune.trial import tuning_trial
 
     logging.getLogger("absl").setLevel(logging.WARNING)
+    hydra_cfg = HydraConfig.get()
+    output_dir = Path(hydra_cfg.runtime.output_dir)
+    if cfg.get("ablation") is not None:  # `+ablation=<name>`: a cell of an ablation sweep
+        from multilift.ablation.cell import run_cell
+
+        return run_cell(cfg, output_dir)
     trial = tuning_trial()
     try:
-        hydra_cfg = HydraConfig.get()
-        configured = configure(cfg, Path(hydra_cfg.runtime.output_dir),
-                               list(hydra_cfg.overrides.task))
+        configured = configure(cfg, output_dir, list(hydra_cfg.overrides.task))
     except ValueError as err:
         if trial is not None:
             raise

@@ -58,6 +58,8 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     rows = pd.read_csv(out / "metrics.csv")
     assert len(rows) == 2 and "eval/pos_rmse_m" in rows
     assert (out / "timeseries.png").stat().st_size > 1000
+    series = pd.read_csv(out / "timeseries.csv")  # 30 steps at 25 Hz, both repetitions
+    assert len(series) == 8 and set(series["repetitions"]) == {2}
     from multilift.eval.video import find_gl_backend
 
     if find_gl_backend() is not None:  # video=true by default: repetition 0, cut at its crash

@@ -52,6 +52,8 @@ def test_every_config_group_option_composes(tmp_path):
     groups = {p.name: sorted(q.stem for q in p.glob("*.yaml"))
               for p in Path(CONF_DIR).iterdir() if p.is_dir()}
     evaluation_groups = ("eval", "scenario")  # composed by conf/evaluate.yaml
+    for sweep_group in ("ablation", "hydra"):  # sweeps: tests/ablation/test_config.py
+        groups.pop(sweep_group)
     for group in evaluation_groups:
         for option in groups.pop(group):
             with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
@@ -77,7 +79,7 @@ def test_default_entry_point_end_to_end(tmp_path):
         rows = list(csv.DictReader(f))
     assert [bool(r["eval/return"]) for r in rows] == [True, False]
     assert 0.0 <= float(rows[0]["eval/survival"]) <= 1.0
-    for name in ("config.yaml", "command.txt", "git_revision.txt", "metrics.csv",
+    for name in ("config.yaml", "command.txt", "git_revision.txt", "hardware.txt", "metrics.csv",
                  "summary.json", "untrained_eval.json", "policy/network.json"):
         assert (run_dir / name).exists(), name
     assert summary["charts/env_steps"] == train_cfg.total_env_steps

@@ -21,7 +21,7 @@ from omegaconf import OmegaConf
 def _compose(overrides: list[str]):
     from multilift.run import CONF_DIR
 
-    if GlobalHydra.instance().is_initialized():  # called from a running Hydra job (tuning)
+    if GlobalHydra.instance().is_initialized():  # inside a running app (ablation cell, trial)
         return compose(config_name="evaluate", overrides=overrides)
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         return compose(config_name="evaluate", overrides=overrides)

@@ -1,33 +1,49 @@
-"""`python -m multilift.report <run or study folders ...>`.
+"""`python -m multilift.report [--out reports] <sweep, study or run folders ...>`.
 
-A run folder gets its learning curve (PNG + CSV); an Optuna study folder (multilift.tune) its
-report: best trials (md + csv), optimisation history, parameter importances and the best
-configuration as conf/experiment/tuned_<study>.yaml.
+A folder of ablation cells (or one cell) becomes `<out>/<ablation>/` (multilift/report/ablation.py;
+cells of one ablation from several folders are merged); a plain run folder gets its learning
+curve (PNG + CSV) beside its metrics.csv. Reads files only: importing this never imports jax.
 """
 
+import argparse
 import sys
 from pathlib import Path
 
+import pandas as pd
+
+from multilift.ablation.layout import find_cells
+from multilift.report.ablation import write_report
 from multilift.report.curves import learning_curve
+from multilift.report.results import cell_rows
 from multilift.report.study import study_report
 from multilift.tune.study import STUDY_FILE
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Report each folder; folders that are neither run nor study are reported, not fatal."""
-    folders = [Path(a) for a in (sys.argv[1:] if argv is None else argv)]
-    if not folders:
-        raise SystemExit("usage: python -m multilift.report <run or study folder> [...]")
-    for folder in folders:
+def main(argv: list[str] | None = None) -> list[Path]:
+    """Build every report the folders allow; returns the files written."""
+    parser = argparse.ArgumentParser(prog="python -m multilift.report")
+    parser.add_argument("folders", nargs="+", type=Path, help="sweep, study, cell or run folders")
+    parser.add_argument("--out", type=Path, default=Path("reports"),
+                        help="where <ablation>/ folders go (default: reports)")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    written, sweeps = [], []
+    for folder in args.folders:
         if (folder / STUDY_FILE).exists():
-            for path in study_report(folder):
-                print(f"[multilift.report] wrote {path}")
-            continue
-        if not (folder / "metrics.csv").exists():
-            print(f"[multilift.report] skipped {folder}: no metrics.csv")
-            continue
-        for path in learning_curve(folder):
-            print(f"[multilift.report] wrote {path}")
+            written += study_report(folder)
+        elif cells := find_cells(folder):
+            sweeps.append(cell_rows(cells))
+        elif (folder / "metrics.csv").exists():
+            written += learning_curve(folder)
+        else:
+            print(f"[multilift.report] skipped {folder}: no study, no ablation cells and no "
+                  "metrics.csv")
+    if sweeps:
+        rows = pd.concat(sweeps, ignore_index=True)
+        for name, group in rows.groupby("ablation", sort=False):
+            written += write_report(name, group.reset_index(drop=True), args.out)
+    for path in written:
+        print(f"[multilift.report] wrote {path}")
+    return written
 
 
 if __name__ == "__main__":
