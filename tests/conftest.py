@@ -1,9 +1,22 @@
-"""Shared test helpers: quick-compiling jit for functions a test calls only a few times."""
+"""Shared test helpers: a compilation cache for the whole run, quick-compiling jit.
+
+Identical programs (the same env or trainer built again in another test, another xdist worker or
+a CLI subprocess) compile once per machine: XLA's persistent cache is keyed by the program, so a
+hit is the same executable. Set before jax is imported so subprocesses inherit it.
+"""
 
 import contextlib
+import os
+import tempfile
+from pathlib import Path
 
-import jax
-import pytest
+os.environ.setdefault("JAX_COMPILATION_CACHE_DIR",
+                      str(Path(tempfile.gettempdir()) / f"multilift-test-jax-cache-{os.getuid()}"))
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
+
+import jax  # noqa: E402
+import pytest  # noqa: E402
 
 
 @contextlib.contextmanager

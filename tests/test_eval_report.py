@@ -31,6 +31,27 @@ def test_report_writes_learning_curve(tmp_path):
     assert curve["episode/return"].tolist() == [0.0, 1.0, 2.0]
 
 
+def test_report_compares_runs_with_their_periodic_and_final_evaluations(tmp_path):
+    for name, errors in (("f32", [0.3, None]), ("bf16", [0.2, None])):
+        run = tmp_path / name
+        run.mkdir()
+        pd.DataFrame({"charts/env_steps": [10, 20], "charts/wall_time_s": [1.0, 2.0],
+                      "episode/return": [1.0, 2.0], "eval/final_pos_err_m": errors}).to_csv(
+            run / "metrics.csv", index=False)
+        (run / "summary.json").write_text(json.dumps({"env_steps": 20, "wall_time_s": 2.0,
+                                                      "eval/final_pos_err_m": errors[0] / 2}))
+        (run / "hardware.txt").write_text(f"GPU {name}, 1 MiB\n")
+    report_main(["--compare", str(tmp_path / "cmp.png"), str(tmp_path / "f32"),
+                 str(tmp_path / "bf16")])
+    assert (tmp_path / "cmp.png").stat().st_size > 1000
+    table = pd.read_csv(tmp_path / "cmp.csv")
+    bf16 = table[table["run"] == "bf16"]
+    # Two metrics rows plus the summary's final evaluation, with the run's hardware.
+    assert bf16["eval/final_pos_err_m"].tolist()[0] == 0.2 and len(bf16) == 3
+    assert bf16["eval/final_pos_err_m"].tolist()[2] == pytest.approx(0.1)
+    assert set(bf16["hardware"]) == {"GPU bf16, 1 MiB"}
+
+
 def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     """Failure scenario under gazebo_like on a saved (untrained) policy: files, counts, physics."""
     import jax

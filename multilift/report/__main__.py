@@ -13,7 +13,7 @@ import pandas as pd
 
 from multilift.ablation.layout import find_cells
 from multilift.report.ablation import write_report
-from multilift.report.curves import learning_curve
+from multilift.report.curves import compare_curves, learning_curve
 from multilift.report.results import cell_rows
 from multilift.report.study import study_report
 from multilift.tune.study import STUDY_FILE
@@ -25,8 +25,10 @@ def main(argv: list[str] | None = None) -> list[Path]:
     parser.add_argument("folders", nargs="+", type=Path, help="sweep, study, cell or run folders")
     parser.add_argument("--out", type=Path, default=Path("reports"),
                         help="where <ablation>/ folders go (default: reports)")
+    parser.add_argument("--compare", type=Path, metavar="PNG",
+                        help="also draw the given run folders' curves in one figure (and CSV)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    written, sweeps = [], []
+    written, sweeps, runs = [], [], []
     for folder in args.folders:
         if (folder / STUDY_FILE).exists():
             written += study_report(folder)
@@ -34,9 +36,12 @@ def main(argv: list[str] | None = None) -> list[Path]:
             sweeps.append(cell_rows(cells))
         elif (folder / "metrics.csv").exists():
             written += learning_curve(folder)
+            runs.append(folder)
         else:
             print(f"[multilift.report] skipped {folder}: no study, no ablation cells and no "
                   "metrics.csv")
+    if args.compare is not None and runs:
+        written += compare_curves(runs, args.compare)
     if sweeps:
         rows = pd.concat(sweeps, ignore_index=True)
         for name, group in rows.groupby("ablation", sort=False):

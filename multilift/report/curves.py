@@ -1,5 +1,6 @@
 """Learning curves from a run folder's metrics.csv (pandas + matplotlib only, no JAX)."""
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -41,3 +42,54 @@ def learning_curve(run_dir: Path) -> tuple[Path, Path]:
     fig.savefig(png_path, dpi=120)
     plt.close(fig)
     return csv_path, png_path
+
+
+COMPARED = (("episode/return", "episode return (training)"),
+            ("eval/final_pos_err_m", "held-out median final position error (m)"),
+            ("eval/final_att_err_deg", "held-out median final attitude error (deg)"))
+
+
+def compare_curves(run_dirs: list[Path], out_png: Path) -> tuple[Path, Path]:
+    """One figure (and its CSV) of several runs against env steps: training return and, where
+    logged (`evaluation.every`), the periodic held-out errors. Each run is labelled with its
+    folder name and hardware; returns (csv, png)."""
+    out_png = Path(out_png)
+    frames = []
+    for run_dir in map(Path, run_dirs):
+        metrics = pd.read_csv(run_dir / "metrics.csv")
+        summary = run_dir / "summary.json"
+        if summary.exists():  # the final policy's evaluation is in the summary, not the rows
+            final = json.loads(summary.read_text())
+            point = {k: final[k] for k, _ in COMPARED[1:] if k in final}
+            if point:
+                point["charts/env_steps"] = final["env_steps"]
+                point["charts/wall_time_s"] = final.get("wall_time_s")
+                metrics = pd.concat([metrics, pd.DataFrame([point])], ignore_index=True)
+        cols = ["charts/env_steps", "charts/wall_time_s", *(c for c, _ in COMPARED if c in metrics)]
+        frames.append(metrics[cols].assign(run=run_dir.name, hardware=hardware_of(run_dir)))
+    table = pd.concat(frames, ignore_index=True)
+    csv_path = out_png.with_suffix(".csv")
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    table.to_csv(csv_path, index=False)
+    fig, axes = plt.subplots(1, len(COMPARED), figsize=(5 * len(COMPARED), 3.8))
+    for i, (name, frame) in enumerate(table.groupby("run", sort=False)):
+        label = f"{name} ({frame['hardware'].iloc[0].split(',')[0]})"
+        steps = frame["charts/env_steps"] / 1e6
+        for ax, (col, ylabel) in zip(axes, COMPARED, strict=True):
+            values = frame[col] if col in frame else None
+            if values is None or values.isna().all():
+                continue
+            if col == "episode/return":
+                ax.plot(steps, values.rolling(10, min_periods=1).mean(), color=f"C{i}",
+                        label=label)
+            else:
+                kept = values.notna()
+                ax.plot(steps[kept], values[kept], "o-", color=f"C{i}", label=label)
+            ax.set_xlabel("env steps (M)")
+            ax.set_ylabel(ylabel, fontsize=9)
+            ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=120)
+    plt.close(fig)
+    return csv_path, out_png

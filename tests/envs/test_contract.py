@@ -20,10 +20,17 @@ OBS_SIZES = {  # per step, per agent (DESIGN.md)
 }
 
 
-@pytest.mark.parametrize(
-    "action_space,observation,n",
-    list(itertools.product(ACTION_SPACE_NAMES, OBSERVATION_NAMES, (3, 4))),
-)
+def _variants():
+    """Every variant with 3 MAVs (rigid cables); with 4 (segmented cables) the paper's variant
+    runs by default and the other eleven are `slow` (CI time: each is a fresh compile)."""
+    for action_space, observation, n in itertools.product(ACTION_SPACE_NAMES, OBSERVATION_NAMES,
+                                                          (3, 4)):
+        slow = n == 4 and (action_space, observation) != ("accbr", "partial")
+        yield pytest.param(action_space, observation, n,
+                           marks=[pytest.mark.slow] if slow else [])
+
+
+@pytest.mark.parametrize("action_space,observation,n", list(_variants()))
 def test_variant_contract(action_space, observation, n, key):
     history = 2
     env = make_env(team=n, action_space=action_space, observation=observation, history=history)

@@ -31,14 +31,6 @@ def tiny(**changes) -> TrainConfig:
     return dataclasses.replace(TINY, **changes)
 
 
-@pytest.fixture(scope="session", autouse=True)
-def compilation_cache(tmp_path_factory):
-    """Identical programs (same config, new closures) compile once per session."""
-    jax.config.update("jax_compilation_cache_dir", str(tmp_path_factory.mktemp("jax_cache")))
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0)
-    jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
-
-
 @pytest.fixture(scope="session")
 def toy_env():
     return make_toy_env(EPISODE_STEPS)

@@ -27,6 +27,11 @@ team:
   joint_armature_kg_m2: 0.0001
   joint_damping_nms: 0.001
   contacts: false
+  loose_items: 0
+  loose_item_mass_kg: 0.054
+  loose_item_travel_m: 0.1
+  loose_item_damping_ns_m: 0.05
+  loose_item_friction_n: 0.05
   timestep_s: 0.0033333333333333335
 action_space:
   name: accbr
@@ -68,13 +73,13 @@ train:
   init_log_std: 0.0
   min_log_std: -20.0
   max_log_std: 2.0
-  network_dtype: float32
+  network_dtype: bfloat16
   normalize_observations: true
   normalize_values: true
   obs_clip: 5.0
-  total_env_steps: 52428800
+  total_env_steps: 157286400
   seed: 0
-  checkpoint_every: 25
+  checkpoint_every: 10
   checkpoint_keep: 3
   log_every: 1
   gpu_overrides: {}
@@ -111,8 +116,8 @@ sampling:
   load_mass_kg: null
 history: 3
 seed: 0
-resume: null
 episode_s: 20.0
 evaluation:
   episodes: 100
   seed: 1000003
+  every: 50
