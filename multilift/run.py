@@ -17,7 +17,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-from multilift.baselines.config import GeometricGains
+from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
@@ -43,6 +43,7 @@ def register_schemas() -> None:
     cs.store(group="eval", name="base", node=pert)
     cs.store(group="controller", name="geometric_base",
              node={"name": "geometric", **_defaults(GeometricGains())})
+    cs.store(group="controller", name="nmpc_base", node={"name": "nmpc", **_defaults(NmpcConfig())})
 
 
 register_schemas()

@@ -100,11 +100,29 @@ def _below(v: jax.Array, limit: float) -> jax.Array:
     return jnp.where(jnp.linalg.norm(v) <= limit, v, 0.0)
 
 
-def goal_feedforward(goal_pos: jax.Array, dt: float, gains: GeometricGains):
-    """Velocity and acceleration [3] of the goal from its last three positions [3, 3]."""
-    vel = _below((goal_pos[2] - goal_pos[1]) / dt, gains.max_ff_speed_m_s)
+def goal_feedforward(goal_pos: jax.Array, dt: float, max_speed: float, max_acc: float):
+    """Velocity and acceleration [3] of the goal from its last three positions [3, 3]; a
+    faster motion (a jump) feeds nothing forward."""
+    vel = _below((goal_pos[2] - goal_pos[1]) / dt, max_speed)
     acc = (goal_pos[2] - 2.0 * goal_pos[1] + goal_pos[0]) / dt**2
-    return vel, _below(acc, gains.max_ff_acc_m_s2) * (jnp.linalg.norm(vel) > 0)
+    return vel, _below(acc, max_acc) * (jnp.linalg.norm(vel) > 0)
+
+
+def read_team(obs: jax.Array, n: int, width: int, dt: float, max_ff_speed: float,
+              max_ff_acc: float):
+    """(TeamState of the newest frame, goal velocity [3], goal acceleration [3]) of a `full`
+    observation with HISTORY frames, obs [N, HISTORY * width] (every row holds the global state)."""
+    frames = obs[0].reshape(HISTORY, width)
+    states = [read_full_frame(f, n) for f in frames]
+    goal_vel, goal_acc = goal_feedforward(jnp.stack([s.goal_pos for s in states]), dt,
+                                          max_ff_speed, max_ff_acc)
+    return states[-1], goal_vel, goal_acc
+
+
+def acceleration_action(acc: jax.Array, scale: float, size: int) -> jax.Array:
+    """ACC / ACCBR action [N, size] of MAV accelerations [N, 3] (no body-rate feed-forward)."""
+    n = acc.shape[0]
+    return jnp.clip(jnp.zeros((n, size)).at[:, :3].set(acc / scale), -1.0, 1.0)
 
 
 def mav_acceleration_references(s: TeamState, goal_vel, goal_acc, model: LoadModel,
@@ -134,10 +152,11 @@ def mav_acceleration_references(s: TeamState, goal_vel, goal_acc, model: LoadMod
             + g.cable_kd_1_s * (attach_vel - s.mav_vel))
 
 
-def geometric_env_config(cfg: EnvConfig) -> EnvConfig:
-    """The task of `cfg`, observed as the controller needs: the `full` set, 3 frames."""
+def full_team_env_config(cfg: EnvConfig) -> EnvConfig:
+    """The task of `cfg`, observed as the centralized baselines (geometric, NMPC) need: the
+    `full` set, 3 frames."""
     if cfg.action_space not in ACTION_SPACES:
-        raise ValueError(f"controller=geometric needs action_space in {list(ACTION_SPACES)}, "
+        raise ValueError(f"controller=geometric/nmpc needs action_space in {list(ACTION_SPACES)}, "
                          f"got action_space={cfg.action_space!r}")
     return dataclasses.replace(cfg, observation="full", history=HISTORY)
 
@@ -145,12 +164,12 @@ def geometric_env_config(cfg: EnvConfig) -> EnvConfig:
 def make_geometric_controller(env, team: TeamConfig | None = None,
                               gains: GeometricGains | None = None):
     """policy(obs_actor [N, 3 * (30 + 19 N)]) -> action [N, A] for an env of
-    `geometric_env_config`; `team` is the model the controller assumes (default: the env's)."""
+    `full_team_env_config`; `team` is the model the controller assumes (default: the env's)."""
     cfg = env.cfg
     if cfg.observation != "full" or cfg.history != HISTORY:
         raise ValueError(f"controller=geometric reads observation='full' with history={HISTORY}, "
                          f"got observation={cfg.observation!r}, history={cfg.history}")
-    geometric_env_config(cfg)  # checks the action space
+    full_team_env_config(cfg)  # checks the action space
     n, gains = env.num_agents, gains or GeometricGains()
     model = LoadModel.from_team(team or cfg.team)
     width = observation_size("full", n)
@@ -158,12 +177,9 @@ def make_geometric_controller(env, team: TeamConfig | None = None,
 
     @jax.jit
     def policy(obs):
-        frames = obs[0].reshape(HISTORY, width)  # every row holds the same global state
-        states = [read_full_frame(f, n) for f in frames]
-        goal_vel, goal_acc = goal_feedforward(jnp.stack([s.goal_pos for s in states]), env.dt,
-                                              gains)
-        acc = mav_acceleration_references(states[-1], goal_vel, goal_acc, model, gains)
-        action = jnp.zeros((n, size)).at[:, :3].set(acc / scale)
-        return jnp.clip(action, -1.0, 1.0)
+        state, goal_vel, goal_acc = read_team(obs, n, width, env.dt, gains.max_ff_speed_m_s,
+                                              gains.max_ff_acc_m_s2)
+        acc = mav_acceleration_references(state, goal_vel, goal_acc, model, gains)
+        return acceleration_action(acc, scale, size)
 
     return policy

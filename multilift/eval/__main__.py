@@ -4,8 +4,9 @@ Rebuilds the env from the folder's `config.yaml` and the policy from `policy/` (
 itself), applies the scenario and the perturbation preset (`conf/scenario/`, `conf/eval/`), and
 writes `eval/<scenario>/` (or `out=`): metrics.csv, summary.json, timeseries.png, one MCAP
 file per repetition and (`video=true`, where an OpenGL backend exists) rep0.mp4.
-`controller=geometric` scores the centralized baseline instead, on the same plant (`run=` then
-only supplies the task; default the paper task; output `runs/geometric/<scenario>` unless `out=`).
+`controller=geometric` or `controller=nmpc` scores a centralized baseline instead, on the same
+plant (`run=` then only supplies the task; default the paper task; output
+`runs/<controller>/<scenario>` unless `out=`).
 """
 
 import dataclasses
@@ -111,6 +112,8 @@ def main(argv: list[str] | None = None) -> dict:
             "controller": OmegaConf.to_container(cfg.controller, resolve=True),
             "scenario_config": _changed_fields(scenario), "perturbations": preset,
             "hardware": hardware(), "jax": jax.__version__}
+    if hasattr(policy, "summary"):  # e.g. the NMPC's solve times, iterations and fallbacks
+        meta["controller_stats"] = policy.summary()
     summary = write_results(out, scenario, series, rows, meta, mcap=bool(cfg.mcap))
     if cfg.video:
         _video(out, series, env, cfg)

@@ -1,7 +1,7 @@
 """What the harness can score, selected by `controller=<name>`: the saved policy of a run, or a
 model-based baseline. Each entry says how the controller must observe the task and builds
-`policy(obs_actor [N, Da]) -> action [N, A]` for the evaluation env; the plant, scenario and
-perturbations are the same for all.
+`policy(obs_actor [N, Da]) -> action [N, A]` for the evaluation env (jittable, or host-side:
+`eval.episodes`); the plant, scenario and perturbations are the same for all.
 """
 
 import dataclasses
@@ -30,23 +30,42 @@ def _policy(options: dict, policy_dir: Path | None) -> Controller:
     return Controller("policy", lambda cfg: cfg, build, needs_run=True)
 
 
-def _geometric(options: dict, policy_dir: Path | None) -> Controller:
-    from multilift.baselines.config import GeometricGains
-    from multilift.baselines.geometric import geometric_env_config, make_geometric_controller
-
-    allowed = sorted(f.name for f in dataclasses.fields(GeometricGains))
+def _typed(cls, options: dict):
+    """cls(**options), refusing a key that is not one of its fields by name."""
+    allowed = sorted(f.name for f in dataclasses.fields(cls))
     unknown = sorted(set(options) - set(allowed))
     if unknown:
         raise ValueError(f"unknown controller key(s) {unknown}; allowed: {allowed}")
-    gains = GeometricGains(**options)
+    return cls(**options)
+
+
+def _geometric(options: dict, policy_dir: Path | None) -> Controller:
+    from multilift.baselines.config import GeometricGains
+    from multilift.baselines.geometric import full_team_env_config, make_geometric_controller
+
+    gains = _typed(GeometricGains, options)
 
     def build(env, nominal):  # the model is the nominal team, not the scenario's plant
         return make_geometric_controller(env, nominal.team, gains)
 
-    return Controller("geometric", geometric_env_config, build, needs_run=False)
+    return Controller("geometric", full_team_env_config, build, needs_run=False)
 
 
-CONTROLLERS = {"policy": _policy, "geometric": _geometric}
+def _nmpc(options: dict, policy_dir: Path | None) -> Controller:
+    from multilift.baselines.config import NmpcConfig
+    from multilift.baselines.geometric import full_team_env_config
+
+    cfg = _typed(NmpcConfig, options)
+
+    def build(env, nominal):  # host side (IPOPT): the harness steps the env around it
+        from multilift.baselines.nmpc import NmpcController
+
+        return NmpcController(env, nominal.team, cfg)
+
+    return Controller("nmpc", full_team_env_config, build, needs_run=False)
+
+
+CONTROLLERS = {"policy": _policy, "geometric": _geometric, "nmpc": _nmpc}
 
 
 def make_controller(options: dict, policy_dir: Path | None) -> Controller:

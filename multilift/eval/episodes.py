@@ -1,8 +1,9 @@
 """Episode rollouts of a policy (or any controller with the same interface), recorded per step.
 
-A controller is `policy(obs_actor [N, Da]) -> action [N, A]`; an optional goal reference
-replaces the env's goal at every step (scenarios). A crashed episode freezes at its crash and
-its `alive` flag drops to 0 from there on.
+A controller is `policy(obs_actor [N, Da]) -> action [N, A]`, jittable (run inside one compiled
+scan) or host-side (`runs_on_host`: the env is stepped from Python around it); an optional goal
+reference replaces the env's goal at every step (scenarios). A crashed episode freezes at its
+crash and its `alive` flag drops to 0 from there on.
 """
 
 import functools
@@ -42,6 +43,24 @@ def _as_pure(policy: Callable) -> tuple[Callable, object]:
     return (lambda _, obs: policy(obs)), None
 
 
+def _with_goal(s, goal_ref, t):
+    """State s with its goal replaced by the reference's entry t."""
+    return s.replace(info={**s.info, "goal": {"pos": goal_ref["pos"][t],
+                                              "quat": goal_ref["quat"][t]}})
+
+
+def _advance(env, s, alive, ret, action, t, override, record, mean_wind):
+    """One policy step of an episode: (next carry (s, alive, ret), recorded quantities)."""
+    if override is not None:
+        action = override(s, t, action)
+    nxt = env.step(s, action)
+    ret = ret + alive * nxt.reward
+    keep = alive * (1.0 - nxt.done)
+    s = jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), nxt, s)
+    out = _record(env, s, keep, mean_wind + s.info["gust"]) if record else None
+    return (s, keep, ret), out
+
+
 @functools.lru_cache(maxsize=8)
 def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
                       override: Callable | None, with_reference: bool) -> Callable:
@@ -54,17 +73,9 @@ def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
         def policy_step(carry, t):
             s, alive, ret = carry
             if with_reference:
-                s = s.replace(info={**s.info, "goal": {"pos": goal_ref["pos"][t],
-                                                       "quat": goal_ref["quat"][t]}})
+                s = _with_goal(s, goal_ref, t)
             action = apply(params, s.obs["actor"])
-            if override is not None:
-                action = override(s, t, action)
-            nxt = env.step(s, action)
-            ret = ret + alive * nxt.reward
-            keep = alive * (1.0 - nxt.done)
-            s = jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), nxt, s)
-            out = _record(env, s, keep, mean_wind + s.info["gust"]) if record else None
-            return (s, keep, ret), out
+            return _advance(env, s, alive, ret, action, t, override, record, mean_wind)
 
         (state, _, ret), series = jax.lax.scan(
             policy_step, (state, jnp.ones(()), jnp.zeros(())), jnp.arange(steps)
@@ -74,13 +85,52 @@ def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
     return jax.jit(jax.vmap(one, in_axes=(None, None, 0)))
 
 
+@functools.lru_cache(maxsize=8)
+def _compiled_policy_step(env, record: bool, override: Callable | None,
+                          with_reference: bool) -> tuple[Callable, Callable]:
+    """(jit(reset), jit(step)) for a host-side controller: step(s, alive, ret, action, t,
+    goal_ref) runs the same policy step as the compiled rollout, the action given."""
+    mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
+
+    def step(s, alive, ret, action, t, goal_ref):
+        if with_reference:
+            s = _with_goal(s, goal_ref, t)
+        return _advance(env, s, alive, ret, action, t, override, record, mean_wind)
+
+    return jax.jit(env.reset), jax.jit(step)
+
+
+def _host_rollout(env, controller, keys, steps: int, goal_ref, record: bool, override):
+    """Episodes one after another, the controller called on the host between jitted policy
+    steps; returns what the compiled rollout returns (arrays on the host)."""
+    reset, step = _compiled_policy_step(env, record, override, goal_ref is not None)
+    finals, series, returns = [], [], []
+    for key in keys:
+        controller.reset()
+        carry, outs = (reset(key), jnp.ones(()), jnp.zeros(())), []
+        for t in range(steps):
+            action = jnp.asarray(controller(np.asarray(carry[0].obs["actor"])), jnp.float32)
+            carry, out = step(*carry, action, jnp.asarray(t), goal_ref)
+            outs.append(out)
+        finals.append(carry[0])
+        returns.append(carry[2])
+        if record:
+            series.append(jax.tree_util.tree_map(lambda *a: np.stack(a), *outs))
+    stack = lambda *a: np.stack([np.asarray(x) for x in a])  # noqa: E731
+    final = jax.tree_util.tree_map(stack, *finals)
+    return final, (jax.tree_util.tree_map(stack, *series) if record else None), np.stack(returns)
+
+
 def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = None,
             record: bool = True, override: Callable | None = None):
     """Run len(keys) episodes in parallel for `steps` policy steps.
 
     Args:
       policy: a `Policy` (its weights are arguments of the compiled program, which is reused
-        across calls) or any callable obs_actor [N, Da] -> action [N, A];
+        across calls), any jittable callable obs_actor [N, Da] -> action [N, A], or a host-side
+        controller (`runs_on_host` true, `reset()` per episode, numpy in and out: e.g. an
+        optimisation-based one), which runs the episodes one after another, stepping the
+        jitted env one policy step at a time; the results have the same form either way;
       keys: [R, 2] reset keys; goal_ref: optional {"pos": [T, 3], "quat": [T, 4]};
       override: optional (state, t, actions [N, A]) -> actions, e.g. a model-based agent.
     Returns:
@@ -88,6 +138,8 @@ def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = Non
     """
     if goal_ref is not None:
         goal_ref = jax.tree_util.tree_map(jnp.asarray, goal_ref)
+    if getattr(policy, "runs_on_host", False):
+        return _host_rollout(env, policy, keys, int(steps), goal_ref, record, override)
     apply, params = _as_pure(policy)
     run = _compiled_rollout(env, apply, int(steps), record, override, goal_ref is not None)
     final, series, returns = run(params, goal_ref, keys)

@@ -1,13 +1,17 @@
 """Compute study (`make bench`): decision time per agent of the exported policy versus the
-centralized geometric baseline's time per control step, for N = 2..8 on one CPU core.
+centralized baselines' time per control step (geometric cascade, NMPC), for N = 2..8 on one
+CPU core.
 
 The policy is the committed paper actor's architecture (partial observation, H = 3: the input
 is 3 (42 + N) wide, so only N one-hot entries change with N); at N = 3 its real weights, else
 random weights of the same shape. Timed: the NumPy reference (`numpy_policy`, one observation,
 batch 1) and, for scale, the same actor jitted in JAX. The baseline is the jitted geometric
 controller on the `full` observation of N MAVs (its whole team per call). Every number is the
-median of `calls` calls after warm-up. Run it pinned to one core (the Makefile does:
-`taskset -c 0` and single-threaded BLAS / XLA).
+median of `calls` calls after warm-up. The NMPC (default settings, `NmpcConfig`) is timed in
+closed loop on the clean plant, a 0.5 m / 30 deg yaw setpoint from hover, warm-started as in
+an evaluation: median (and 90th percentile) over `nmpc_steps` control steps after the first
+(cold) solve, each the whole `NmpcController` call (read-out, IPOPT, action). Run it pinned
+to one core (the Makefile does: `taskset -c 0` and single-threaded BLAS / XLA).
 """
 
 import argparse
@@ -22,10 +26,12 @@ from pathlib import Path
 import jax
 import numpy as np
 
+from multilift.baselines.geometric import full_team_env_config
 from multilift.export.numpy_policy import NETWORK_FILE, load_numpy_policy
 from multilift.hardware import hardware
 
 POLICY = Path("reports/policies/paper_accbr_partial_h3/policy")
+PAPER_NMPC_MS = {3: 78.0, 5: 174.0, 6: 267.0}  # DESIGN.md, "compute"
 
 
 def median_call_s(fn, arg, calls: int) -> float:
@@ -59,16 +65,40 @@ def policy_folder(n: int, tmp: Path) -> Path:
 
 def geometric_step_s(n: int, calls: int) -> float:
     """Time of one centralized control step for N MAVs (jitted geometric cascade)."""
-    from multilift.baselines.geometric import geometric_env_config, make_geometric_controller
+    from multilift.baselines.geometric import make_geometric_controller
     from multilift.envs import env_config
     from multilift.envs.env import MultiLiftEnv
 
-    env = MultiLiftEnv(geometric_env_config(env_config(team=n)))
+    env = MultiLiftEnv(full_team_env_config(env_config(team=n)))
     state = jax.jit(env.reset)(jax.random.PRNGKey(0))
     return median_call_s(make_geometric_controller(env), state.obs["actor"], calls)
 
 
-def study(teams, calls: int) -> list[dict]:
+SETPOINT_M, SETPOINT_YAW_DEG = (0.5, 0.0, 0.0), 30.0
+
+
+def nmpc_step_s(n: int, steps: int) -> tuple[float, float, float]:
+    """(median, 90th percentile, fallback fraction) of the NMPC's time per control step for N
+    MAVs over `steps` closed-loop steps of a setpoint from hover (the cold first solve left out)."""
+    from multilift.baselines.nmpc import NmpcController
+    from multilift.envs import env_config
+    from multilift.envs.env import MultiLiftEnv
+    from multilift.eval.episodes import rollout
+    from multilift.eval.references import setpoint
+
+    env = MultiLiftEnv(full_team_env_config(env_config(team=n, sampling={
+        "spawn_xy_m": 0.0, "spawn_z_m": (1.0, 1.0), "spawn_yaw_deg": 0.0})))
+    controller = NmpcController(env)
+    pos, quat = setpoint((0.0, 0.0, 1.0), np.zeros(steps + 1), SETPOINT_M,
+                         (0.0, 0.0, SETPOINT_YAW_DEG))
+    rollout(env, controller, jax.random.PRNGKey(0)[None], steps + 1,
+            {"pos": pos.astype(np.float32), "quat": quat.astype(np.float32)}, record=False)
+    times = np.array([r["step_s"] for r in controller.stats[1:]])  # the first one is cold
+    fallback = np.mean([r["fallback"] for r in controller.stats[1:]])
+    return float(np.median(times)), float(np.percentile(times, 90)), float(fallback)
+
+
+def study(teams, calls: int, nmpc_steps: int) -> list[dict]:
     """Rows of the compute table (milliseconds)."""
     from multilift.train.checkpoint import load_policy
 
@@ -83,6 +113,10 @@ def study(teams, calls: int) -> list[dict]:
                 "policy_jax_ms": 1e3 * median_call_s(load_policy(folder), obs, calls),
                 "geometric_step_ms": 1e3 * geometric_step_s(n, calls),
             })
+            if nmpc_steps:
+                median, p90, fallback = nmpc_step_s(n, nmpc_steps)
+                rows[-1].update(nmpc_step_ms=1e3 * median, nmpc_step_p90_ms=1e3 * p90,
+                                nmpc_fallback=fallback)
             print(rows[-1], flush=True)
     return rows
 
@@ -113,8 +147,13 @@ def write(rows: list[dict], out: Path, command: str) -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
     for key, label in [("policy_numpy_ms", "policy, NumPy (per agent)"),
                        ("policy_jax_ms", "policy, JAX jit (per agent)"),
-                       ("geometric_step_ms", "geometric, JAX jit (whole team)")]:
-        ax.plot(n, [r[key] for r in rows], "o-", label=label)
+                       ("geometric_step_ms", "geometric, JAX jit (whole team)"),
+                       ("nmpc_step_ms", "NMPC, CasADi + IPOPT (whole team, median)")]:
+        if key in rows[0]:
+            ax.plot(n, [r[key] for r in rows], "o-", label=label)
+    if "nmpc_step_ms" in rows[0]:
+        ax.plot(list(PAPER_NMPC_MS), list(PAPER_NMPC_MS.values()), "k*", ms=10,
+                label="paper NMPC, Raspberry Pi 5")
     ax.set(xlabel="team size N", ylabel="time per decision (ms)", yscale="log",
            title=host.split(",")[0][:60])
     ax.grid(True, which="both", alpha=0.3)
@@ -124,15 +163,17 @@ def write(rows: list[dict], out: Path, command: str) -> None:
 
 
 def main(argv=None) -> None:
-    """CLI: python -m multilift.export.compute [--teams 2 .. 8] [--calls 2000] [--out ...]."""
+    """CLI: python -m multilift.export.compute [--teams 2 .. 8] [--calls 2000]
+    [--nmpc-steps 100] [--out ...]."""
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--teams", type=int, nargs="+", default=list(range(2, 9)))
     p.add_argument("--calls", type=int, default=2000)
+    p.add_argument("--nmpc-steps", type=int, default=100, help="0 skips the NMPC")
     p.add_argument("--out", type=Path, default=Path("reports/compute"))
     args = p.parse_args(argv)
     command = "python -m multilift.export.compute " + " ".join(
         argv if argv is not None else sys.argv[1:])
-    write(study(args.teams, args.calls), args.out, command)
+    write(study(args.teams, args.calls, args.nmpc_steps), args.out, command)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ import pytest
 
 from multilift.baselines.config import GeometricGains
 from multilift.baselines.geometric import (
-    geometric_env_config,
+    full_team_env_config,
     make_geometric_controller,
     read_full_frame,
 )
@@ -43,7 +43,7 @@ def test_bad_gains_and_action_spaces_are_refused_by_name():
     with pytest.raises(ValueError, match="controller.min_tension_n"):
         GeometricGains(min_tension_n=20.0)
     with pytest.raises(ValueError, match="action_space='vel'"):
-        geometric_env_config(env_config(team=3, action_space="vel"))
+        full_team_env_config(env_config(team=3, action_space="vel"))
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +51,7 @@ def flight():  # ~60-110 s on 2 cores: the slow test below
     """6 s on the clean plant, N = 3: hover 1.5 s, then a 0.58 m / 30 deg yaw setpoint."""
     from multilift.envs.env import MultiLiftEnv
 
-    cfg = geometric_env_config(env_config(team=3, episode_s=TOTAL_S, sampling={
+    cfg = full_team_env_config(env_config(team=3, episode_s=TOTAL_S, sampling={
         "spawn_xy_m": 0.0, "spawn_z_m": (1.0, 1.0), "spawn_yaw_deg": 0.0}))
     env = MultiLiftEnv(cfg)
     steps = int(round(TOTAL_S / env.dt))
