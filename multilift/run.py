@@ -18,7 +18,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from multilift.ablation.config import base_node as ablation_base_node
-from multilift.baselines.config import GeometricGains
+from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
@@ -46,6 +46,7 @@ def register_schemas() -> None:
     cs.store(group="controller", name="geometric_base",
              node={"name": "geometric", **_defaults(GeometricGains())})
     cs.store(group="ablation", name="base", node=ablation_base_node(), package="_global_")
+    cs.store(group="controller", name="nmpc_base", node={"name": "nmpc", **_defaults(NmpcConfig())})
 
 
 register_schemas()
