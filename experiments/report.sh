@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `make report`: rebuild every report under reports/ from the files committed beside it.
 # - reports/policies/paper_accbr_partial_h3: its learning curve (PNG + CSV) from its metrics.csv;
+# - reports/policies/precision_f32_vs_bf16.png: that run beside the session-1 float32 run;
 # - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
 #   files of the sweep cells (copied there when the report was first built from the sweep folder,
 #   see experiments/ablations_gpu.sh).
@@ -14,3 +15,5 @@ for ablation in action_space observation critic history team_size; do
   fi
 done
 "$PY" -m multilift.report --out reports "${folders[@]}"
+"$PY" -m multilift.report --compare reports/policies/precision_f32_vs_bf16.png \
+  reports/policies/paper_f32_52M reports/policies/paper_accbr_partial_h3

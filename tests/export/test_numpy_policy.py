@@ -1,5 +1,7 @@
 """The NumPy reference inference matches the JAX policy on the committed and a random actor."""
 
+import json
+import shutil
 from pathlib import Path
 
 import jax
@@ -22,16 +24,32 @@ def _observations(policy, shape, seed=0):
     return obs.astype(np.float32)
 
 
-def _agree(folder, shape):
+BF16_ATOL = 3e-2  # a bfloat16-trained actor in JAX keeps bf16 matmuls (8-bit mantissa)
+
+
+def _as_float32(folder, tmp_path):
+    """A copy of the policy folder whose network runs its matmuls in float32."""
+    shutil.copytree(folder, tmp_path / "f32")
+    spec = json.loads((tmp_path / "f32" / "network.json").read_text())
+    (tmp_path / "f32" / "network.json").write_text(json.dumps({**spec, "dtype": "float32"}))
+    return tmp_path / "f32"
+
+
+def _agree(folder, shape, tmp_path=None):
+    """NumPy (float32) equals the JAX policy in float32; a bf16 actor also stays near its bf16
+    JAX inference."""
     numpy_policy, jax_policy = load_numpy_policy(folder), load_policy(folder)
     obs = _observations(numpy_policy, shape)
     actions = numpy_policy(obs)
+    if json.loads((Path(folder) / "network.json").read_text())["dtype"] == "bfloat16":
+        np.testing.assert_allclose(actions, np.asarray(jax_policy(obs)), atol=BF16_ATOL)
+        jax_policy = load_policy(_as_float32(folder, tmp_path))
     np.testing.assert_allclose(actions, np.asarray(jax_policy(obs)), atol=ATOL)
     return actions
 
 
-def test_committed_policy_agrees_with_jax():
-    actions = _agree(COMMITTED, (16, 3, 135))
+def test_committed_policy_agrees_with_jax(tmp_path):
+    actions = _agree(COMMITTED, (16, 3, 135), tmp_path)
     assert actions.shape == (16, 3, 5) and np.all(np.abs(actions) <= 1.0)
     assert np.any(np.abs(actions) == 1.0) and np.any(np.abs(actions) < 0.9)
 
