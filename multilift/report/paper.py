@@ -59,3 +59,16 @@ def paper_result(ablation: str, cell: str, scenario: str) -> PaperResult | None:
     """The paper's result for this cell and scenario, if it reports one."""
     found = [r for r in PAPER.get(ablation, {}).get(str(cell), ()) if r.scenario == scenario]
     return found[0] if found else None
+
+
+# The paper's result per evaluation scenario for its (partial-observation, ACCBR) policy,
+# beside which `multilift.report.scenarios` puts ours and the baselines'.
+SCENARIO_PAPER: dict[str, PaperResult] = {
+    "setpoint": PaperResult("setpoint", 0.52, 22.93,
+                            "real flight; NMPC 0.45 / 16.24; final 0.04 m / 5.78 deg; "
+                            "time to target 8.36 s (NMPC 6.84)"),
+    "load_mismatch": PaperResult("load_mismatch", 0.63, 26.93, "vs 0.60 / 26.49 nominal"),
+    "failure": PaperResult("failure", 0.67, 50.31, "survives; full-obs 1.50 / 73.37 crashes"),
+    "heterogeneous": PaperResult("heterogeneous", 0.28, 8.88, "full-obs 0.42 / 30.08"),
+    "figure_eight": PaperResult("figure_eight", 0.82, 18.22, "NMPC 0.10 / 4.80"),
+}
