@@ -17,34 +17,49 @@
 # (kept while the device machine stays warm); on a fresh machine they are seeded from the
 # committed reports/<ablation>/cells/, so only unfinished cells start again.
 #
+# PARALLEL=true runs the ablations as concurrent processes on the one GPU (no preallocation,
+# one log per ablation in runs/ablations/<ablation>.log): their compilations and evaluations
+# (host CPU) overlap the others' training (GPU), which is most of a small-budget cell's time.
+#
 # Usage on the device host, from the repo root (after the wheel install line):
-#   bash experiments/ablations_gpu.sh            # results: $OUT/reports/<ablation>/ (commit them)
+#   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
-export JAX_COMPILATION_CACHE_DIR=runs/jax_cache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
+export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-runs/jax_cache}
+export JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
 BUDGET=${BUDGET:-26214400}
 SEEDS=${SEEDS:-2}
 RETRY=${RETRY:-false}
+PARALLEL=${PARALLEL:-false}
 LIMIT_S=${LIMIT_S:-540}          # leaves the rest of a 10-minute command for the report
 ABLATIONS=${ABLATIONS:-"action_space observation critic history team_size"}
 OUT=${OUT:-.}
 end=$((SECONDS + LIMIT_S))
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader
-for ablation in $ABLATIONS; do
-  sweep=runs/ablations/$ablation
-  mkdir -p "$sweep"
-  if [ -d "reports/$ablation/cells" ]; then cp -rn "reports/$ablation/cells/." "$sweep/"; fi
-  left=$((end - SECONDS))
-  if [ "$left" -le 60 ]; then echo "[ablations_gpu] time is up before $ablation"; break; fi
+
+sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the time is up
+  local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS))
+  mkdir -p "$dir"
+  if [ -d "reports/$ablation/cells" ]; then cp -rn "reports/$ablation/cells/." "$dir/"; fi
+  if [ "$left" -le 60 ]; then echo "[ablations_gpu] time is up before $ablation"; return; fi
   timeout --signal=INT --kill-after=30 "$left" python3 -m multilift.run +ablation="$ablation" \
     ablation.seeds="$SEEDS" ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" \
-    train.checkpoint_every=5 hydra.sweep.dir="$sweep" ${EXTRA:-} 2>&1 \
+    train.checkpoint_every=5 hydra.sweep.dir="$dir" ${EXTRA:-} 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
-done
-python3 -m multilift.report --out reports runs/ablations/* | tail -3
+}
+
+if [ "$PARALLEL" = true ]; then
+  export XLA_PYTHON_CLIENT_PREALLOCATE=false
+  mkdir -p runs/ablations
+  for ablation in $ABLATIONS; do sweep "$ablation" > "runs/ablations/$ablation.log" 2>&1 & done
+  wait
+  for ablation in $ABLATIONS; do echo "== $ablation"; tail -25 "runs/ablations/$ablation.log"; done
+else
+  for ablation in $ABLATIONS; do sweep "$ablation"; done
+fi
+python3 -m multilift.report --out reports runs/ablations/*/ | tail -3
 if [ "$OUT" != "." ]; then
-  mkdir -p "$OUT/reports"
-  for ablation in $ABLATIONS; do
-    if [ -d "reports/$ablation" ]; then cp -r "reports/$ablation" "$OUT/reports/"; fi
-  done
+  present=$(for a in $ABLATIONS; do [ -d "reports/$a" ] && echo "reports/$a"; done)
+  # One archive: the device returns few files. The report keeps only small files per cell.
+  [ -n "$present" ] && tar cf "$OUT/ablations.tar" $present && du -sh "$OUT/ablations.tar"
 fi

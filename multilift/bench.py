@@ -8,6 +8,7 @@ runs after a warm-up that includes compilation.
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -74,12 +75,14 @@ def env_benchmark(teams, batches, steps, repeats) -> list[dict]:
     return rows
 
 
-def train_steps_per_s(num_envs: int, network_dtype: str, repeats: int) -> float:
+def train_steps_per_s(num_envs: int, network_dtype: str, advantage_filter: float,
+                      repeats: int) -> float:
     """Env steps/s of whole MAPPO iterations (rollout + GAE + SGD), paper network and layout."""
     from multilift.train import MAPPO, TrainConfig
 
     env = make_env(team=3)
-    cfg = TrainConfig(num_envs=num_envs, network_dtype=network_dtype)
+    cfg = TrainConfig(num_envs=num_envs, network_dtype=network_dtype,
+                      advantage_filter=advantage_filter)
     algo = MAPPO(TrainingEnv(env, env.cfg.episode_steps), cfg)
     state = algo.init_state(0)
 
@@ -91,14 +94,17 @@ def train_steps_per_s(num_envs: int, network_dtype: str, repeats: int) -> float:
     return _median_rate(iteration, cfg.steps_per_iteration, repeats)
 
 
-def train_benchmark(envs, dtypes, repeats) -> list[dict]:
+def train_benchmark(envs, dtypes, filters, repeats) -> list[dict]:
     """Rows of the training-throughput table (3 MAVs, ACCBR, partial, H = 3, paper MAPPO)."""
     rows = []
     for num_envs in envs:
         for dtype in dtypes:
-            rate = train_steps_per_s(num_envs, dtype, repeats)
-            rows.append({"num_envs": num_envs, "network_dtype": dtype, "env_steps_per_s": rate})
-            print(f"train envs={num_envs} {dtype}: {rate:,.0f} env steps/s", flush=True)
+            for fraction in filters:
+                rate = train_steps_per_s(num_envs, dtype, fraction, repeats)
+                rows.append({"num_envs": num_envs, "network_dtype": dtype,
+                             "advantage_filter": fraction, "env_steps_per_s": rate})
+                print(f"train envs={num_envs} {dtype} filter={fraction}: "
+                      f"{rate:,.0f} env steps/s", flush=True)
     return rows
 
 
@@ -128,16 +134,20 @@ def main(argv=None) -> None:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--train-envs", type=int, nargs="*", default=[4096, 16384] if gpu else [])
     p.add_argument("--train-dtypes", nargs="+", default=["float32", "bfloat16"])
+    p.add_argument("--train-filters", type=float, nargs="+", default=[0.5],
+                   help="advantage-filter fractions (train.advantage_filter) to time")
     p.add_argument("--out", type=Path, default=Path("reports/bench"))
     args = p.parse_args(argv)
-    jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
+    if not os.environ.get("JAX_COMPILATION_CACHE_DIR"):
+        jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
     tag = "gpu" if gpu else "cpu"
     command = "python -m multilift.bench " + " ".join(argv if argv is not None else sys.argv[1:])
     if args.teams:
         rows = env_benchmark(args.teams, args.batches, args.steps, args.repeats)
         write_report(f"env_{tag}", rows, args.out, command)
     if args.train_envs:
-        rows = train_benchmark(args.train_envs, args.train_dtypes, args.repeats)
+        rows = train_benchmark(args.train_envs, args.train_dtypes, args.train_filters,
+                               args.repeats)
         write_report(f"train_{tag}", rows, args.out, command)
 
 

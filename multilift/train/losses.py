@@ -55,7 +55,6 @@ def policy_loss(
     log_prob: jax.Array,
     old_log_prob: jax.Array,
     advantages: jax.Array,
-    mask: jax.Array,
     clip_ratio: float,
 ) -> tuple[jax.Array, dict]:
     """Clipped PPO surrogate with one ratio per agent-sample (MAPPO's per-agent ratio).
@@ -64,19 +63,19 @@ def policy_loss(
     exp(log pi(a_i | o_i) - log pi_old(a_i | o_i)), never the joint-action product.
 
     Args:
-      log_prob, old_log_prob, advantages, mask: float32 [M] (or any equal shape);
-        mask 1 keeps a sample in the loss (advantage filtering), 0 drops it.
+      log_prob, old_log_prob, advantages: float32 [M] (or any equal shape): the samples the
+        loss sees, i.e. those the advantage filter kept (`advantage_filter_indices`).
       clip_ratio: epsilon of the clip.
 
     Returns:
-      loss (scalar, mean over kept samples), {"approx_kl", "clip_fraction"} over all samples.
+      loss (scalar, mean over the samples), {"approx_kl", "clip_fraction"} over them.
     """
     log_ratio = log_prob - old_log_prob
     ratio = jnp.exp(log_ratio)
     surrogate = jnp.minimum(
         ratio * advantages, jnp.clip(ratio, 1.0 - clip_ratio, 1.0 + clip_ratio) * advantages
     )
-    loss = -jnp.sum(mask * surrogate) / jnp.maximum(jnp.sum(mask), 1.0)
+    loss = -jnp.mean(surrogate)
     stats = {
         "approx_kl": jnp.mean((ratio - 1.0) - log_ratio),
         "clip_fraction": jnp.mean((jnp.abs(ratio - 1.0) > clip_ratio).astype(jnp.float32)),
@@ -102,24 +101,25 @@ def value_loss(
     return jnp.mean((returns - clipped) ** 2)
 
 
-def advantage_filter_mask(advantages: jax.Array, fraction: float) -> jax.Array:
-    """Mask keeping the M - floor(fraction * M) samples of largest |advantage|.
+def advantage_filter_indices(advantages: jax.Array, fraction: float) -> jax.Array:
+    """Indices of the M - floor(fraction * M) samples of largest |advantage|.
 
-    Ties are broken by position, so exactly that many ones are returned (static shapes).
+    The policy loss then runs the actor on these samples only, so dropping half of them halves
+    the actor's share of the update instead of masking work that was done anyway. Ties are
+    broken by position, so exactly that many indices are returned (static shapes).
 
     Args:
       advantages: float32 [M].
       fraction: share of samples to drop, in [0, 1).
 
     Returns:
-      float32 [M] of 0/1.
+      int32 [M - floor(fraction * M)], in increasing order of |advantage|.
     """
     size = advantages.shape[0]
     drop = int(fraction * size)
     if drop == 0:
-        return jnp.ones_like(advantages)
-    order = jnp.argsort(jnp.abs(advantages))
-    return jnp.zeros_like(advantages).at[order[drop:]].set(1.0)
+        return jnp.arange(size)
+    return jnp.argsort(jnp.abs(advantages))[drop:]
 
 
 def explained_variance(predictions: jax.Array, targets: jax.Array) -> jax.Array:

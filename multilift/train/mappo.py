@@ -220,11 +220,13 @@ class MAPPO:
 
     # ---------------------------------------------------------------- SGD
     def _actor_loss(self, params, batch: dict):
+        # Advantage filter: the actor sees only the kept samples of the mini-batch.
+        kept = losses.advantage_filter_indices(batch["advantage"], self.cfg.advantage_filter)
+        batch = {k: batch[k][kept] for k in ("obs_actor", "action", "log_prob", "advantage")}
         mean, log_std = self.actor.apply(params, batch["obs_actor"])
         log_prob = gaussian_log_prob(mean, log_std, batch["action"])
-        mask = losses.advantage_filter_mask(batch["advantage"], self.cfg.advantage_filter)
         loss, stats = losses.policy_loss(
-            log_prob, batch["log_prob"], batch["advantage"], mask, self.cfg.clip_ratio)
+            log_prob, batch["log_prob"], batch["advantage"], self.cfg.clip_ratio)
         entropy = gaussian_entropy(log_std)
         stats.update(policy=loss, entropy=entropy, action_std=jnp.mean(jnp.exp(log_std)))
         return loss - self.cfg.entropy_coef * entropy, stats

@@ -44,7 +44,7 @@ def test_policy_loss_ratio_is_per_agent():
     old = jnp.log(jnp.array([[0.2, 0.4]]))
     new = old + jnp.log(jnp.array([[1.5, 0.5]]))
     adv = jnp.ones((1, 2))
-    loss, stats = losses.policy_loss(new, old, adv, jnp.ones((1, 2)), clip_ratio=0.2)
+    loss, stats = losses.policy_loss(new, old, adv, clip_ratio=0.2)
     # Per agent: min(1.5, 1.2) = 1.2 and min(0.5, 0.8) = 0.5 -> -(1.2 + 0.5) / 2.
     np.testing.assert_allclose(loss, -0.85, rtol=1e-6)
     np.testing.assert_allclose(stats["clip_fraction"], 1.0)
@@ -56,13 +56,6 @@ def test_policy_loss_ratio_is_per_agent():
     joint = -jnp.minimum(joint_ratio, jnp.clip(joint_ratio, 0.8, 1.2))
     np.testing.assert_allclose(joint, -0.75, rtol=1e-6)
     assert abs(float(loss) - float(joint)) > 0.05
-
-
-def test_policy_loss_mask_drops_samples():
-    new = jnp.array([0.0, 0.0, 0.0])
-    adv = jnp.array([1.0, 2.0, 100.0])
-    loss, _ = losses.policy_loss(new, new, adv, jnp.array([1.0, 1.0, 0.0]), clip_ratio=0.2)
-    np.testing.assert_allclose(loss, -1.5)
 
 
 def test_value_loss_clips_the_update():
@@ -78,12 +71,21 @@ def test_value_loss_clips_the_update():
 
 def test_advantage_filter_keeps_top_magnitudes():
     adv = jax.random.normal(jax.random.PRNGKey(0), (101,))
-    mask = np.asarray(losses.advantage_filter_mask(adv, 0.5))
-    assert mask.sum() == 101 - 50
-    kept, dropped = np.abs(adv)[mask == 1], np.abs(adv)[mask == 0]
-    assert kept.min() >= dropped.max()
-    assert losses.advantage_filter_mask(adv, 0.0).sum() == 101
-    assert losses.advantage_filter_mask(jnp.ones(10), 0.35).sum() == 7  # ties: exact count
+    kept = np.asarray(losses.advantage_filter_indices(adv, 0.5))
+    assert len(kept) == len(set(kept)) == 101 - 50
+    dropped = np.setdiff1d(np.arange(101), kept)
+    assert np.abs(adv)[kept].min() >= np.abs(adv)[dropped].max()
+    np.testing.assert_array_equal(losses.advantage_filter_indices(adv, 0.0), np.arange(101))
+    assert len(losses.advantage_filter_indices(jnp.ones(10), 0.35)) == 7  # ties: exact count
+
+
+def test_filtered_policy_loss_averages_the_kept_samples():
+    # Advantages 1, -2, 100, 0.5 with ratio 1: dropping half keeps -2 and 100 -> -(98 / 2).
+    adv = jnp.array([1.0, -2.0, 100.0, 0.5])
+    kept = losses.advantage_filter_indices(adv, 0.5)
+    logp = jnp.zeros(4)
+    loss, _ = losses.policy_loss(logp[kept], logp[kept], adv[kept], clip_ratio=0.2)
+    np.testing.assert_allclose(loss, -49.0)
 
 
 def test_gaussian_helpers_match_scipy():
