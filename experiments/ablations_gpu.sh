@@ -20,6 +20,9 @@
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU (no preallocation,
 # one log per ablation in runs/ablations/<ablation>.log): their compilations and evaluations
 # (host CPU) overlap the others' training (GPU), which is most of a small-budget cell's time.
+# At most MAX_JOBS (default 3) run at once: in session 3, six processes at 4,096 envs ran out of
+# the H100's 80 GB (one cell needs ~10-12 GiB at its peak), and each trained at 110-170 k env
+# steps/s (three: ~290 k/s each), so more processes buy no throughput.
 #
 # Usage on the device host, from the repo root (after the wheel install line):
 #   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)
@@ -51,7 +54,10 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
 if [ "$PARALLEL" = true ]; then
   export XLA_PYTHON_CLIENT_PREALLOCATE=false
   mkdir -p runs/ablations
-  for ablation in $ABLATIONS; do sweep "$ablation" > "runs/ablations/$ablation.log" 2>&1 & done
+  for ablation in $ABLATIONS; do
+    while [ "$(jobs -rp | wc -l)" -ge "${MAX_JOBS:-3}" ]; do sleep 5; done
+    sweep "$ablation" > "runs/ablations/$ablation.log" 2>&1 &
+  done
   wait
   for ablation in $ABLATIONS; do echo "== $ablation"; tail -25 "runs/ablations/$ablation.log"; done
 else
