@@ -1,39 +1,44 @@
 #!/usr/bin/env bash
 # Reward-weight study (issue 6) for the 3-MAV paper task (ACCBR, partial, H = 3, centralized
-# critic) on one H100/H200 under a 10-minute command cap. Rerun the SAME command until the study
-# holds N_TRIALS trials: the study lives in multirun/tune/reward_weights (SQLite study.db) and
-# continues from it. On a fresh machine, carry multirun/tune/reward_weights/study.db and
-# study.json back first (small; the trial folders are not needed to resume).
+# critic): one command of ~9 minutes on one H100/H200 runs >= 10 trials.
 #
 # Per-trial budget: train=paper (4096 envs x 128-step rollouts, 5 epochs x 4 mini-batches,
-# [1024, 512, 256, 128] ELU networks) for 52,428,800 env steps = 100 iterations (~1.5-2 min
-# at ~0.6 M env steps/s incl. compilation, as the committed paper run on an H200), 32 held-out
-# goals, then the objective: scenario random_goals under eval=gazebo_like, 16 repetitions of
-# 20 s, score = pos RMSE [m] + att RMSE [deg] / 30 + 2 x crash rate (minimised). About 3-4 min
-# a trial. Trial 0 is the paper's weights (enqueued). No new trial starts after 330 s
-# (hydra.sweeper.timeout_s), so a command ends by ~9.5 min with 2-3 trials; `timeout 590`
-# guards the cap (a trial cut there is marked FAILED by its missed heartbeat and still counts).
+# [1024, 512, 256, 128] ELU networks) for 13,107,200 env steps = 25 iterations (~26 s at the
+# ~0.5 M env steps/s of a GPU shared with other processes; the paper run reached 2000-step
+# episodes after ~26 iterations, so the trials rank how fast each weight set learns to fly),
+# 32 held-out goals, then the objective: scenario random_goals under eval=gazebo_like,
+# 8 repetitions of 20 s, score = pos RMSE [m] + att RMSE [deg] / 30 + 2 x crash rate (minimised;
+# no MCAP, no video). Trial 0 is the paper's weights (enqueued).
+#
+# Time: the reward weights are data of the compiled programs, so trial 0 compiles them
+# (~1.5-2 min with the evaluations) into the study's persistent cache (multirun/tune/
+# reward_weights/jax_cache) and every later trial loads them (each trial_<k>/compilation.json
+# lists its programs and cache hits): ~45 s a trial, about 10-11 trials in the command. No new
+# trial starts after 480 s (hydra.sweeper.timeout_s); `timeout 590` guards the 10-minute cap (a
+# trial cut there is marked FAILED by its missed heartbeat and still counts).
+#
+# Resume: rerunning the SAME command continues the study up to N_TRIALS (study.db, SQLite). On
+# a fresh machine unpack tune.tar's reward_weights/ into multirun/tune/ and carry that folder
+# (it holds study.db and study.json; the compilation cache does not travel, so the first trial
+# of that command compiles again).
 #
 # Usage on the device host, from the repo root, after the wheel install line:
 #   N_TRIALS=12 bash experiments/tune_gpu.sh
+# It returns $OUT/tune.tar (the study, its report, every trial's small files: configs, metrics,
+# summaries, compilation.json, evaluation tables and plots; no checkpoints, policies or cache)
+# and $OUT/hardware.txt.
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 STUDY=multirun/tune/reward_weights
-nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
+mkdir -p "$OUT"
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader > "$OUT/hardware.txt"
+python3 -c "import jax; print('jax', jax.__version__, jax.devices())" >> "$OUT/hardware.txt"
 timeout 590 python3 -m multilift.run -m +tune=reward_weights train=paper \
-  train.total_env_steps=52428800 train.checkpoint_every=50 train.checkpoint_keep=1 \
-  evaluation.episodes=32 hydra.sweeper.n_trials="${N_TRIALS:-12}" hydra.sweeper.timeout_s=330 \
+  train.total_env_steps=13107200 train.checkpoint_every=25 train.checkpoint_keep=1 \
+  evaluation.episodes=32 hydra.sweeper.objective.repetitions=8 \
+  hydra.sweeper.n_trials="${N_TRIALS:-12}" hydra.sweeper.timeout_s=480 \
   2>&1 | grep -E "\[HYDRA\]|Trial [0-9]+|\[multilift" | cut -c1-400
 python3 -m multilift.report "$STUDY"
-# Bring back the study and every trial's small files (no checkpoints, no policies).
-mkdir -p "$OUT/tune"
-cp -r "$STUDY/study.db" "$STUDY/study.json" "$STUDY/report" conf/experiment/tuned_reward_weights.yaml \
-  "$OUT/tune/" 2>/dev/null
-nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader > "$OUT/tune/hardware.txt"
-for trial in "$STUDY"/trial_*; do
-  mkdir -p "$OUT/tune/$(basename "$trial")"
-  cp "$trial"/{config.yaml,command.txt,git_revision.txt,metrics.csv,summary.json} \
-    "$OUT/tune/$(basename "$trial")/" 2>/dev/null
-  [ -d "$trial/eval" ] && cp -r "$trial/eval" "$OUT/tune/$(basename "$trial")/"
-done
-ls "$OUT/tune"
+tar cf "$OUT/tune.tar" --exclude=checkpoints --exclude=policy --exclude=tb --exclude=jax_cache \
+  -C multirun/tune reward_weights -C "$PWD/conf/experiment" tuned_reward_weights.yaml
+tar tf "$OUT/tune.tar" | grep -c . ; ls -la "$OUT"

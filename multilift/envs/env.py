@@ -6,6 +6,10 @@ the first-order rotors respond, and the resulting thrust and drag torque enter t
 `xfrc_applied`. Variants (action space, observation set, critic, load-mass randomisation) are
 picked here at construction; the traced code never branches on a name.
 
+The reward weights are data, not constants of the compiled step: `reset` puts them into
+`state.info["reward_weights"]` (`task_data`) and `step` reads them from there, so envs that
+differ only in their weights lower to the same program (a tuning study compiles it once).
+
 Sensor timing: MuJoCo positions and velocities read after `mjx.step` belong to the start of that
 step, so the low-level controller and the observations see the plant one physics step (3.3 ms)
 late — a fixed, realistic sensing delay shared by training and evaluation.
@@ -39,7 +43,7 @@ from multilift.envs.perturbations import (
     noisy_kinematics,
     quadratic_drag,
 )
-from multilift.envs.rewards import reward_terms
+from multilift.envs.rewards import reward_terms, weight_vector
 from multilift.envs.sampling import sample_goal, sample_spawn
 from multilift.envs.terminations import TERMINATION_CAUSES, termination_causes
 from multilift.sim.physics import build_team_model, mav_wrench_xfrc, spawn_qpos
@@ -97,6 +101,12 @@ class MultiLiftEnv(PipelineEnv):
         """Per-agent widths of the actor and critic inputs."""
         actor = self.cfg.history * self._obs_dim
         return {"actor": actor, "critic": critic_size(self.cfg.critic, self.num_agents, actor)}
+
+    @property
+    def task_data(self) -> dict[str, np.ndarray]:
+        """`state.info` entries fixed for a task but read by `step` as data (the reward weights
+        [9]): an auto-reset carries them over, a compiled rollout may take them as arguments."""
+        return {"reward_weights": weight_vector(self.cfg.reward)}
 
     # ---- physics helpers ---------------------------------------------------------------------
     def _system(self, load_mass_kg: jax.Array):
@@ -180,6 +190,7 @@ class MultiLiftEnv(PipelineEnv):
             "gust": jnp.zeros(3),
             "time_s": jnp.zeros(()),
             "applied_actions": jnp.zeros((self._n_frames, n, self.action_size)),
+            **{k: jnp.asarray(v) for k, v in self.task_data.items()},
         }
         metrics = {f"reward/{t}": jnp.zeros(()) for t in REWARD_TERMS}
         metrics.update({f"termination/{t}": jnp.zeros(()) for t in TERMINATION_CAUSES})
@@ -252,7 +263,7 @@ class MultiLiftEnv(PipelineEnv):
             goal_pos=goal["pos"], goal_quat=goal["quat"], mav_pos=k.mav_pos,
             thrust_axis=k.mav_rot[:, :, 2], action=action, prev_action=info["prev_action"],
             body_rate_cmd=rate_cmds[-1], rotor_thrust=rotor_thrusts(rotor_speed, self.plant),
-            thrust_max_n=self.mav.thrust_max_n, weights=self.cfg.reward, dt=self.dt,
+            thrust_max_n=self.mav.thrust_max_n, weights=info["reward_weights"], dt=self.dt,
         )
         causes = termination_causes(k, tension, self.cfg.termination, self._slack_n)
         done = jnp.any(jnp.stack(list(causes.values()))).astype(jnp.float32)

@@ -1,16 +1,28 @@
 """The six shared reward terms of DESIGN.md as pure functions of the team state.
 
 `reward_terms` returns each term already weighted and multiplied by the policy dt ("normalised
-by the simulation frequency"); the env logs each as `reward/<name>` and sums them.
+by the simulation frequency"); the env logs each as `reward/<name>` and sums them. The weights
+enter as an array (`weight_vector`), so they are data of a compiled step, not constants in it:
+runs that differ only in their weights (a tuning study) share compiled programs.
 """
+
+import dataclasses
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from multilift.envs.config import RewardWeights
 from multilift.sim.rotations import quat_angle
 
 _EPS = 1e-6
+# lambda_1..lambda_9 by name, in the order of the weight vector.
+WEIGHT_NAMES = tuple(f.name for f in dataclasses.fields(RewardWeights))
+
+
+def weight_vector(weights: RewardWeights) -> np.ndarray:
+    """The weights as float32 [9], ordered as WEIGHT_NAMES."""
+    return np.asarray([getattr(weights, name) for name in WEIGHT_NAMES], np.float32)
 
 
 def thrust_plane_intersection(mav_pos, thrust_axis, load_pos, load_normal):
@@ -45,7 +57,7 @@ def reward_terms(
     body_rate_cmd,
     rotor_thrust,
     thrust_max_n: float,
-    weights: RewardWeights,
+    weights: jax.Array,
     dt: float,
 ) -> dict[str, jax.Array]:
     """Weighted reward terms (scalars) of one policy step.
@@ -53,19 +65,19 @@ def reward_terms(
     Args:
       load_pos [3], load_quat [4], load_normal [3] (load z axis), goal_pos [3], goal_quat [4],
       mav_pos [N, 3], thrust_axis [N, 3], action / prev_action [N, A], body_rate_cmd [N, 3]
-      (rad/s), rotor_thrust [N, 4] (N).
+      (rad/s), rotor_thrust [N, 4] (N), weights [9] (`weight_vector`).
     """
-    w = weights
+    w = dict(zip(WEIGHT_NAMES, jnp.unstack(jnp.asarray(weights)), strict=True))
     n = mav_pos.shape[0]
     pos_err = jnp.linalg.norm(goal_pos - load_pos)
     ori_err = quat_angle(goal_quat, load_quat)
     down = downwash_distance(mav_pos, thrust_axis, load_pos, load_normal)
     terms = {
-        "pos": w.pos_scale * jnp.exp(-w.pos_sharpness * pos_err),
-        "ori": w.ori_scale * jnp.exp(-w.ori_sharpness * ori_err),
-        "down": w.down_scale * (1.0 - jnp.exp(-w.down_sharpness * down)),
-        "act": w.act_scale * jnp.exp(-jnp.sum(((action - prev_action) / n) ** 2)),
-        "br": w.br_scale * jnp.exp(-jnp.linalg.norm(body_rate_cmd / n)),
-        "thrust": w.thrust_scale * jnp.exp(-jnp.max(rotor_thrust / thrust_max_n)),
+        "pos": w["pos_scale"] * jnp.exp(-w["pos_sharpness"] * pos_err),
+        "ori": w["ori_scale"] * jnp.exp(-w["ori_sharpness"] * ori_err),
+        "down": w["down_scale"] * (1.0 - jnp.exp(-w["down_sharpness"] * down)),
+        "act": w["act_scale"] * jnp.exp(-jnp.sum(((action - prev_action) / n) ** 2)),
+        "br": w["br_scale"] * jnp.exp(-jnp.linalg.norm(body_rate_cmd / n)),
+        "thrust": w["thrust_scale"] * jnp.exp(-jnp.max(rotor_thrust / thrust_max_n)),
     }
     return {k: v * dt for k, v in terms.items()}

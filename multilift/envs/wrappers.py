@@ -9,7 +9,10 @@ with `state.obs = {"actor": [B, N, Da], "critic": [B, N, Dc]}`, `state.reward [B
                        where done is 0. Used for time-limit bootstrapping.
   episode_return [B], episode_length [B]   of the episode that just ended (valid where done)
   steps [B]            policy steps taken in the current episode
-Every reset draws a fresh spawn and goal (no replay of a stored first state).
+Every reset draws a fresh spawn and goal (no replay of a stored first state). The inner env's
+`task_data` entries (e.g. the reward weights) are carried over from the ended episode, not
+taken from the reset: the step's program then reads them as data only (never as constants of
+the reset inside it), so tasks that differ only in them share one compiled step.
 """
 
 from typing import Any
@@ -19,6 +22,17 @@ import jax.numpy as jnp
 from brax.envs.base import Env, State
 
 RESET_SLICE_DIVISOR = 32  # at most batch // this many envs restart on a step without a full reset
+# What a restarted env still reports of the step that ended its last episode.
+_ENDED_INFO = ("truncation", "last_obs", "episode_return", "episode_length")
+
+
+def with_task_data(state: State, task: dict) -> State:
+    """`state` with its task data (`env.task_data` entries) replaced by `task`, broadcast over
+    the state's batch axes: a program taking `task` as an argument serves every task that
+    differs only in it."""
+    batch = jnp.shape(state.reward)
+    return state.replace(info={**state.info, **{
+        k: jnp.broadcast_to(v, batch + jnp.shape(v)) for k, v in task.items()}})
 
 
 def _where_done(done: jax.Array, new: Any, old: Any) -> Any:
@@ -39,6 +53,7 @@ class TrainingEnv:
             raise ValueError(f"episode_steps={episode_steps} must be >= 1")
         self.env = env
         self.episode_steps = int(episode_steps)
+        self._carried = tuple(getattr(env, "task_data", {}))
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.env, name)
@@ -78,12 +93,11 @@ class TrainingEnv:
         )
         return nstate.replace(done=done, info=info)
 
-    @staticmethod
-    def _restart(fresh: State, ended: State) -> State:
-        """A fresh episode's state that still reports the step that ended the last one."""
+    def _restart(self, fresh: State, ended: State) -> State:
+        """A fresh episode's state that still reports the step that ended the last one (and
+        keeps its task data)."""
         info = dict(fresh.info)
-        info.update({k: ended.info[k] for k in
-                     ("truncation", "last_obs", "episode_return", "episode_length")})
+        info.update({k: ended.info[k] for k in (*_ENDED_INFO, *self._carried)})
         return fresh.replace(info=info, done=ended.done, reward=ended.reward,
                              metrics=ended.metrics)
 

@@ -14,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from multilift.control.rotor import rotor_thrusts
+from multilift.envs.wrappers import with_task_data
 from multilift.eval.metrics import summarize_episodes
 from multilift.sim.rotations import quat_angle
 from multilift.train.networks import Policy
@@ -64,11 +65,13 @@ def _advance(env, s, alive, ret, action, t, override, record, mean_wind):
 @functools.lru_cache(maxsize=8)
 def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
                       override: Callable | None, with_reference: bool) -> Callable:
-    """jit(vmap) of one episode: (params, goal_ref, keys [R, 2]) -> (final, series, returns)."""
+    """jit(vmap) of one episode: (params, goal_ref, task, keys [R, 2]) -> (final, series,
+    returns). The env's task data (reward weights) are arguments, not constants, so tasks
+    that differ only in them share the program."""
     mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
 
-    def one(params, goal_ref, key):
-        state = env.reset(key)
+    def one(params, goal_ref, task, key):
+        state = with_task_data(env.reset(key), task)
 
         def policy_step(carry, t):
             s, alive, ret = carry
@@ -82,7 +85,7 @@ def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
         )
         return state, series, ret
 
-    return jax.jit(jax.vmap(one, in_axes=(None, None, 0)))
+    return jax.jit(jax.vmap(one, in_axes=(None, None, None, 0)))
 
 
 @functools.lru_cache(maxsize=8)
@@ -142,7 +145,7 @@ def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = Non
         return _host_rollout(env, policy, keys, int(steps), goal_ref, record, override)
     apply, params = _as_pure(policy)
     run = _compiled_rollout(env, apply, int(steps), record, override, goal_ref is not None)
-    final, series, returns = run(params, goal_ref, keys)
+    final, series, returns = run(params, goal_ref, env.task_data, keys)
     if series is not None:
         series = {k: np.asarray(v) for k, v in series.items()}
     return final, series, np.asarray(returns)

@@ -19,6 +19,7 @@ from flax import struct
 from jax.sharding import Mesh, NamedSharding
 from jax.sharding import PartitionSpec as P
 
+from multilift.envs.wrappers import with_task_data
 from multilift.train import losses
 from multilift.train.config import TrainConfig
 from multilift.train.networks import (
@@ -71,6 +72,7 @@ class MAPPO:
             )
         cfg.check_layout(env.num_agents, count)
         self.env = env
+        self.task_data = getattr(env, "task_data", {})  # arguments of init, not constants
         self.cfg = cfg
         self.num_devices = count
         self.mesh = Mesh(np.array(local[:count]), (AXIS,))
@@ -106,7 +108,7 @@ class MAPPO:
             is_leaf=lambda x: isinstance(x, P),
         )
         shard = functools.partial(jax.shard_map, mesh=self.mesh, check_vma=False)
-        self.init = jax.jit(shard(self._init, in_specs=P(), out_specs=self.state_specs))
+        self.init = jax.jit(shard(self._init, in_specs=(P(), P()), out_specs=self.state_specs))
         donate = (0,) if local[0].platform != "cpu" else ()
         self.training_step = jax.jit(
             shard(self._training_step, in_specs=(self.state_specs,),
@@ -135,14 +137,14 @@ class MAPPO:
         return self.cfg.num_envs // self.num_devices
 
     # ---------------------------------------------------------------- init
-    def _init(self, key: jax.Array) -> TrainState:
+    def _init(self, key: jax.Array, task: dict) -> TrainState:
         k_actor, k_critic, k_env, k_train = jax.random.split(key, 4)
         actor_params = self.actor.init(k_actor)
         critic_params = self.critic.init(k_critic)
         env_keys = jax.random.split(k_env, self.cfg.num_envs)
         start = jax.lax.axis_index(AXIS) * self._local_envs()
         env_keys = jax.lax.dynamic_slice_in_dim(env_keys, start, self._local_envs())
-        env_state = self.env.reset(env_keys)
+        env_state = with_task_data(self.env.reset(env_keys), task)
         obs_stats = running_statistics.init_state(
             {"actor": jnp.zeros(self.actor_spec.obs_size),
              "critic": jnp.zeros(self.critic_obs_size)}, std_eps=_STD_EPS)
@@ -332,11 +334,11 @@ class MAPPO:
     # ---------------------------------------------------------------- host side
     def init_state(self, seed: int) -> TrainState:
         """Fresh training state from an integer seed, laid out over the device mesh."""
-        return self.init(jax.random.PRNGKey(seed))
+        return self.init(jax.random.PRNGKey(seed), self.task_data)
 
     def abstract_state(self) -> TrainState:
         """Shapes, dtypes and shardings of the state (the restore target of a checkpoint)."""
-        shapes = jax.eval_shape(self.init, jax.random.PRNGKey(0))
+        shapes = jax.eval_shape(self.init, jax.random.PRNGKey(0), self.task_data)
         return jax.tree_util.tree_map(
             lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
             shapes, self._leaf_shardings(shapes))

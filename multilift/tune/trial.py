@@ -2,9 +2,13 @@
 
 A job launched by multilift's Optuna sweeper finds its trial from Hydra's job config (the
 sweeper settings and `hydra.job.num` = trial number), so it works in-process and in launchers
-that run jobs elsewhere (they reach the study through its storage URL).
+that run jobs elsewhere (they reach the study through its storage URL). Each finished trial
+writes `compilation.json` into its run folder: its XLA programs and which of them came from the
+study's persistent compilation cache (in a reward-weight study every program of every trial
+after the first: the weights are data of the programs, not constants).
 """
 
+import json
 import math
 from pathlib import Path
 
@@ -16,8 +20,11 @@ from omegaconf import OmegaConf
 
 from multilift.train.logger import ITERATION
 from multilift.tune import SWEEPER_TARGET
+from multilift.tune.compiles import compile_log, summarize
 from multilift.tune.objective import Objective
 from multilift.tune.study import open_storage, storage_url
+
+COMPILATION_FILE = "compilation.json"
 
 
 class TuningTrial:
@@ -29,6 +36,8 @@ class TuningTrial:
         self.pruning = sweeper["pruning"]
         if sweeper.get("compilation_cache"):
             _enable_compilation_cache(sweeper["compilation_cache"])
+        self._compiles = compile_log()
+        self._first_compile = len(self._compiles.compiles)
         self._trial = None
         if sweeper.get("pruner") is not None:
             storage = open_storage(storage_url(sweeper["storage"], study_dir))
@@ -51,17 +60,33 @@ class TuningTrial:
                                      f"{self.pruning['metric']}={value:.4g}")
 
     def metrics(self, run_dir: Path, summary: dict) -> dict:
-        """The objective's metrics: the run's summary, or the evaluation of its scenario."""
-        o = self.objective
-        if o.scenario is None:
-            return summary
-        from multilift.eval.__main__ import main as evaluate
+        """The objective's metrics: the run's summary, or the evaluation of its scenario.
 
-        try:
-            return evaluate([f"run={run_dir}", f"scenario={o.scenario}", f"eval={o.eval}",
-                             f"repetitions={o.repetitions}", f"seed={o.seed}", "mcap=false"])
-        except SystemExit as err:  # its CLI exits on a bad key: fail this trial, not the study
-            raise ValueError(str(err)) from None
+        Also writes the trial's compilation.json (record_compiles)."""
+        o = self.objective
+        if o.scenario is not None:
+            from multilift.eval.__main__ import main as evaluate
+
+            try:
+                # Metrics and plots only: MCAP logs and the video cost time in every trial.
+                summary = evaluate([f"run={run_dir}", f"scenario={o.scenario}", f"eval={o.eval}",
+                                    f"repetitions={o.repetitions}", f"seed={o.seed}",
+                                    "mcap=false", "video=false"])
+            except SystemExit as err:  # its CLI exits on a bad key: fail the trial, not the study
+                raise ValueError(str(err)) from None
+        self.record_compiles(run_dir)
+        return summary
+
+    def record_compiles(self, run_dir: Path) -> dict:
+        """Write the trial's compiles so far to run_dir/compilation.json; return the summary."""
+        record = summarize(self._compiles.compiles[self._first_compile:])
+        (Path(run_dir) / COMPILATION_FILE).write_text(json.dumps(record, indent=2) + "\n")
+        compiled = record["compiled"]
+        shown = ", ".join(compiled) if len(compiled) <= 4 else f"{len(compiled)} programs"
+        print(f"[multilift] trial {self.number}: {record['cache_hits']} of {record['programs']} "
+              f"XLA programs from the persistent compilation cache; compiled afresh in "
+              f"{record['compile_s']:.1f} s: {shown or 'none'}", flush=True)
+        return record
 
 
 def _enable_compilation_cache(path: str) -> None:

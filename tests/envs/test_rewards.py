@@ -5,7 +5,13 @@ import numpy as np
 import pytest
 
 from multilift.envs.config import RewardWeights
-from multilift.envs.rewards import downwash_distance, reward_terms, thrust_plane_intersection
+from multilift.envs.rewards import (
+    WEIGHT_NAMES,
+    downwash_distance,
+    reward_terms,
+    thrust_plane_intersection,
+    weight_vector,
+)
 from multilift.sim.rotations import quat_from_euler
 
 
@@ -36,7 +42,7 @@ def test_reward_terms_hand_computed():
         goal_quat=goal_quat, mav_pos=jnp.array([[1.0, 0.0, 1.0], [-1.0, 0.0, 1.0]]),
         thrust_axis=jnp.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]]), action=action,
         prev_action=jnp.zeros((n, 3)), body_rate_cmd=rates, rotor_thrust=thrust,
-        thrust_max_n=6.25, weights=w, dt=dt,
+        thrust_max_n=6.25, weights=weight_vector(w), dt=dt,
     )
     expected = {
         "pos": 1.5 * np.exp(-1.5 * 0.5),
@@ -48,6 +54,16 @@ def test_reward_terms_hand_computed():
     }
     for name, value in expected.items():
         assert float(terms[name]) == pytest.approx(value * dt, rel=1e-5), name
+
+
+def test_weight_vector_follows_the_names():
+    w = RewardWeights(ori_sharpness=2.25, thrust_scale=0.75)
+    vector = weight_vector(w)
+    assert vector.dtype == np.float32 and vector.shape == (9,)
+    assert dict(zip(WEIGHT_NAMES, vector.tolist(), strict=True)) == {
+        "pos_scale": 1.5, "pos_sharpness": 1.5, "ori_scale": 1.5, "ori_sharpness": 2.25,
+        "down_scale": 0.5, "down_sharpness": 3.0, "act_scale": 0.5, "br_scale": 0.5,
+        "thrust_scale": 0.75}
 
 
 def test_negative_weight_rejected():

@@ -41,3 +41,35 @@ def test_sliced_reset_equals_whole_batch_reset(ending):
     np.testing.assert_array_equal(np.asarray(got.info["episode_length"])[ended], EPISODE)
     moved = np.asarray(got.info["pos"]) != np.asarray(state.info["pos"])
     assert moved[~ended].all()
+
+
+
+def test_reward_weights_are_data_of_the_compiled_step(key):
+    """Tasks differing only in a weight lower to one batched step (auto-reset included); one
+    compiled env step given either task's weights scales exactly that term: the paper's
+    pos_scale 1.5 doubled doubles reward/pos and leaves the other five terms alone."""
+    from multilift.envs import make_env
+    from multilift.envs.wrappers import TrainingEnv
+    from tests.conftest import quick_jit
+
+    envs = [make_env(team=2, history=1, reward=r) for r in ({}, {"pos_scale": 3.0})]
+    batched = [TrainingEnv(e, EPISODE) for e in envs]
+    keys = jax.random.split(key, 4)
+    state = jax.eval_shape(batched[0].reset, keys)
+    action = jax.ShapeDtypeStruct((4, 2, envs[0].action_size), jnp.float32)
+    lowered = [jax.jit(e.step).lower(state, action).as_text() for e in batched]
+    assert lowered[0] == lowered[1]
+
+    def first_step(k, task):
+        s = envs[0].reset(k)
+        return envs[0].step(s.replace(info={**s.info, **task}), 0.1 * jnp.ones((2, 5)))
+
+    step = quick_jit(first_step, key, envs[0].task_data)
+    paper, doubled = (step(key, e.task_data) for e in envs)
+    for term in ("pos", "ori", "down", "act", "br", "thrust"):
+        scale = 2.0 if term == "pos" else 1.0
+        np.testing.assert_allclose(doubled.metrics[f"reward/{term}"],
+                                   scale * paper.metrics[f"reward/{term}"], rtol=1e-6)
+    assert float(paper.done) == 0.0 and float(paper.metrics["reward/pos"]) > 1e-4
+    assert float(doubled.reward - paper.reward) == pytest.approx(
+        float(paper.metrics["reward/pos"]), rel=1e-5)

@@ -55,6 +55,24 @@ def test_config_round_trips_through_dict():
         TrainConfig.from_dict({"lr": 1.0})
 
 
+def test_reward_weights_leave_the_training_programs_unchanged():
+    """Runs that differ only in their reward weights (a tuning study) lower init and
+    training_step to the same programs (one persistent-cache entry each); each run's weights
+    are data of its state."""
+    from multilift.envs import make_env
+    from multilift.envs.wrappers import TrainingEnv
+
+    cfg = tiny(num_envs=4, rollout_steps=2, epochs=1, minibatches=1, actor_hidden=(8,),
+               critic_hidden=(8,))
+    rewards = ({}, {"pos_scale": 3.0, "thrust_scale": 0.05})
+    algos = [MAPPO(TrainingEnv(make_env(team=2, history=1, reward=r), 16), cfg) for r in rewards]
+    key = jax.random.PRNGKey(0)
+    init, step = ([a.init.lower(key, a.task_data).as_text() for a in algos],
+                  [a.training_step.lower(a.abstract_state()).as_text() for a in algos])
+    assert init[0] == init[1] and step[0] == step[1]
+    assert algos[1].task_data["reward_weights"][[0, 8]].tolist() == pytest.approx([3.0, 0.05])
+
+
 def test_training_step_compiles_once(toy_env):
     """The state leaving an iteration has the types of the state entering it: no retrace."""
     algo = MAPPO(toy_env, tiny(epochs=1))

@@ -58,7 +58,9 @@ def test_bad_search_space_fails_before_any_trial(tmp_path):
 
 @pytest.mark.slow
 def test_reward_weight_study_trains_reaches_the_reward_resumes_and_reports(tmp_path):
-    """3 tiny trials, then a 4th on rerun; each trial's env reward used its sampled weights."""
+    """3 tiny trials, then a 4th on rerun; each trial's env reward used its sampled weights,
+    and every trial after the first took all its XLA programs (the training iteration among
+    them) from the study's persistent compilation cache, the 4th in a new process."""
     from multilift.report.study import study_report
 
     args = ["+tune=reward_weights", *TINY, *HELD_OUT]
@@ -78,6 +80,14 @@ def test_reward_weight_study_trains_reaches_the_reward_resumes_and_reports(tmp_p
         assert ((rates > 0.0) & (rates <= 1.0 + 1e-5)).all()
         summary = json.loads((run_dir / "summary.json").read_text())
         assert t.values == [summary["eval/final_pos_err_m"], summary["eval/survival"]]
+        compiles = json.loads((run_dir / "compilation.json").read_text())
+        programs = {c["program"] for c in compiles["compiles"]}
+        assert {"jit(_init)", "jit(_training_step)"} <= programs, programs
+        if t.number == 0:
+            assert "jit(_training_step)" in compiles["compiled"]
+        else:
+            assert compiles["compiled"] == [] and compiles["cache_hits"] == len(
+                compiles["compiles"]), (t.number, compiles["compiled"])
     study_report(tmp_path, tmp_path / "experiment")
     assert (tmp_path / "experiment" / "tuned_reward_weights.yaml").exists()
     assert (tmp_path / "report" / "history.png").stat().st_size > 1000

@@ -28,6 +28,6 @@ objective:            # multilift/tune/objective.py
     eval/pos_rmse_m: 1.0
     eval/att_rmse_deg: 0.0333   # 30 deg weighs like 1 m
     eval/crashed: 2.0           # crash rate
-compilation_cache: ${hydra.sweep.dir}/jax_cache  # programs the samples do not change compile once
+compilation_cache: ${hydra.sweep.dir}/jax_cache  # persistent XLA cache (null: off): programs compile once per study
 params: {}            # key -> {low, high[, log, step, type: int]} or {choices: [...]}
 enqueue: []           # points ({key: value}) a new study tries first, e.g. the paper's values
