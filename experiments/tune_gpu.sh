@@ -10,12 +10,15 @@
 # 8 repetitions of 20 s, score = pos RMSE [m] + att RMSE [deg] / 30 + 2 x crash rate (minimised;
 # no MCAP, no video). Trial 0 is the paper's weights (enqueued).
 #
-# Time: the reward weights are data of the compiled programs, so trial 0 compiles them
-# (~1.5-2 min with the evaluations) into the study's persistent cache (multirun/tune/
+# Time (estimated from the paper run's ~37 s first iteration and 0.5 M env steps/s; not yet
+# measured on a GPU): the reward weights are data of the compiled programs, so trial 0 compiles
+# them (~1.5-2 min with the evaluations) into the study's persistent cache (multirun/tune/
 # reward_weights/jax_cache) and every later trial loads them (each trial_<k>/compilation.json
-# lists its programs and cache hits): ~45 s a trial, about 10-11 trials in the command. No new
-# trial starts after 480 s (hydra.sweeper.timeout_s); `timeout 590` guards the 10-minute cap (a
-# trial cut there is marked FAILED by its missed heartbeat and still counts).
+# lists its programs and cache hits; on the CPU a later trial compiles nothing): ~45 s a trial,
+# about 10-11 trials in the command. No new trial starts after 500 s (hydra.sweeper.timeout_s);
+# `timeout 575` leaves the report and the tar inside the 10-minute cap (a trial cut there is
+# marked FAILED by its missed heartbeat and still counts). On a machine still warm from an
+# earlier call the cache is already there, and trial 0's compile is saved too.
 #
 # Resume: rerunning the SAME command continues the study up to N_TRIALS (study.db, SQLite). On
 # a fresh machine unpack tune.tar's reward_weights/ into multirun/tune/ and carry that folder
@@ -33,10 +36,10 @@ STUDY=multirun/tune/reward_weights
 mkdir -p "$OUT"
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader > "$OUT/hardware.txt"
 python3 -c "import jax; print('jax', jax.__version__, jax.devices())" >> "$OUT/hardware.txt"
-timeout 590 python3 -m multilift.run -m +tune=reward_weights train=paper \
+timeout 575 python3 -m multilift.run -m +tune=reward_weights train=paper \
   train.total_env_steps=13107200 train.checkpoint_every=25 train.checkpoint_keep=1 \
   evaluation.episodes=32 hydra.sweeper.objective.repetitions=8 \
-  hydra.sweeper.n_trials="${N_TRIALS:-12}" hydra.sweeper.timeout_s=480 \
+  hydra.sweeper.n_trials="${N_TRIALS:-12}" hydra.sweeper.timeout_s=500 \
   2>&1 | grep -E "\[HYDRA\]|Trial [0-9]+|\[multilift" | cut -c1-400
 python3 -m multilift.report "$STUDY"
 tar cf "$OUT/tune.tar" --exclude=checkpoints --exclude=policy --exclude=tb --exclude=jax_cache \
