@@ -6,8 +6,9 @@
 #       the paper run of reports/policies/paper_accbr_partial_h3 (bf16, seed 0) with
 #       train.advantage_filter=0 for 78.6 M env steps (its time to target), evaluated on 100
 #       held-out goals every 50 iterations: the advantage filter's effect on the learning curve
-#   bash experiments/gpu_session3.sh parallel  # filter0 beside the ablations (and the tuning
-#       study, TUNE=true) as concurrent processes on the one GPU
+#   bash experiments/gpu_session3.sh parallel  # the ablation sweeps (experiments/ablations_gpu.sh,
+#       PARALLEL=true) with, beside them on the one GPU, filter0 (FILTER0=true, as run in session 3)
+#       and the reward-weight study (TUNE=true, experiments/tune_gpu.sh -> $OUT/tune.tar)
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 export JAX_COMPILATION_CACHE_DIR=/tmp/jax_cache JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
@@ -48,11 +49,11 @@ filter0)
   ;;
 parallel)
   export XLA_PYTHON_CLIENT_PREALLOCATE=false
-  filter0 "${LIMIT_S:-540}" > "$OUT/filter0.log" 2>&1 &
+  if [ "${FILTER0:-false}" = true ]; then filter0 "${LIMIT_S:-540}" > "$OUT/filter0.log" 2>&1 & fi
   if [ "${TUNE:-false}" = true ]; then bash experiments/tune_gpu.sh > "$OUT/tune.log" 2>&1 & fi
   PARALLEL=true bash experiments/ablations_gpu.sh
   wait
-  tail -5 "$OUT/filter0.log"
+  tail -5 "$OUT"/*.log 2>/dev/null
   ;;
 esac
 ls -la "$OUT"
