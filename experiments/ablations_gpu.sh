@@ -41,7 +41,8 @@ for ablation in $ABLATIONS; do
     train.checkpoint_every=5 hydra.sweep.dir="$sweep" ${EXTRA:-} 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
 done
-python3 -m multilift.report --out reports runs/ablations/* | tail -3
+python3 -m multilift.report --out reports --baseline geometric=reports/baselines/geometric/gazebo_like \
+  --baseline nmpc=reports/baselines/nmpc/gazebo_like runs/ablations/* | tail -3
 if [ "$OUT" != "." ]; then
   mkdir -p "$OUT/reports"
   for ablation in $ABLATIONS; do

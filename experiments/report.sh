@@ -5,7 +5,8 @@
 # - reports/scenarios_gazebo_like*.md: each policy's gazebo_like scenarios beside the baselines;
 # - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
 #   files of the sweep cells (copied there when the report was first built from the sweep folder,
-#   see experiments/ablations_gpu.sh).
+#   see experiments/ablations_gpu.sh), with a row per committed baseline (reports/baselines/,
+#   N = 3) on each table's scenarios.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-python3}
@@ -15,11 +16,11 @@ for ablation in action_space observation critic history team_size; do
     folders+=("reports/$ablation/cells")
   fi
 done
-"$PY" -m multilift.report --out reports "${folders[@]}"
-"$PY" -m multilift.report --compare reports/policies/precision_f32_vs_bf16.png \
-  reports/policies/paper_f32_52M reports/policies/paper_accbr_partial_h3
 baselines=(--baseline geometric=reports/baselines/geometric/gazebo_like
            --baseline nmpc=reports/baselines/nmpc/gazebo_like)
+"$PY" -m multilift.report --out reports "${baselines[@]}" "${folders[@]}"
+"$PY" -m multilift.report --compare reports/policies/precision_f32_vs_bf16.png \
+  reports/policies/paper_f32_52M reports/policies/paper_accbr_partial_h3
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md \
   --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like "${baselines[@]}"
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_f32_52M.md \

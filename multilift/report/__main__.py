@@ -1,8 +1,10 @@
-"""`python -m multilift.report [--out reports] <sweep, study or run folders ...>`.
+"""`python -m multilift.report [--out reports] [--baseline NAME=FOLDER ...] <folders ...>`.
 
 A folder of ablation cells (or one cell) becomes `<out>/<ablation>/` (multilift/report/ablation.py;
-cells of one ablation from several folders are merged); a plain run folder gets its learning
-curve (PNG + CSV) beside its metrics.csv. Reads files only: importing this never imports jax.
+cells of one ablation from several folders are merged); each `--baseline` (an evaluation folder
+of `<scenario>/summary.json`, `python -m multilift.eval controller=...`) adds a row to every
+table with a scenario it ran. A plain run folder gets its learning curve (PNG + CSV) beside its
+metrics.csv. Reads files only: importing this never imports jax.
 """
 
 import argparse
@@ -13,6 +15,7 @@ import pandas as pd
 
 from multilift.ablation.layout import find_cells
 from multilift.report.ablation import write_report
+from multilift.report.baselines import parse_baselines
 from multilift.report.curves import compare_curves, learning_curve
 from multilift.report.results import cell_rows
 from multilift.report.study import study_report
@@ -27,7 +30,11 @@ def main(argv: list[str] | None = None) -> list[Path]:
                         help="where <ablation>/ folders go (default: reports)")
     parser.add_argument("--compare", type=Path, metavar="PNG",
                         help="also draw the given run folders' curves in one figure (and CSV)")
+    parser.add_argument("--baseline", action="append", default=[], metavar="NAME=FOLDER",
+                        help="a baseline's folder of <scenario>/summary.json, a row in every "
+                             "ablation table (repeatable)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    baselines = parse_baselines(args.baseline)
     written, sweeps, runs = [], [], []
     for folder in args.folders:
         if (folder / STUDY_FILE).exists():
@@ -45,7 +52,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     if sweeps:
         rows = pd.concat(sweeps, ignore_index=True)
         for name, group in rows.groupby("ablation", sort=False):
-            written += write_report(name, group.reset_index(drop=True), args.out)
+            written += write_report(name, group.reset_index(drop=True), args.out, baselines)
     for path in written:
         print(f"[multilift.report] wrote {path}")
     return written

@@ -1,7 +1,9 @@
 """reports/<ablation>/: the table (markdown + CSV, ours beside the paper's) and the paper's figures.
 
 Per-scenario numbers are mean ± std over every evaluated repetition of every finished seed;
-held-out numbers (noise-free random goals after training, summary.json) over seeds.
+held-out numbers (noise-free random goals after training, summary.json) over seeds. Baselines
+(`--baseline NAME=FOLDER`, centralized controllers scored by `multilift.eval`) add one row each,
+with their numbers on the table's scenarios where they ran under the cells' perturbations.
 """
 
 import dataclasses
@@ -13,6 +15,7 @@ import pandas as pd
 from multilift.ablation import layout
 from multilift.eval import metrics as m
 from multilift.report import results
+from multilift.report.baselines import Baseline, plant_of, same_plant
 from multilift.report.figures import FIGURES, FigureData
 from multilift.report.paper import SOURCE, paper_result
 from multilift.report.tables import fmt, markdown, pooled, value
@@ -103,9 +106,23 @@ class _Pooled:
     scenarios: dict[str, pd.DataFrame]
 
     @classmethod
-    def of(cls, done: pd.DataFrame, scenarios) -> "_Pooled":
+    def of(cls, done: pd.DataFrame, scenarios, baselines: list[Baseline]) -> "_Pooled":
+        runs = {s: pd.concat([results.eval_runs(done, s), *(b.runs(s) for b in baselines)],
+                             ignore_index=True) for s in scenarios}
         return cls(pooled(done, results.HELD_OUT),
-                   {s: pooled(results.eval_runs(done, s), RUN_METRICS) for s in scenarios})
+                   {s: pooled(frame, RUN_METRICS) for s, frame in runs.items()})
+
+
+def _scenario_texts(stats: _Pooled, key: str, spec: AblationReport, with_paper,
+                    paper=lambda s: None) -> list[str]:
+    """The per-scenario markdown cells of one row (`key` in the pooled tables)."""
+    row = []
+    for s, table in stats.scenarios.items():
+        row += [COLUMNS[k][1](table, key) for k in spec.shown]
+        if s in with_paper:
+            p = paper(s)
+            row.append(p.text() if p else "—")
+    return row
 
 
 def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
@@ -115,11 +132,7 @@ def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
     row = [cell, _seeds_text(group), f"{int(steps.max()):,}" if len(steps) else "—",
            f"{fmt(*held_pos)} m / {fmt(*value(stats.held, cell, m.FINAL_ATT_ERR), digits=1)} "
            "deg" if held_pos[2] else "—", _percent(stats.held, cell, m.SURVIVAL)]
-    for s, table in stats.scenarios.items():
-        row += [COLUMNS[k][1](table, cell) for k in spec.shown]
-        if s in with_paper:
-            p = paper_result(name, cell, s)
-            row.append(p.text() if p else "—")
+    row += _scenario_texts(stats, cell, spec, with_paper, lambda s: paper_result(name, cell, s))
     errors = sorted({e for e in group["error"] if e})
     if errors and not (group["state"] == layout.DONE).any():
         row[2] = "**failed**: " + "; ".join(errors).replace("|", "/")
@@ -135,20 +148,62 @@ def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
            "env_steps": steps.max() if len(steps) else None,
            "trained_on": " + ".join(dict.fromkeys(h for h in group["hardware"] if h)),
            "evaluated_on": " + ".join(results.eval_hardware(group))}
-    columns = [("held_out", stats.held, results.HELD_OUT)]
-    columns += [(s, table, RUN_METRICS) for s, table in stats.scenarios.items()]
-    for prefix, table, names in columns:
-        for col in names:
-            mean, std, n = value(table, cell, col)
-            row.update({f"{prefix}/{col}": mean, f"{prefix}/{col}_std": std,
-                        f"{prefix}/{col}_n": n})
+    row.update(_statistics(stats, cell, [("held_out", stats.held, results.HELD_OUT)]))
     return {**row, **_paper_csv(name, cell, stats.scenarios)}
 
 
-def tables(name: str, rows: pd.DataFrame, spec: AblationReport, order) -> tuple[str, pd.DataFrame]:
-    """(markdown table, CSV frame) of one ablation: one row per cell value."""
+def _statistics(stats: _Pooled, key: str, columns=()) -> dict:
+    """`<prefix>/<metric>` mean, `_std` and `_n` of one row: the given columns, every scenario."""
+    out = {}
+    for prefix, table, names in [*columns, *((s, t, RUN_METRICS)
+                                             for s, t in stats.scenarios.items())]:
+        for col in names:
+            mean, std, n = value(table, key, col)
+            out.update({f"{prefix}/{col}": mean, f"{prefix}/{col}_std": std,
+                        f"{prefix}/{col}_n": n})
+    return out
+
+
+def _baseline_csv_row(b: Baseline, stats: _Pooled) -> dict:
+    sizes = b.team_sizes()
+    return {"cell": b.key, "baseline_folder": str(b.folder),
+            "num_mavs": sizes[0] if len(sizes) == 1 else None,
+            "evaluated_on": " + ".join(b.hardware()), **_statistics(stats, b.key)}
+
+
+def _baseline_line(b: Baseline, not_run: list[str], other: list[str]) -> str:
+    """A markdown provenance line: folder, team, repetitions, hardware, what is missing."""
+    reps = ", ".join(f"{s} {v.get('repetitions', '?')}" for s, v in b.summaries.items())
+    facts = [f"N = {', '.join(map(str, b.team_sizes())) or '?'}", f"repetitions: {reps}",
+             f"evaluated on: {', '.join(b.hardware()) or '—'}"] if b.summaries else []
+    facts += [f"not run on: {', '.join(not_run)}"] if not_run else []
+    facts += [f"left out on {', '.join(other)}: evaluated under other perturbations or "
+              "scenario settings than the cells"] if other else []
+    return f"- baseline {b.name}: `{b.folder}` ({'; '.join(facts)})"
+
+
+def table_baselines(rows: pd.DataFrame, folders: dict[str, Path]) -> tuple[list[Baseline],
+                                                                           list[str]]:
+    """(the baselines that ran some of the table's scenarios under the cells' perturbations and
+    scenario settings, those alone kept; a markdown provenance line per baseline given)."""
     scenarios = results.scenarios_of(rows)
-    stats = _Pooled.of(rows[rows["state"] == layout.DONE], scenarios)
+    plants = {s: [plant_of(c) for c in results.eval_summaries(rows, s)] for s in scenarios}
+    kept, lines = [], []
+    for name, folder in folders.items():
+        found = Baseline.read(name, folder, scenarios)
+        other = [s for s, v in found.summaries.items()
+                 if not all(same_plant(plant_of(v), p) for p in plants[s])]
+        b = found.only([s for s in found.summaries if s not in other])
+        lines.append(_baseline_line(b, [s for s in scenarios if s not in found.summaries], other))
+        kept += [b] if b.summaries else []
+    return kept, lines
+
+
+def tables(name: str, rows: pd.DataFrame, spec: AblationReport, order,
+           baselines: list[Baseline] = ()) -> tuple[str, pd.DataFrame]:
+    """(markdown table, CSV frame) of one ablation: one row per cell value, then per baseline."""
+    scenarios = results.scenarios_of(rows)
+    stats = _Pooled.of(rows[rows["state"] == layout.DONE], scenarios, list(baselines))
     with_paper = [s for s in scenarios if any(paper_result(name, c, s) for c in order)]
     header = [spec.axis, "seeds", "env steps", "held-out final err", "held-out survival"]
     for s in scenarios:
@@ -156,7 +211,10 @@ def tables(name: str, rows: pd.DataFrame, spec: AblationReport, order) -> tuple[
         header += [f"{s}: paper"] if s in with_paper else []
     groups = {cell: rows[rows["cell"] == cell] for cell in order}
     md = [_markdown_row(name, c, g, stats, spec, with_paper) for c, g in groups.items()]
+    md += [[b.label(), "—", "—", "—", "—", *_scenario_texts(stats, b.key, spec, with_paper)]
+           for b in baselines]
     csv = [_csv_row(name, c, g, stats) for c, g in groups.items()]
+    csv += [_baseline_csv_row(b, stats) for b in baselines]
     return markdown(header, md), pd.DataFrame(csv)
 
 
@@ -195,8 +253,11 @@ def _kept(rel: Path) -> bool:
     return len(rel.parts) == 1 and rel.suffix in (".json", ".csv", ".txt", ".yaml")
 
 
-def write_report(name: str, rows: pd.DataFrame, out_root: Path) -> list[Path]:
-    """Write reports/<name>/ (table.md, table.csv, figures, cells/); returns the files written."""
+def write_report(name: str, rows: pd.DataFrame, out_root: Path,
+                 baselines: dict[str, Path] | None = None) -> list[Path]:
+    """Write reports/<name>/ (table.md, table.csv, figures, cells/); returns the files written.
+
+    baselines: {name: evaluation folder of <scenario>/summary.json}, a row each in the table."""
     spec = REPORTS.get(name, GENERIC)
     out = Path(out_root) / name
     out.mkdir(parents=True, exist_ok=True)
@@ -205,12 +266,16 @@ def write_report(name: str, rows: pd.DataFrame, out_root: Path) -> list[Path]:
     title, provenance = _provenance(name, rows)
     data = FigureData(rows, order, spec.axis, title, out)
     figures = [p for f in spec.figures for p in FIGURES[f](data)]
-    md, csv = tables(name, rows, spec, order)
+    kept, baseline_lines = table_baselines(rows, baselines or {})
+    md, csv = tables(name, rows, spec, order, kept)
     csv.to_csv(out / "table.csv", index=False)
-    text = (f"# {name} ablation\n\n{provenance}\n\nPer scenario: mean ± std over every "
+    text = (f"# {name} ablation\n\n{provenance}\n" + "".join(f"{b}\n" for b in baseline_lines)
+            + "\nPer scenario: mean ± std over every "
             f"evaluated repetition of every finished seed, under the `{rows['eval'].iloc[0]}` "
             "preset (n per number in table.csv). Held-out: median final error and survival on "
-            "noise-free random goals after training, mean ± std over seeds.\n\n" + md + "\n"
+            "noise-free random goals after training, mean ± std over seeds. Baseline rows: a "
+            "centralized controller on the same scenarios and perturbations, mean ± std over "
+            "its repetitions (its team size N beside its name).\n\n" + md + "\n"
             + "".join(f"![{p.stem}]({p.name})\n" for p in figures))
     (out / "table.md").write_text(text)
     return [out / "table.md", out / "table.csv", *figures]

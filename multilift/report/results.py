@@ -75,13 +75,17 @@ def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:
     return _concat(rows, lambda r: Path(r.folder) / "metrics.csv", CURVES)
 
 
+def eval_summaries(rows: pd.DataFrame, scenario: str | None = None) -> list[dict]:
+    """The evaluation summary.json of every row (of one scenario, or of each of its own)."""
+    found = []
+    for row in rows.itertuples():
+        for s in row.scenarios if scenario is None else (scenario,):
+            summary = layout.read_json(layout.eval_dir(row.folder, row.eval, s)
+                                       / layout.SUMMARY_FILE)
+            found += [summary] if summary else []
+    return found
+
+
 def eval_hardware(rows: pd.DataFrame) -> list[str]:
     """The machines the evaluations ran on (from their summary.json), in first-seen order."""
-    seen = []
-    for row in rows.itertuples():
-        for scenario in row.scenarios:
-            s = layout.read_json(layout.eval_dir(row.folder, row.eval, scenario)
-                                 / layout.SUMMARY_FILE)
-            if s and s.get("hardware") and s["hardware"] not in seen:
-                seen.append(s["hardware"])
-    return seen
+    return list(dict.fromkeys(s["hardware"] for s in eval_summaries(rows) if s.get("hardware")))

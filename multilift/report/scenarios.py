@@ -8,20 +8,15 @@ crash rate, and the paper's number. Reads files only (no JAX).
 """
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
+from multilift.report.baselines import parse_baselines, read_summary
 from multilift.report.paper import SCENARIO_PAPER
 from multilift.report.tables import fmt, markdown
 
 SCENARIO_ORDER = ("setpoint", "hover", "random_goals", "load_mismatch", "failure",
                   "heterogeneous", "figure_eight")
-
-
-def _summary(folder: Path, scenario: str) -> dict | None:
-    path = Path(folder) / scenario / "summary.json"
-    return json.loads(path.read_text()) if path.exists() else None
 
 
 def _stat(summary: dict, key: str, digits: int = 2) -> str:
@@ -53,7 +48,7 @@ def scenario_table(policy: Path, baselines: dict[str, Path]) -> str:
               *(f"{name} (RMSE pos / att, crash)" for name in baselines), "paper"]
     rows, hardware, reps = [], set(), set()
     for scenario in SCENARIO_ORDER:
-        ours = _summary(policy, scenario)
+        ours = read_summary(policy, scenario)
         if ours is None:
             continue
         hardware.add(str(ours.get("hardware")))
@@ -63,7 +58,7 @@ def scenario_table(policy: Path, baselines: dict[str, Path]) -> str:
                      _stat(ours, "final_pos_m"), _stat(ours, "final_att_deg", 1),
                      _stat(ours, "time_to_target_s", 1), _crash(ours),
                      _stat(ours, "oscillation_m", 3),
-                     *(_rmse(_summary(folder, scenario)) for folder in baselines.values()),
+                     *(_rmse(read_summary(folder, scenario)) for folder in baselines.values()),
                      paper.text() if paper else "—"])
     if not rows:
         raise ValueError(f"{policy} holds no <scenario>/summary.json")
@@ -82,12 +77,7 @@ def main(argv: list[str] | None = None) -> Path:
     parser.add_argument("--baseline", action="append", default=[], metavar="NAME=FOLDER",
                         help="a baseline's folder of <scenario>/summary.json (repeatable)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    baselines = {}
-    for item in args.baseline:
-        name, sep, folder = item.partition("=")
-        if not sep or not name:
-            raise SystemExit(f"--baseline {item!r}: expected NAME=FOLDER")
-        baselines[name] = Path(folder)
+    baselines = parse_baselines(args.baseline)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(scenario_table(args.policy, baselines))
     print(f"[multilift.report] wrote {args.out}")

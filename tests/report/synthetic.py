@@ -77,3 +77,18 @@ def run(pos: float, att: float, crashed: float = 0.0, ret: float = 1.0) -> dict:
     return {m.POS_RMSE: pos, m.ATT_RMSE: att, m.CRASHED: crashed, m.RETURN: ret,
             m.FINAL_POS: pos / 2, m.FINAL_ATT: att / 2, m.OSCILLATION: 0.01,
             m.TIME_TO_TARGET: float("nan")}
+
+
+def make_evaluation(folder: Path, scenario: str, runs: list[dict], task: Path | None = None,
+                    perturbations: dict | None = None) -> Path:
+    """`folder/<scenario>/` as `python -m multilift.eval` leaves it (metrics.csv, summary.json)
+    for the given per-repetition metric rows; `task` is its `run=` folder."""
+    out = folder / scenario
+    out.mkdir(parents=True)
+    pd.DataFrame(runs).to_csv(out / "metrics.csv", index=False)
+    summary = {"scenario": scenario, "run": str(task), "repetitions": len(runs),
+               "hardware": "CPU: Z", **m.aggregate(runs), "crash_causes": []}
+    if perturbations is not None:
+        summary["perturbations"] = perturbations
+    (out / layout.SUMMARY_FILE).write_text(json.dumps(summary) + "\n")
+    return out

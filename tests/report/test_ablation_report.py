@@ -1,5 +1,6 @@
 """`python -m multilift.report` on synthetic sweeps: the numbers in the tables, every figure."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -12,7 +13,7 @@ from omegaconf import OmegaConf
 from multilift.eval import metrics as m
 from multilift.report.__main__ import main as report_main
 from multilift.report.ablation import REPORTS
-from tests.report.synthetic import make_cell, run
+from tests.report.synthetic import make_cell, make_evaluation, run
 
 CONF = Path(__file__).resolve().parents[2] / "conf" / "ablation"
 HELD = {m.FINAL_POS_ERR: 0.2, m.FINAL_ATT_ERR: 10.0, m.SURVIVAL: 1.0, m.RETURN: 5.0}
@@ -115,3 +116,62 @@ def test_pooled_series_equals_statistics_over_all_repetitions_of_all_seeds():
     assert pooled["mean"].to_numpy() == pytest.approx(every.mean(0))
     assert pooled["std"].to_numpy() == pytest.approx(every.std(0))
     assert pooled["alive"].tolist() == [1.0] * 4
+
+
+def _rows(text: str) -> dict[str, list[str]]:
+    """The cells of each markdown table line of table.md, by its first cell."""
+    rows = [[c.strip() for c in line.strip().strip("|").split("|")] for line in text.splitlines()
+            if line.startswith("| ")]
+    return {row[0]: row for row in rows}
+
+
+def test_baselines_are_rows_with_their_numbers_on_the_tables_scenarios(tmp_path):
+    sweep, task = tmp_path / "sweep", tmp_path / "task"
+    make_cell(sweep, "team_size", "3", 0, {"setpoint": [run(0.3, 30)]}, held_out=HELD)
+    make_cell(sweep, "team_size", "4", 0, {"setpoint": [run(0.5, 50)]}, held_out=HELD)
+    task.mkdir()
+    (task / "config.yaml").write_text("team:\n  num_mavs: 3\n")
+    geo, nmpc = tmp_path / "geo", tmp_path / "nmpc"
+    make_evaluation(geo, "setpoint", [run(0.1, 10), run(0.3, 20, crashed=1.0)], task)
+    make_evaluation(geo, "hover", [run(0.9, 90)], task)  # not a scenario of the table
+    make_evaluation(nmpc, "hover", [run(0.2, 2)], task)
+    report_main([str(sweep), "--out", str(tmp_path / "reports"),
+                 "--baseline", f"geometric={geo}", "--baseline", f"nmpc={nmpc}"])
+    out = tmp_path / "reports" / "team_size"
+    table = pd.read_csv(out / "table.csv").set_index("cell")
+    assert list(table.index) == ["3", "4", "baseline: geometric"]  # nmpc: no setpoint, no row
+    geometric = table.loc["baseline: geometric"]
+    assert geometric["setpoint/eval/pos_rmse_m"] == pytest.approx(0.2)
+    assert geometric["setpoint/eval/pos_rmse_m_std"] == pytest.approx(0.1)
+    assert geometric["setpoint/eval/pos_rmse_m_n"] == 2
+    assert geometric[f"setpoint/{m.CRASHED}"] == pytest.approx(0.5)
+    assert geometric["num_mavs"] == 3 and geometric["evaluated_on"] == "CPU: Z"
+    assert table.loc["4", "setpoint/eval/pos_rmse_m"] == pytest.approx(0.5)  # cells untouched
+    assert not any(c.startswith("hover/") for c in table.columns)
+    text = (out / "table.md").read_text()
+    row, header = _rows(text)["baseline: geometric (N = 3)"], _rows(text)["MAVs"]
+    assert row[header.index("setpoint: pos / att RMSE")] == "0.20 ± 0.10 m / 15.0 ± 5.0 deg"
+    assert row[header.index("setpoint: crash rate")] == "50 ± 50 %"
+    assert row[header.index("setpoint: paper")] == "—"
+    assert row[header.index("held-out survival")] == "—"
+    assert f"baseline geometric: `{geo}` (N = 3; repetitions: setpoint 2; " in text
+    assert f"baseline nmpc: `{nmpc}` (not run on: setpoint)" in text
+
+
+def test_a_baseline_under_other_perturbations_is_left_out(tmp_path):
+    sweep = tmp_path / "sweep"
+    cell = make_cell(sweep, "critic", "local", 0, {"setpoint": [run(0.3, 30)]}, held_out=HELD)
+    summary = cell / "eval" / "gazebo_like" / "setpoint" / "summary.json"
+    wind = {"wind_mean_m_s": [0.5, 0.0, 0.0]}
+    summary.write_text(json.dumps({**json.loads(summary.read_text()), "perturbations": wind}))
+    same, calm = tmp_path / "same", tmp_path / "calm"
+    make_evaluation(same, "setpoint", [run(0.1, 10)], perturbations=wind)
+    make_evaluation(calm, "setpoint", [run(0.1, 10)], perturbations={"wind_mean_m_s": [0, 0, 0]})
+    report_main([str(sweep), "--out", str(tmp_path / "reports"),
+                 "--baseline", f"same={same}", "--baseline", f"calm={calm}"])
+    out = tmp_path / "reports" / "critic"
+    table = pd.read_csv(out / "table.csv").set_index("cell")
+    assert list(table.index) == ["local", "baseline: same"]
+    assert table.loc["baseline: same", "setpoint/eval/pos_rmse_m"] == pytest.approx(0.1)
+    assert "left out on setpoint: evaluated under other perturbations" in (
+        out / "table.md").read_text()
