@@ -63,7 +63,8 @@ if [ "$PARALLEL" = true ]; then
 else
   for ablation in $ABLATIONS; do sweep "$ablation"; done
 fi
-python3 -m multilift.report --out reports runs/ablations/*/ | tail -3
+python3 -m multilift.report --out reports --baseline geometric=reports/baselines/geometric/gazebo_like \
+  --baseline nmpc=reports/baselines/nmpc/gazebo_like runs/ablations/*/ | tail -3
 if [ "$OUT" != "." ]; then
   present=$(for a in $ABLATIONS; do [ -d "reports/$a" ] && echo "reports/$a"; done)
   # One archive: the device returns few files. The report keeps only small files per cell.
