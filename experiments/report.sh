@@ -2,11 +2,12 @@
 # `make report`: rebuild every report under reports/ from the files committed beside it.
 # - reports/policies/paper_accbr_partial_h3: its learning curve (PNG + CSV) from its metrics.csv;
 # - reports/policies/precision_f32_vs_bf16.png: that run beside the session-1 float32 run;
+# - reports/policies/advantage_filter_0_vs_0.5.png: that run beside the no-filter run;
 # - reports/scenarios_gazebo_like*.md: each policy's gazebo_like scenarios beside the baselines;
 # - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
 #   files of the sweep cells (copied there when the report was first built from the sweep folder,
 #   see experiments/ablations_gpu.sh), with a row per committed baseline (reports/baselines/,
-#   N = 3) on each table's scenarios.
+#   N = 3) on each table's scenarios, and notes.md (the reading, by hand) at the end of table.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-python3}
@@ -21,6 +22,8 @@ baselines=(--baseline geometric=reports/baselines/geometric/gazebo_like
 "$PY" -m multilift.report --out reports "${baselines[@]}" "${folders[@]}"
 "$PY" -m multilift.report --compare reports/policies/precision_f32_vs_bf16.png \
   reports/policies/paper_f32_52M reports/policies/paper_accbr_partial_h3
+"$PY" -m multilift.report --compare reports/policies/advantage_filter_0_vs_0.5.png \
+  reports/policies/paper_filter0_78M reports/policies/paper_accbr_partial_h3
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md \
   --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like "${baselines[@]}"
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_f32_52M.md \

@@ -42,6 +42,7 @@ REPORTS = {
     "team_size": AblationReport("MAVs"),
 }
 GENERIC = AblationReport("cell")
+NOTES_FILE = "notes.md"  # reports/<ablation>/notes.md: where the results disagree with the paper
 
 
 def _percent(stats, cell, col) -> str:
@@ -277,5 +278,8 @@ def write_report(name: str, rows: pd.DataFrame, out_root: Path,
             "centralized controller on the same scenarios and perturbations, mean ± std over "
             "its repetitions (its team size N beside its name).\n\n" + md + "\n"
             + "".join(f"![{p.stem}]({p.name})\n" for p in figures))
+    notes = out / NOTES_FILE
+    if notes.is_file():  # the reading of the results, written by hand; kept across rebuilds
+        text += f"\n## Reading ({NOTES_FILE}, by hand)\n\n{notes.read_text().strip()}\n"
     (out / "table.md").write_text(text)
     return [out / "table.md", out / "table.csv", *figures]

@@ -52,9 +52,13 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
     assert "trained on: GPU: X" in text and "evaluated on: CPU: Y" in text
     for name in ("training_curves.png", "error_vs_time_setpoint.png"):
         assert (out / name).stat().st_size > 5000, name
+    assert "## Reading" not in text
     before = (out / "table.csv").read_text()
+    (out / "notes.md").write_text("CTBR agrees with the paper.\n")  # by hand, kept
     report_main([str(out / "cells"), "--out", str(tmp_path / "reports")])  # `make report`
     assert (out / "table.csv").read_text() == before
+    text = (out / "table.md").read_text()
+    assert text.endswith("## Reading (notes.md, by hand)\n\nCTBR agrees with the paper.\n")
 
 
 def _expected_figures(name: str, scenarios: list[str]) -> list[str]:
