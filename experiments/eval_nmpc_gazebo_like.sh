@@ -7,7 +7,7 @@
 # MCAP logs and videos off to keep the folder small. One scenario: SCENARIOS=hover:1 <this>.
 set -euo pipefail
 run=reports/policies/paper_accbr_partial_h3
-default="hover:1 random_goals:3 setpoint:3 load_mismatch:3 figure_eight:3 failure:1 heterogeneous:1"
+default="hover:1 random_goals:3 setpoint:3 load_mismatch:3 figure_eight:3 failure:3 heterogeneous:3"
 for item in ${SCENARIOS:-$default}; do
   scenario=${item%%:*} reps=${item##*:}
   taskset -c "${CORE:-1}" nice -n 10 python -m multilift.eval controller=nmpc run=$run \
