@@ -138,6 +138,15 @@ def main(argv=None) -> None:
                    help="advantage-filter fractions (train.advantage_filter) to time")
     p.add_argument("--out", type=Path, default=Path("reports/bench"))
     args = p.parse_args(argv)
+    if args.train_envs:  # bad --train-dtypes / --train-filters fail now, not after the env rows
+        from multilift.train import TrainConfig
+
+        try:
+            for dtype in args.train_dtypes:
+                for fraction in args.train_filters:
+                    TrainConfig(network_dtype=dtype, advantage_filter=fraction)
+        except ValueError as err:
+            p.error(f"{err} (--train-dtypes / --train-filters)")
     if not os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
     tag = "gpu" if gpu else "cpu"

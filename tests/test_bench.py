@@ -1,0 +1,17 @@
+"""`python -m multilift.bench` refuses bad training-benchmark options before timing anything."""
+
+import pytest
+
+from multilift import bench
+
+
+@pytest.mark.parametrize("args, key", [
+    (["--train-filters", "1.5"], "train.advantage_filter=1.5"),
+    (["--train-dtypes", "fp8"], "train.network_dtype='fp8'"),
+])
+def test_bad_training_options_fail_before_any_benchmark(args, key, capsys, tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        bench.main(["--teams", "3", "--train-envs", "4", "--out", str(tmp_path), *args])
+    assert exit_info.value.code == 2
+    assert key in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # the env rows did not run either
