@@ -27,6 +27,7 @@
 #
 # Usage on the device host, from the repo root, after the wheel install line:
 #   N_TRIALS=12 bash experiments/tune_gpu.sh
+# TUNE_LIMIT_S (575) and TUNE_SWEEP_S (500) shorten it when it shares a command with other work.
 # It returns $OUT/tune.tar (the study, its report, every trial's small files: configs, metrics,
 # summaries, compilation.json, evaluation tables and plots; no checkpoints, policies or cache)
 # and $OUT/hardware.txt.
@@ -36,10 +37,10 @@ STUDY=multirun/tune/reward_weights
 mkdir -p "$OUT"
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader > "$OUT/hardware.txt"
 python3 -c "import jax; print('jax', jax.__version__, jax.devices())" >> "$OUT/hardware.txt"
-timeout 575 python3 -m multilift.run -m +tune=reward_weights train=paper \
+timeout "${TUNE_LIMIT_S:-575}" python3 -m multilift.run -m +tune=reward_weights train=paper \
   train.total_env_steps=13107200 train.checkpoint_every=25 train.checkpoint_keep=1 \
   evaluation.episodes=32 hydra.sweeper.objective.repetitions=8 \
-  hydra.sweeper.n_trials="${N_TRIALS:-12}" hydra.sweeper.timeout_s=500 \
+  hydra.sweeper.n_trials="${N_TRIALS:-12}" hydra.sweeper.timeout_s="${TUNE_SWEEP_S:-500}" \
   2>&1 | grep -E "\[HYDRA\]|Trial [0-9]+|\[multilift" | cut -c1-400
 python3 -m multilift.report "$STUDY"
 tar cf "$OUT/tune.tar" --exclude=checkpoints --exclude=policy --exclude=tb --exclude=jax_cache \
