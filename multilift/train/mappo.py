@@ -3,6 +3,10 @@
 Data parallel through `jax.shard_map` over the local devices: every device steps its own slice
 of the envs, gradients and running-statistic updates are averaged over the device axis, so the
 parameters stay identical everywhere. The maths lives in losses.py; the loop in runner.py.
+
+The tunable PPO hyper-parameters (`HYPERPARAMETERS`: learning rates, ratio clip, entropy bonus)
+are data of the state (`TrainState.hyper`), not constants of the programs, so runs that differ
+only in them (a `+tune=ppo` study) share one compiled `init` and `training_step`.
 """
 
 import functools
@@ -33,6 +37,7 @@ from multilift.train.networks import (
 
 AXIS = "devices"
 _STD_EPS = 1e-8
+HYPERPARAMETERS = ("lr_actor", "lr_critic", "clip_ratio", "entropy_coef")  # TrainConfig fields
 
 
 @struct.dataclass
@@ -48,6 +53,7 @@ class TrainState:
     env_state: State  # batched [num_envs, ...], split over devices
     key: jax.Array  # uint32 [2]
     iteration: jax.Array  # int32 [], iterations completed
+    hyper: dict  # {name in HYPERPARAMETERS: float32 []}, set at init (a resume keeps them)
 
 
 def _all_finite(tree: Any) -> jax.Array:
@@ -56,8 +62,14 @@ def _all_finite(tree: Any) -> jax.Array:
     return jnp.all(jnp.stack(leaves)) if leaves else jnp.array(True)
 
 
-def _optimizer(lr: float, max_grad_norm: float) -> optax.GradientTransformation:
-    return optax.chain(optax.clip_by_global_norm(max_grad_norm), optax.adam(lr))
+def _optimizer(max_grad_norm: float) -> optax.GradientTransformation:
+    """Adam at unit step size: the learning rate (state data) scales its updates afterwards,
+    which is bit for bit `optax.adam(lr)` (that one scales by -lr, this by -1 then lr)."""
+    return optax.chain(optax.clip_by_global_norm(max_grad_norm), optax.adam(1.0))
+
+
+def _scaled(updates: Any, lr: jax.Array) -> Any:
+    return jax.tree_util.tree_map(lambda u: (lr * u).astype(u.dtype), updates)
 
 
 class MAPPO:
@@ -73,6 +85,7 @@ class MAPPO:
         cfg.check_layout(env.num_agents, count)
         self.env = env
         self.task_data = getattr(env, "task_data", {})  # arguments of init, not constants
+        self.hyper_data = {k: np.float32(getattr(cfg, k)) for k in HYPERPARAMETERS}  # as well
         self.cfg = cfg
         self.num_devices = count
         self.mesh = Mesh(np.array(local[:count]), (AXIS,))
@@ -97,18 +110,20 @@ class MAPPO:
         self.critic = make_critic(
             self.critic_obs_size, cfg.critic_hidden, cfg.activation, cfg.network_dtype
         )
-        self.actor_optimizer = _optimizer(cfg.lr_actor, cfg.max_grad_norm)
-        self.critic_optimizer = _optimizer(cfg.lr_critic, cfg.max_grad_norm)
+        self.actor_optimizer = _optimizer(cfg.max_grad_norm)
+        self.critic_optimizer = _optimizer(cfg.max_grad_norm)
         self.state_specs = TrainState(
             actor_params=P(), critic_params=P(), actor_opt_state=P(), critic_opt_state=P(),
             obs_stats=P(), value_stats=P(), env_state=P(AXIS), key=P(), iteration=P(),
+            hyper=P(),
         )
         self.state_shardings = jax.tree_util.tree_map(
             lambda spec: NamedSharding(self.mesh, spec), self.state_specs,
             is_leaf=lambda x: isinstance(x, P),
         )
         shard = functools.partial(jax.shard_map, mesh=self.mesh, check_vma=False)
-        self.init = jax.jit(shard(self._init, in_specs=(P(), P()), out_specs=self.state_specs))
+        self.init = jax.jit(shard(self._init, in_specs=(P(), P(), P()),
+                                       out_specs=self.state_specs))
         donate = (0,) if local[0].platform != "cpu" else ()
         self.training_step = jax.jit(
             shard(self._training_step, in_specs=(self.state_specs,),
@@ -137,7 +152,7 @@ class MAPPO:
         return self.cfg.num_envs // self.num_devices
 
     # ---------------------------------------------------------------- init
-    def _init(self, key: jax.Array, task: dict) -> TrainState:
+    def _init(self, key: jax.Array, task: dict, hyper: dict) -> TrainState:
         k_actor, k_critic, k_env, k_train = jax.random.split(key, 4)
         actor_params = self.actor.init(k_actor)
         critic_params = self.critic.init(k_critic)
@@ -162,6 +177,7 @@ class MAPPO:
             env_state=env_state,
             key=k_train,
             iteration=jnp.zeros((), jnp.int32),
+            hyper={k: jnp.asarray(v, jnp.float32) for k, v in hyper.items()},
         )
 
     # ---------------------------------------------------------------- rollout
@@ -221,17 +237,17 @@ class MAPPO:
         return metrics
 
     # ---------------------------------------------------------------- SGD
-    def _actor_loss(self, params, batch: dict):
+    def _actor_loss(self, params, batch: dict, hyper: dict):
         # Advantage filter: the actor sees only the kept samples of the mini-batch.
         kept = losses.advantage_filter_indices(batch["advantage"], self.cfg.advantage_filter)
         batch = {k: batch[k][kept] for k in ("obs_actor", "action", "log_prob", "advantage")}
         mean, log_std = self.actor.apply(params, batch["obs_actor"])
         log_prob = gaussian_log_prob(mean, log_std, batch["action"])
         loss, stats = losses.policy_loss(
-            log_prob, batch["log_prob"], batch["advantage"], self.cfg.clip_ratio)
+            log_prob, batch["log_prob"], batch["advantage"], hyper["clip_ratio"])
         entropy = gaussian_entropy(log_std)
         stats.update(policy=loss, entropy=entropy, action_std=jnp.mean(jnp.exp(log_std)))
-        return loss - self.cfg.entropy_coef * entropy, stats
+        return loss - hyper["entropy_coef"] * entropy, stats
 
     def _critic_loss(self, params, batch: dict):
         value = self.critic.apply(params, batch["obs_critic"])
@@ -243,15 +259,17 @@ class MAPPO:
         actor_grad = gradients.loss_and_pgrad(self._actor_loss, AXIS, has_aux=True)
         critic_grad = gradients.loss_and_pgrad(self._critic_loss, AXIS, has_aux=True)
         count = jax.tree_util.tree_leaves(data)[0].shape[0]
+        hyper = state.hyper
 
         def minibatch_step(carry, batch):
             actor_params, critic_params, actor_opt, critic_opt = carry
-            (_, actor_stats), a_grads = actor_grad(actor_params, batch)
+            (_, actor_stats), a_grads = actor_grad(actor_params, batch, hyper)
             (_, critic_stats), c_grads = critic_grad(critic_params, batch)
             updates, actor_opt = self.actor_optimizer.update(a_grads, actor_opt)
-            actor_params = optax.apply_updates(actor_params, updates)
+            actor_params = optax.apply_updates(actor_params, _scaled(updates, hyper["lr_actor"]))
             updates, critic_opt = self.critic_optimizer.update(c_grads, critic_opt)
-            critic_params = optax.apply_updates(critic_params, updates)
+            critic_params = optax.apply_updates(critic_params,
+                                                _scaled(updates, hyper["lr_critic"]))
             stats = {**actor_stats, **critic_stats,
                      "grad_norm_actor": optax.global_norm(a_grads),
                      "grad_norm_critic": optax.global_norm(c_grads)}
@@ -316,7 +334,7 @@ class MAPPO:
             actor_params=actor_params, critic_params=critic_params,
             actor_opt_state=actor_opt, critic_opt_state=critic_opt,
             obs_stats=obs_stats, value_stats=value_stats, env_state=env_state, key=key,
-            iteration=state.iteration + 1,
+            iteration=state.iteration + 1, hyper=state.hyper,
         )
         metrics = self._rollout_metrics(data)
         metrics.update({f"losses/{k}": v for k, v in sgd_stats.items() if k != "action_std"})
@@ -336,11 +354,12 @@ class MAPPO:
     # ---------------------------------------------------------------- host side
     def init_state(self, seed: int) -> TrainState:
         """Fresh training state from an integer seed, laid out over the device mesh."""
-        return self.init(jax.random.PRNGKey(seed), self.task_data)
+        return self.init(jax.random.PRNGKey(seed), self.task_data, self.hyper_data)
 
     def abstract_state(self) -> TrainState:
         """Shapes, dtypes and shardings of the state (the restore target of a checkpoint)."""
-        shapes = jax.eval_shape(self.init, jax.random.PRNGKey(0), self.task_data)
+        shapes = jax.eval_shape(self.init, jax.random.PRNGKey(0), self.task_data,
+                                self.hyper_data)
         return jax.tree_util.tree_map(
             lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
             shapes, self._leaf_shardings(shapes))

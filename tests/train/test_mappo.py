@@ -67,10 +67,54 @@ def test_reward_weights_leave_the_training_programs_unchanged():
     rewards = ({}, {"pos_scale": 3.0, "thrust_scale": 0.05})
     algos = [MAPPO(TrainingEnv(make_env(team=2, history=1, reward=r), 16), cfg) for r in rewards]
     key = jax.random.PRNGKey(0)
-    init, step = ([a.init.lower(key, a.task_data).as_text() for a in algos],
+    init, step = ([a.init.lower(key, a.task_data, a.hyper_data).as_text() for a in algos],
                   [a.training_step.lower(a.abstract_state()).as_text() for a in algos])
     assert init[0] == init[1] and step[0] == step[1]
     assert algos[1].task_data["reward_weights"][[0, 8]].tolist() == pytest.approx([3.0, 0.05])
+
+
+def test_ppo_hyperparameters_leave_the_programs_unchanged_and_act(toy_env):
+    """A `+tune=ppo` study: runs differing only in learning rates, ratio clip and entropy bonus
+    lower to the same programs, and each run's values (state data) change its update."""
+    base = tiny(epochs=1, minibatches=2)
+    other = tiny(epochs=1, minibatches=2, lr_actor=1e-4, lr_critic=2e-2, clip_ratio=0.3,
+                 entropy_coef=0.05)
+    algos = [MAPPO(toy_env, cfg) for cfg in (base, other)]
+    key = jax.random.PRNGKey(0)
+    init = [a.init.lower(key, a.task_data, a.hyper_data).as_text() for a in algos]
+    step = [a.training_step.lower(a.abstract_state()).as_text() for a in algos]
+    assert init[0] == init[1] and step[0] == step[1]
+    states = [a.init_state(0) for a in algos]
+    assert float(states[1].hyper["clip_ratio"]) == pytest.approx(0.3)
+    # One compiled program (the first algo's) runs both states: only their data differ.
+    after = [jax.device_get(algos[0].training_step(s)[0]) for s in states]
+    moved = [jax.tree_util.tree_map(lambda a, b: float(np.max(np.abs(a - b))), s0, s1)
+             for s0, s1 in zip(jax.device_get(states), after, strict=True)]
+    # Adam's first steps move a parameter by ~lr each: the largest moves scale with the rates.
+    critic = [max(jax.tree_util.tree_leaves(m.critic_params)) for m in moved]
+    actor = [max(jax.tree_util.tree_leaves(m.actor_params)) for m in moved]
+    assert critic[1] / critic[0] == pytest.approx(2e-2 / 3e-3, rel=0.1)
+    assert actor[1] / actor[0] == pytest.approx(1e-4 / 3e-3, rel=0.1)
+
+
+def test_unit_adam_scaled_by_the_learning_rate_is_adam():
+    """The optimizer runs Adam at step 1 and scales by the state's learning rate afterwards:
+    bit for bit optax.adam(lr) over several steps."""
+    import optax
+
+    from multilift.train.mappo import _optimizer, _scaled
+
+    params = {"w": jnp.linspace(-1.0, 1.0, 7)}
+    reference, ours = optax.chain(optax.clip_by_global_norm(1.0), optax.adam(3e-4)), _optimizer(1.0)
+    p_ref, p_ours = params, params
+    s_ref, s_ours = reference.init(params), ours.init(params)
+    for k in range(4):
+        grads = {"w": jnp.sin(jnp.arange(7.0) * (k + 1)) * 3.0}
+        u_ref, s_ref = reference.update(grads, s_ref)
+        u_ours, s_ours = ours.update(grads, s_ours)
+        p_ref = optax.apply_updates(p_ref, u_ref)
+        p_ours = optax.apply_updates(p_ours, _scaled(u_ours, jnp.float32(3e-4)))
+    np.testing.assert_array_equal(np.asarray(p_ref["w"]), np.asarray(p_ours["w"]))
 
 
 def test_training_step_compiles_once(toy_env):
