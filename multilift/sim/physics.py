@@ -2,8 +2,17 @@
 
 Physics always runs under `jax.default_matmul_precision("highest")`: on an H100 the default and
 "high" precisions let a hovering model go NaN within a second (DESIGN.md), at no speed gain.
+
+On XLA:CPU the uploaded model keeps its mass matrix sparse, factored by MJX's own LDL in JAX,
+never by LAPACK (issue 2). jaxlib 0.10's CPU Cholesky (`lapack_spotrf_ffi`) splits a large enough
+batch (64 envs of the 42-dof N = 4 model) into tasks on XLA's intra-op thread pool and blocks its
+own pool thread until they are done. Each MJX step factors two matrices that XLA may run at once
+(M in `forward`, M + h D in the Euler integrator's implicit damping); when both take a pool
+thread on this 2-core machine, no thread is left for their tasks and the program waits forever.
+GPUs keep MJX's default (dense below 60 dofs, where it is fastest there).
 """
 
+import copy
 import dataclasses
 
 import jax
@@ -62,10 +71,19 @@ class TeamModel:
     idx: TeamIndices
 
 
+def mjx_source(mj_model: mujoco.MjModel) -> mujoco.MjModel:
+    """The model MJX uploads: a copy (brax edits what it loads), with a sparse mass matrix on
+    XLA:CPU (module docstring); the native model is left as built."""
+    source = copy.deepcopy(mj_model)
+    if jax.default_backend() == "cpu":
+        source.opt.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
+    return source
+
+
 def build_team_model(team: TeamConfig) -> TeamModel:
     """Generate, compile and upload the team model."""
     mj_model = build_model(team)
-    sys = brax_mjcf.load_model(mj_model)
+    sys = brax_mjcf.load_model(mjx_source(mj_model))
     return TeamModel(team, mj_model, sys, TeamIndices.from_model(mj_model, team))
 
 

@@ -1,4 +1,9 @@
-"""TrainingEnv's auto-reset: the sliced reset path gives exactly the whole-batch reset."""
+"""TrainingEnv's auto-reset: the sliced reset path gives exactly the whole-batch reset; the
+batched CPU step stays clear of jaxlib's thread-pool deadlock (issue 2)."""
+
+import subprocess
+import sys
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -44,20 +49,27 @@ def test_sliced_reset_equals_whole_batch_reset(ending):
 
 
 
-def test_reward_weights_are_data_of_the_compiled_step(key):
-    """Tasks differing only in a weight lower to one batched step (auto-reset included); one
-    compiled env step given either task's weights scales exactly that term: the paper's
-    pos_scale 1.5 doubled doubles reward/pos and leaves the other five terms alone."""
+@pytest.fixture(scope="module")
+def weighted_steps(key):
+    """The 2-MAV env at the paper's reward weights and with pos_scale doubled, and the text of
+    each one's lowered batched step (auto-reset included)."""
     from multilift.envs import make_env
     from multilift.envs.wrappers import TrainingEnv
-    from tests.conftest import quick_jit
 
     envs = [make_env(team=2, history=1, reward=r) for r in ({}, {"pos_scale": 3.0})]
     batched = [TrainingEnv(e, EPISODE) for e in envs]
-    keys = jax.random.split(key, 4)
-    state = jax.eval_shape(batched[0].reset, keys)
+    state = jax.eval_shape(batched[0].reset, jax.random.split(key, 4))
     action = jax.ShapeDtypeStruct((4, 2, envs[0].action_size), jnp.float32)
-    lowered = [jax.jit(e.step).lower(state, action).as_text() for e in batched]
+    return envs, [jax.jit(e.step).lower(state, action).as_text() for e in batched]
+
+
+def test_reward_weights_are_data_of_the_compiled_step(key, weighted_steps):
+    """Tasks differing only in a weight lower to one batched step (auto-reset included); one
+    compiled env step given either task's weights scales exactly that term: the paper's
+    pos_scale 1.5 doubled doubles reward/pos and leaves the other five terms alone."""
+    from tests.conftest import quick_jit
+
+    envs, lowered = weighted_steps
     assert lowered[0] == lowered[1]
 
     def first_step(k, task):
@@ -73,3 +85,23 @@ def test_reward_weights_are_data_of_the_compiled_step(key):
     assert float(paper.done) == 0.0 and float(paper.metrics["reward/pos"]) > 1e-4
     assert float(doubled.reward - paper.reward) == pytest.approx(
         float(paper.metrics["reward/pos"]), rel=1e-5)
+
+
+@pytest.mark.skipif(jax.default_backend() != "cpu", reason="XLA:CPU only")
+def test_cpu_step_calls_no_lapack(weighted_steps):
+    """The batched CPU step (physics and auto-reset) factors no matrix with LAPACK: jaxlib 0.10's
+    batched Cholesky blocks a pool thread on its own pool tasks, and two at once hung the N = 4
+    step at 64 envs forever (issue 2; multilift/sim/physics.py). With MJX's dense mass matrix
+    this step calls lapack_spotrf_ffi and lapack_strsm_ffi."""
+    assert "lapack_" not in weighted_steps[1][0]
+
+
+@pytest.mark.slow
+def test_four_mav_scan_at_64_envs_returns_on_cpu():
+    """Issue 2's reproduction, in a child process so that a hang fails at the timeout: 20 scanned
+    steps of the N = 4 TrainingEnv at 64 envs (~100 s of compile on the 2-core CPU)."""
+    code = "from multilift.bench import env_steps_per_s as f; print(f(4, 64, 20, 1))"
+    proc = subprocess.run([sys.executable, "-c", code], cwd=Path(__file__).parents[2],
+                          capture_output=True, text=True, timeout=400)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert float(proc.stdout.split()[-1]) > 0.0
