@@ -22,7 +22,10 @@
 # (host CPU) overlap the others' training (GPU), which is most of a small-budget cell's time.
 # At most MAX_JOBS (default 3) run at once: in session 3, six processes at 4,096 envs ran out of
 # the H100's 80 GB (one cell needs ~10-12 GiB at its peak), and each trained at 110-170 k env
-# steps/s (three: ~290 k/s each), so more processes buy no throughput.
+# steps/s (three: ~290 k/s each), so more processes buy no throughput. In session 4, four sweeps
+# beside the reward-weight study (five processes) ran out of memory again: 4 and 5 MAVs ask for
+# single blocks of 13.6 and 17.5 GiB. MAX_JOBS counts only these sweeps, so leave room for
+# anything else on the GPU, and give team_size at most one neighbour.
 #
 # Usage on the device host, from the repo root (after the wheel install line):
 #   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)

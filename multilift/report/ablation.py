@@ -225,7 +225,9 @@ def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
     evaluated = results.eval_hardware(rows)
     title = (f"{name} ablation — trained on {' + '.join(trained) or 'hardware not recorded'}; "
              f"evaluated on {' + '.join(evaluated) or '—'}")
-    commands = list(dict.fromkeys(c for c in rows["command"] if c))
+    # A resumed cell's command.txt has one line per launch: each line is one command.
+    commands = list(dict.fromkeys(line for c in rows["command"] for line in c.splitlines()
+                                  if line.strip()))
     lines = [f"- trained on: {', '.join(trained) or 'hardware not recorded'}",
              f"- evaluated on: {', '.join(evaluated) or '—'}",
              *[f"- command: `{c}`" for c in commands],

@@ -28,6 +28,8 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
     make_cell(sweep, "action_space", "vel", 0,
               {"setpoint": [run(0.2, 20, crashed=1.0), run(0.2, 20)]}, held_out=HELD)
     make_cell(sweep, "action_space", "ctbr", 0, {"setpoint": []}, error="diverged at iteration 3")
+    resumed = sweep / "action_space=accbr,seed=1" / "command.txt"  # a resumed cell: two launches
+    resumed.write_text(resumed.read_text() + "python -m multilift.run +ablation=action_space x=1\n")
     report_main([str(sweep), "--out", str(tmp_path / "reports")])
     out = tmp_path / "reports" / "action_space"
     table = pd.read_csv(out / "table.csv").set_index("cell")
@@ -50,6 +52,9 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
     assert "**failed**" in rows["ctbr"] and "cannot take off" in rows["ctbr"]
     assert "50 %" in rows["vel"] and "hazardous oscillation" in rows["vel"]
     assert "trained on: GPU: X" in text and "evaluated on: CPU: Y" in text
+    assert [line for line in text.splitlines() if line.startswith("- command:")] == [
+        "- command: `python -m multilift.run +ablation=action_space`",
+        "- command: `python -m multilift.run +ablation=action_space x=1`"]
     for name in ("training_curves.png", "error_vs_time_setpoint.png"):
         assert (out / name).stat().st_size > 5000, name
     assert "## Reading" not in text
