@@ -177,7 +177,7 @@ class MAPPO:
             env_state=env_state,
             key=k_train,
             iteration=jnp.zeros((), jnp.int32),
-            hyper={k: jnp.asarray(v, jnp.float32) for k, v in hyper.items()},
+            hyper=dict(hyper),  # float32 scalars (hyper_data)
         )
 
     # ---------------------------------------------------------------- rollout

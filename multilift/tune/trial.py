@@ -77,8 +77,8 @@ class TuningTrial:
         self.record_compiles(run_dir)
         return summary
 
-    def record_compiles(self, run_dir: Path) -> dict:
-        """Write the trial's compiles so far to run_dir/compilation.json; return the summary."""
+    def record_compiles(self, run_dir: Path) -> None:
+        """Write the trial's compiles so far to run_dir/compilation.json and print a line."""
         record = summarize(self._compiles.compiles[self._first_compile:])
         (Path(run_dir) / COMPILATION_FILE).write_text(json.dumps(record, indent=2) + "\n")
         compiled = record["compiled"]
@@ -86,7 +86,6 @@ class TuningTrial:
         print(f"[multilift] trial {self.number}: {record['cache_hits']} of {record['programs']} "
               f"XLA programs from the persistent compilation cache; compiled afresh in "
               f"{record['compile_s']:.1f} s: {shown or 'none'}", flush=True)
-        return record
 
 
 def _enable_compilation_cache(path: str) -> None:

@@ -48,7 +48,6 @@ def test_sliced_reset_equals_whole_batch_reset(ending):
     assert moved[~ended].all()
 
 
-
 @pytest.fixture(scope="module")
 def weighted_steps(key):
     """The 2-MAV env at the paper's reward weights and with pos_scale doubled, and the text of

@@ -55,6 +55,13 @@ def test_config_round_trips_through_dict():
         TrainConfig.from_dict({"lr": 1.0})
 
 
+def _lowered(algos) -> tuple[list[str], list[str]]:
+    """The text of each algo's lowered init and training_step."""
+    key = jax.random.PRNGKey(0)
+    return ([a.init.lower(key, a.task_data, a.hyper_data).as_text() for a in algos],
+            [a.training_step.lower(a.abstract_state()).as_text() for a in algos])
+
+
 def test_reward_weights_leave_the_training_programs_unchanged():
     """Runs that differ only in their reward weights (a tuning study) lower init and
     training_step to the same programs (one persistent-cache entry each); each run's weights
@@ -66,9 +73,7 @@ def test_reward_weights_leave_the_training_programs_unchanged():
                critic_hidden=(8,))
     rewards = ({}, {"pos_scale": 3.0, "thrust_scale": 0.05})
     algos = [MAPPO(TrainingEnv(make_env(team=2, history=1, reward=r), 16), cfg) for r in rewards]
-    key = jax.random.PRNGKey(0)
-    init, step = ([a.init.lower(key, a.task_data, a.hyper_data).as_text() for a in algos],
-                  [a.training_step.lower(a.abstract_state()).as_text() for a in algos])
+    init, step = _lowered(algos)
     assert init[0] == init[1] and step[0] == step[1]
     assert algos[1].task_data["reward_weights"][[0, 8]].tolist() == pytest.approx([3.0, 0.05])
 
@@ -80,9 +85,7 @@ def test_ppo_hyperparameters_leave_the_programs_unchanged_and_act(toy_env):
     other = tiny(epochs=1, minibatches=2, lr_actor=1e-4, lr_critic=2e-2, clip_ratio=0.3,
                  entropy_coef=0.05)
     algos = [MAPPO(toy_env, cfg) for cfg in (base, other)]
-    key = jax.random.PRNGKey(0)
-    init = [a.init.lower(key, a.task_data, a.hyper_data).as_text() for a in algos]
-    step = [a.training_step.lower(a.abstract_state()).as_text() for a in algos]
+    init, step = _lowered(algos)
     assert init[0] == init[1] and step[0] == step[1]
     states = [a.init_state(0) for a in algos]
     assert float(states[1].hyper["clip_ratio"]) == pytest.approx(0.3)
