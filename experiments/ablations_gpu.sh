@@ -40,6 +40,10 @@ PARALLEL=${PARALLEL:-false}
 LIMIT_S=${LIMIT_S:-540}          # leaves the rest of a 10-minute command for the report
 ABLATIONS=${ABLATIONS:-"action_space observation critic history team_size"}
 OUT=${OUT:-.}
+MAX_JOBS=${MAX_JOBS:-3}
+source "$(dirname "$0")/check_env.sh"
+require_int BUDGET SEEDS LIMIT_S MAX_JOBS
+require_bool RETRY PARALLEL
 end=$((SECONDS + LIMIT_S))
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader
 
@@ -58,7 +62,7 @@ if [ "$PARALLEL" = true ]; then
   export XLA_PYTHON_CLIENT_PREALLOCATE=false
   mkdir -p runs/ablations
   for ablation in $ABLATIONS; do
-    while [ "$(jobs -rp | wc -l)" -ge "${MAX_JOBS:-3}" ]; do sleep 5; done
+    while [ "$(jobs -rp | wc -l)" -ge "$MAX_JOBS" ]; do sleep 5; done
     sweep "$ablation" > "runs/ablations/$ablation.log" 2>&1 &
   done
   wait

@@ -34,13 +34,16 @@
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 STUDY=multirun/tune/reward_weights
+N_TRIALS=${N_TRIALS:-12} TUNE_LIMIT_S=${TUNE_LIMIT_S:-575} TUNE_SWEEP_S=${TUNE_SWEEP_S:-500}
+source "$(dirname "$0")/check_env.sh"
+require_int N_TRIALS TUNE_LIMIT_S TUNE_SWEEP_S
 mkdir -p "$OUT"
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader > "$OUT/hardware.txt"
 python3 -c "import jax; print('jax', jax.__version__, jax.devices())" >> "$OUT/hardware.txt"
-timeout "${TUNE_LIMIT_S:-575}" python3 -m multilift.run -m +tune=reward_weights train=paper \
+timeout "$TUNE_LIMIT_S" python3 -m multilift.run -m +tune=reward_weights train=paper \
   train.total_env_steps=13107200 train.checkpoint_every=25 train.checkpoint_keep=1 \
   evaluation.episodes=32 hydra.sweeper.objective.repetitions=8 \
-  hydra.sweeper.n_trials="${N_TRIALS:-12}" hydra.sweeper.timeout_s="${TUNE_SWEEP_S:-500}" \
+  hydra.sweeper.n_trials="$N_TRIALS" hydra.sweeper.timeout_s="$TUNE_SWEEP_S" \
   2>&1 | grep -E "\[HYDRA\]|Trial [0-9]+|\[multilift" | cut -c1-400
 python3 -m multilift.report "$STUDY"
 tar cf "$OUT/tune.tar" --exclude=checkpoints --exclude=policy --exclude=tb --exclude=jax_cache \
