@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reward-weight study (issue 6) for the 3-MAV paper task (ACCBR, partial, H = 3, centralized
-# critic): one command of ~9 minutes on one H100/H200 runs >= 10 trials.
+# critic): one command of ~9 minutes on one H100/H200 (session 5: 6 trials on a shared H200).
 #
 # Per-trial budget: train=paper (4096 envs x 128-step rollouts, 5 epochs x 4 mini-batches,
 # [1024, 512, 256, 128] ELU networks) for 13,107,200 env steps = 25 iterations (~26 s at the
@@ -10,20 +10,20 @@
 # 8 repetitions of 20 s, score = pos RMSE [m] + att RMSE [deg] / 30 + 2 x crash rate (minimised;
 # no MCAP, no video). Trial 0 is the paper's weights (enqueued).
 #
-# Time (estimated from the paper run's ~37 s first iteration and 0.5 M env steps/s; not yet
-# measured on a GPU): the reward weights are data of the compiled programs, so trial 0 compiles
-# them (~1.5-2 min with the evaluations) into the study's persistent cache (multirun/tune/
-# reward_weights/jax_cache) and every later trial loads them (each trial_<k>/compilation.json
-# lists its programs and cache hits; on the CPU a later trial compiles nothing): ~45 s a trial,
-# about 10-11 trials in the command. No new trial starts after 500 s (hydra.sweeper.timeout_s);
-# `timeout 575` leaves the report and the tar inside the 10-minute cap (a trial cut there is
-# marked FAILED by its missed heartbeat and still counts). On a machine still warm from an
-# earlier call the cache is already there, and trial 0's compile is saved too.
+# Time, measured in session 5 on an H200 shared with two ablation sweeps: trial 0 compiles the
+# programs (118 s of ~3 min) into the study's persistent cache (multirun/tune/reward_weights/
+# jax_cache); each later trial loads them (trial_<k>/compilation.json lists its programs and
+# cache hits: 4 of 4) and takes 50-90 s, 6 trials in 470 s. Alone on the GPU, trials train
+# faster (474 k env steps/s at best when shared): expect about 10 trials. No new trial starts
+# after 500 s (hydra.sweeper.timeout_s); `timeout 575` leaves the report and the tar inside the
+# 10-minute cap (a trial cut there is marked FAILED by its missed heartbeat and still counts).
+# On a machine still warm from an earlier call the cache is already there, and trial 0's
+# compile is saved too.
 #
 # Resume: rerunning the SAME command continues the study up to N_TRIALS (study.db, SQLite). On
-# a fresh machine unpack tune.tar's reward_weights/ into multirun/tune/ and carry that folder
-# (it holds study.db and study.json; the compilation cache does not travel, so the first trial
-# of that command compiles again).
+# a fresh machine the study folder is seeded from the committed reports/tune/reward_weights
+# (study.db, study.json, the trials' small files), so the study goes on from there; the
+# compilation cache does not travel, so the first trial of that command compiles again.
 #
 # Usage on the device host, from the repo root, after the wheel install line:
 #   N_TRIALS=12 bash experiments/tune_gpu.sh
@@ -38,6 +38,9 @@ N_TRIALS=${N_TRIALS:-12} TUNE_LIMIT_S=${TUNE_LIMIT_S:-575} TUNE_SWEEP_S=${TUNE_S
 source "$(dirname "$0")/check_env.sh"
 require_int N_TRIALS TUNE_LIMIT_S TUNE_SWEEP_S
 mkdir -p "$OUT"
+if [ ! -f "$STUDY/study.json" ] && [ -f reports/tune/reward_weights/study.json ]; then
+  mkdir -p "$STUDY" && cp -r reports/tune/reward_weights/. "$STUDY/"
+fi
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader > "$OUT/hardware.txt"
 python3 -c "import jax; print('jax', jax.__version__, jax.devices())" >> "$OUT/hardware.txt"
 timeout "$TUNE_LIMIT_S" python3 -m multilift.run -m +tune=reward_weights train=paper \

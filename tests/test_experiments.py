@@ -22,3 +22,10 @@ def test_bad_settings_fail_before_anything_runs(script, env, message, tmp_path):
     assert proc.returncode == 2
     assert message in proc.stderr
     assert not out.exists()  # nothing started: no output folder, no hardware probe
+
+
+def test_session_script_names_its_commands_on_a_bad_one():
+    proc = subprocess.run(["bash", "experiments/gpu_session5.sh", "all"], cwd=REPO,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "sweeps|shared|team" in proc.stderr

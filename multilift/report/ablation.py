@@ -147,7 +147,7 @@ def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
            "seeds_failed": int((group["state"] == layout.FAILED).sum()),
            "errors": "; ".join(sorted({e for e in group["error"] if e})),
            "env_steps": steps.max() if len(steps) else None,
-           "trained_on": " + ".join(dict.fromkeys(h for h in group["hardware"] if h)),
+           "trained_on": " + ".join(results.train_hardware(group)),
            "evaluated_on": " + ".join(results.eval_hardware(group))}
     row.update(_statistics(stats, cell, [("held_out", stats.held, results.HELD_OUT)]))
     return {**row, **_paper_csv(name, cell, stats.scenarios)}
@@ -221,7 +221,7 @@ def tables(name: str, rows: pd.DataFrame, spec: AblationReport, order,
 
 def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
     """(one-line hardware title for figures, markdown lines: hardware, command, source)."""
-    trained = list(dict.fromkeys(h for h in rows["hardware"] if h))
+    trained = results.train_hardware(rows)
     evaluated = results.eval_hardware(rows)
     title = (f"{name} ablation — trained on {' + '.join(trained) or 'hardware not recorded'}; "
              f"evaluated on {' + '.join(evaluated) or '—'}")

@@ -41,8 +41,8 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
             "error": _failure_text(cell), "env_steps": summary.get("env_steps"),
             "wall_time_s": summary.get("wall_time_s"),
             **{name: summary.get(name) for name in HELD_OUT},
-            "hardware": "; ".join(hardware_of(cell).splitlines())
-            if (cell / layout.HARDWARE_FILE).exists() else "",
+            "hardware": tuple(hardware_of(cell).splitlines())  # one line per launch
+            if (cell / layout.HARDWARE_FILE).exists() else (),
             "command": command.read_text().strip() if command.exists() else "",
         })
     return pd.DataFrame(rows)
@@ -84,6 +84,11 @@ def eval_summaries(rows: pd.DataFrame, scenario: str | None = None) -> list[dict
                                        / layout.SUMMARY_FILE)
             found += [summary] if summary else []
     return found
+
+
+def train_hardware(rows: pd.DataFrame) -> list[str]:
+    """The machines the cells were launched on (hardware.txt, a line per launch), first-seen."""
+    return list(dict.fromkeys(h for launches in rows["hardware"] for h in launches))
 
 
 def eval_hardware(rows: pd.DataFrame) -> list[str]:

@@ -16,6 +16,7 @@ import optuna  # noqa: E402
 import pandas as pd  # noqa: E402
 import yaml  # noqa: E402
 
+from multilift.report.curves import hardware_of  # noqa: E402
 from multilift.tune.study import read_study_file  # noqa: E402
 
 REPORT_DIR = "report"
@@ -52,6 +53,16 @@ def _markdown(frame: pd.DataFrame) -> str:
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     lines += ["| " + " | ".join(cell(row[c]) for c in cols) + " |" for _, row in frame.iterrows()]
     return "\n".join(lines)
+
+
+def trial_hardware(study_dir: Path, table: pd.DataFrame) -> list[str]:
+    """The machines the trials ran on (each trial folder's hardware.txt), first-seen order.
+
+    A trial's run_dir is where it ran; its folder is looked up by name under study_dir, so a
+    study copied off the machine it ran on still names that machine."""
+    names = [Path(d).name for d in table["run_dir"] if d]
+    return list(dict.fromkeys(line for n in names if (study_dir / n / "hardware.txt").exists()
+                              for line in hardware_of(study_dir / n).splitlines()))
 
 
 def history_plot(table: pd.DataFrame, objective: list[str], directions: list[str],
@@ -163,8 +174,9 @@ def study_report(study_dir: Path, experiment_dir: Path = EXPERIMENT_DIR) -> list
     table.to_csv(out / "trials.csv", index=False)
     best.to_csv(out / "best_trials.csv", index=False)
     states = table["state"].value_counts().to_dict()
-    title = f"study {info['study_name']!r}: {len(table)} trials " + ", ".join(
-        f"{n} {s.lower()}" for s, n in sorted(states.items()))
+    hardware = ", ".join(trial_hardware(study_dir, table)) or "hardware not recorded"
+    title = (f"study {info['study_name']!r}: {len(table)} trials (" + ", ".join(
+        f"{n} {s.lower()}" for s, n in sorted(states.items())) + f") on {hardware}")
     (out / "best_trials.md").write_text(f"# Best trials, {title}\n\nObjective: " + ", ".join(
         f"{n} ({d})" for n, d in zip(objective, directions, strict=True)) + "\n\n"
         + _markdown(best) + "\n")

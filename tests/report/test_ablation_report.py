@@ -30,6 +30,8 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
     make_cell(sweep, "action_space", "ctbr", 0, {"setpoint": []}, error="diverged at iteration 3")
     resumed = sweep / "action_space=accbr,seed=1" / "command.txt"  # a resumed cell: two launches
     resumed.write_text(resumed.read_text() + "python -m multilift.run +ablation=action_space x=1\n")
+    with open(resumed.parent / "hardware.txt", "a") as launches:  # relaunched elsewhere
+        launches.write("GPU: W\n")
     report_main([str(sweep), "--out", str(tmp_path / "reports")])
     out = tmp_path / "reports" / "action_space"
     table = pd.read_csv(out / "table.csv").set_index("cell")
@@ -51,7 +53,9 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
     assert "0.64 m / 33.87 deg" in rows["accbr"]
     assert "**failed**" in rows["ctbr"] and "cannot take off" in rows["ctbr"]
     assert "50 %" in rows["vel"] and "hazardous oscillation" in rows["vel"]
-    assert "trained on: GPU: X" in text and "evaluated on: CPU: Y" in text
+    # Every launch's machine, each once, though two cells share GPU: X.
+    assert "- trained on: GPU: X, GPU: W\n" in text and "evaluated on: CPU: Y" in text
+    assert table.loc["accbr", "trained_on"] == "GPU: X + GPU: W"
     assert [line for line in text.splitlines() if line.startswith("- command:")] == [
         "- command: `python -m multilift.run +ablation=action_space`",
         "- command: `python -m multilift.run +ablation=action_space x=1`"]

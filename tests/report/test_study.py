@@ -26,7 +26,10 @@ def study_dir(tmp_path):
         act = trial.suggest_float("reward.act_scale", 0.05, 2.0, log=True)
         trial.set_user_attr("overrides", [*OVERRIDES, f"reward.pos_scale={pos!r}",
                                           f"reward.act_scale={act!r}"])
-        trial.set_user_attr("run_dir", str(tmp_path / f"trial_{i}"))
+        # Where it ran (another machine); its folder came here with the study.
+        trial.set_user_attr("run_dir", f"/device/multirun/rw/trial_{i}")
+        (tmp_path / f"trial_{i}").mkdir()
+        (tmp_path / f"trial_{i}" / "hardware.txt").write_text(f"GPU: {'AB'[i % 2]}\n")
         if i == 5:
             study.tell(trial, state=optuna.trial.TrialState.FAIL)
         else:
@@ -43,7 +46,8 @@ def test_report_builds_from_a_study_and_its_best_config_composes(study_dir, tmp_
     study = optuna.load_study(study_name="rw", storage=storage_url(None, study_dir))
     assert best["trial"].iloc[0] == study.best_trial.number
     assert best["score"].is_monotonic_increasing and len(best) == 10
-    assert "1 fail" in (out / "best_trials.md").read_text()
+    assert "12 trials (11 complete, 1 fail) on GPU: A, GPU: B\n" in (
+        out / "best_trials.md").read_text()
     assert len(pd.read_csv(out / "trials.csv")) == 12
     importance = pd.read_csv(out / "importance.csv", index_col="param")["score"]
     assert importance["reward.pos_scale"] > importance["reward.act_scale"]

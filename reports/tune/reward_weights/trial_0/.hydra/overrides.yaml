@@ -1,0 +1,15 @@
+- +tune=reward_weights
+- train=paper
+- train.total_env_steps=13107200
+- train.checkpoint_every=25
+- train.checkpoint_keep=1
+- evaluation.episodes=32
+- reward.pos_scale=1.5
+- reward.pos_sharpness=1.5
+- reward.ori_scale=1.5
+- reward.ori_sharpness=1.5
+- reward.down_scale=0.5
+- reward.down_sharpness=3.0
+- reward.act_scale=0.5
+- reward.br_scale=0.5
+- reward.thrust_scale=0.5

@@ -1,0 +1,15 @@
+- +tune=reward_weights
+- train=paper
+- train.total_env_steps=13107200
+- train.checkpoint_every=25
+- train.checkpoint_keep=1
+- evaluation.episodes=32
+- reward.pos_scale=1.669825848479339
+- reward.pos_sharpness=2.4067672877644606
+- reward.ori_scale=1.8799765881691946
+- reward.ori_sharpness=1.6554676566350812
+- reward.down_scale=0.23861097124304623
+- reward.down_sharpness=3.4617652930056497
+- reward.act_scale=0.25119498706364835
+- reward.br_scale=1.341664257789697
+- reward.thrust_scale=1.7491036983395956

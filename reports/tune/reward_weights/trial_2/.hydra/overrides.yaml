@@ -1,0 +1,15 @@
+- +tune=reward_weights
+- train=paper
+- train.total_env_steps=13107200
+- train.checkpoint_every=25
+- train.checkpoint_keep=1
+- evaluation.episodes=32
+- reward.pos_scale=1.1610908469969499
+- reward.pos_sharpness=2.8475259558454633
+- reward.ori_scale=1.5983210522380915
+- reward.ori_sharpness=1.7418962002174392
+- reward.down_scale=1.5199571569452797
+- reward.down_sharpness=0.6185716998833739
+- reward.act_scale=0.06895350858996431
+- reward.br_scale=0.053871750784510765
+- reward.thrust_scale=1.0786410564546558

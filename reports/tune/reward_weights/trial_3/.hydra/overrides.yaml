@@ -1,0 +1,15 @@
+- +tune=reward_weights
+- train=paper
+- train.total_env_steps=13107200
+- train.checkpoint_every=25
+- train.checkpoint_keep=1
+- evaluation.episodes=32
+- reward.pos_scale=2.7638868213314263
+- reward.pos_sharpness=3.3819920309103235
+- reward.ori_scale=4.293477852876789
+- reward.ori_sharpness=2.894416852018292
+- reward.down_scale=0.2743390481214999
+- reward.down_sharpness=5.181576032074099
+- reward.act_scale=0.07734864854828255
+- reward.br_scale=0.529860896815349
+- reward.thrust_scale=0.08484584333008585

@@ -1,0 +1,15 @@
+- +tune=reward_weights
+- train=paper
+- train.total_env_steps=13107200
+- train.checkpoint_every=25
+- train.checkpoint_keep=1
+- evaluation.episodes=32
+- reward.pos_scale=3.9848616001048613
+- reward.pos_sharpness=1.5737649054574372
+- reward.ori_scale=1.243535118194092
+- reward.ori_sharpness=0.8941702483245574
+- reward.down_scale=0.8696386278445376
+- reward.down_sharpness=1.9608088981732932
+- reward.act_scale=0.4070383147434506
+- reward.br_scale=0.05358859760545354
+- reward.thrust_scale=0.4880441634946439

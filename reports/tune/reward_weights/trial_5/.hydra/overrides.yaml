@@ -1,0 +1,15 @@
+- +tune=reward_weights
+- train=paper
+- train.total_env_steps=13107200
+- train.checkpoint_every=25
+- train.checkpoint_keep=1
+- evaluation.episodes=32
+- reward.pos_scale=1.9189239478191333
+- reward.pos_sharpness=1.9394324136167203
+- reward.ori_scale=3.9768072241337595
+- reward.ori_sharpness=2.2366185243695615
+- reward.down_scale=0.18833161404017135
+- reward.down_sharpness=1.8516618774992608
+- reward.act_scale=0.6555669217258555
+- reward.br_scale=0.06243883954393057
+- reward.thrust_scale=0.5850194196844664
