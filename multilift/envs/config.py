@@ -4,6 +4,7 @@ import dataclasses
 import math
 
 from multilift import constants as c
+from multilift.sim.statics import hover_tensions_n
 from multilift.sim.team import TeamConfig
 
 ACTION_SPACE_NAMES = ("accbr", "acc", "ctbr", "vel")
@@ -11,8 +12,11 @@ OBSERVATION_NAMES = ("full", "augmented", "partial")
 CRITIC_NAMES = ("centralized", "local")
 REWARD_TERMS = ("pos", "ori", "down", "act", "br", "thrust")
 
-# Slack-cable termination threshold per team size (code: 2.0 N for 4 MAVs, 1.6 N for 5).
+# Slack-cable termination threshold per team size (code: 2.0 N for 4 MAVs, 1.6 N for 5). Both
+# are 0.46 of the team's nominal hover tension (4.33 N and 3.49 N per cable); a larger team,
+# which the paper gives no threshold for, keeps that fraction (6 MAVs: 1.35 N of 2.94 N).
 SLACK_TENSION_N = {4: 2.0, 5: 1.6}
+SLACK_FRACTION_OF_HOVER = 0.46
 
 
 def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
@@ -185,7 +189,11 @@ class EnvConfig:
         if self.termination.slack_tension_n is not None:
             return self.termination.slack_tension_n
         n = self.team.num_mavs
-        return None if n <= 3 else SLACK_TENSION_N.get(n, 1.6)
+        if n <= 3:
+            return None
+        if n in SLACK_TENSION_N:
+            return SLACK_TENSION_N[n]
+        return round(SLACK_FRACTION_OF_HOVER * float(min(hover_tensions_n(self.team))), 2)
 
     @property
     def load_mass_range_kg(self) -> tuple[float, float] | None:

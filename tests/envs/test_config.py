@@ -35,6 +35,22 @@ def test_overrides_reach_the_config():
     assert cfg.load_mass_range_kg == (1.0, 1.8) and cfg.episode_steps == 2000
 
 
+def test_slack_threshold_is_the_papers_fraction_of_hover_tension():
+    """The paper's 2.0 N (4 MAVs) and 1.6 N (5) are one fraction of the nominal hover tension;
+    6 MAVs, which the paper gives no threshold for, get that fraction of theirs."""
+    from multilift.envs.config import SLACK_FRACTION_OF_HOVER, SLACK_TENSION_N
+    from multilift.sim.statics import hover_tensions_n
+
+    for n, paper in SLACK_TENSION_N.items():
+        hover = hover_tensions_n(env_config(team=n).team)
+        assert SLACK_FRACTION_OF_HOVER * hover.min() == pytest.approx(paper, rel=0.01)
+        assert env_config(team=n).slack_tension_n == paper
+    six = env_config(team=6)
+    assert six.slack_tension_n == pytest.approx(0.46 * 2.94, abs=0.01)  # 1.35 N, not 1.6
+    assert env_config(team=3).slack_tension_n is None
+    assert env_config(team=6, termination={"slack_tension_n": 1.6}).slack_tension_n == 1.6
+
+
 def test_history_keeps_the_last_h_steps_oldest_first():
     import jax.numpy as jnp
 
