@@ -6,6 +6,7 @@ no JAX. Parameter importances use Optuna's PED-ANOVA evaluator, which needs no s
 """
 
 import math
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -78,7 +79,7 @@ def history_plot(table: pd.DataFrame, objective: list[str], directions: list[str
         ax.set_ylabel(f"{name} ({direction})")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(textwrap.fill(title, 12 * len(objective) + 48), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -106,7 +107,7 @@ def importance_plot(frame: pd.DataFrame, path: Path, title: str) -> Path:
     frame.iloc[::-1].plot.barh(ax=ax)
     ax.set_xlabel("importance (PED-ANOVA, normalised)")
     ax.grid(alpha=0.3, axis="x")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(textwrap.fill(title, 60), fontsize=10)  # fits the figure's width
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
