@@ -26,6 +26,9 @@
 # beside the reward-weight study (five processes) ran out of memory again: 4 and 5 MAVs ask for
 # single blocks of 13.6 and 17.5 GiB. MAX_JOBS counts only these sweeps, so leave room for
 # anything else on the GPU, and give team_size at most one neighbour.
+# EXTRA="train.microbatches=2" halves a cell's training temporaries (the same update to
+# rounding; reports/benchmarks.md, "Training memory"); it names no cell, so finished cells are
+# still skipped. Its GPU speed cost is not measured yet.
 #
 # Usage on the device host, from the repo root (after the wheel install line):
 #   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)

@@ -7,6 +7,7 @@ runs after a warm-up that includes compilation.
 """
 
 import argparse
+import itertools
 import json
 import os
 import statistics
@@ -76,13 +77,13 @@ def env_benchmark(teams, batches, steps, repeats) -> list[dict]:
 
 
 def train_steps_per_s(num_envs: int, network_dtype: str, advantage_filter: float,
-                      repeats: int) -> float:
+                      repeats: int, microbatches: int = 1) -> float:
     """Env steps/s of whole MAPPO iterations (rollout + GAE + SGD), paper network and layout."""
     from multilift.train import MAPPO, TrainConfig
 
     env = make_env(team=3)
     cfg = TrainConfig(num_envs=num_envs, network_dtype=network_dtype,
-                      advantage_filter=advantage_filter)
+                      advantage_filter=advantage_filter, microbatches=microbatches)
     algo = MAPPO(TrainingEnv(env, env.cfg.episode_steps), cfg)
     state = algo.init_state(0)
 
@@ -94,17 +95,45 @@ def train_steps_per_s(num_envs: int, network_dtype: str, advantage_filter: float
     return _median_rate(iteration, cfg.steps_per_iteration, repeats)
 
 
-def train_benchmark(envs, dtypes, filters, repeats) -> list[dict]:
+def train_benchmark(envs, dtypes, filters, repeats, microbatches=(1,)) -> list[dict]:
     """Rows of the training-throughput table (3 MAVs, ACCBR, partial, H = 3, paper MAPPO)."""
     rows = []
     for num_envs in envs:
         for dtype in dtypes:
             for fraction in filters:
-                rate = train_steps_per_s(num_envs, dtype, fraction, repeats)
-                rows.append({"num_envs": num_envs, "network_dtype": dtype,
-                             "advantage_filter": fraction, "env_steps_per_s": rate})
-                print(f"train envs={num_envs} {dtype} filter={fraction}: "
-                      f"{rate:,.0f} env steps/s", flush=True)
+                for count in microbatches:
+                    rate = train_steps_per_s(num_envs, dtype, fraction, repeats, count)
+                    rows.append({"num_envs": num_envs, "network_dtype": dtype,
+                                 "advantage_filter": fraction, "microbatches": count,
+                                 "env_steps_per_s": rate})
+                    print(f"train envs={num_envs} {dtype} filter={fraction} "
+                          f"microbatches={count}: {rate:,.0f} env steps/s", flush=True)
+    return rows
+
+
+def train_memory(team: int, num_envs: int, microbatches: int) -> dict:
+    """The compiled paper `training_step`'s memory (GiB; XLA's buffer assignment, nothing
+    run): temporaries (activations, rollout, mini-batches) and the state it takes."""
+    from multilift.train import MAPPO, TrainConfig
+
+    env = make_env(team=team)
+    cfg = TrainConfig(num_envs=num_envs, microbatches=microbatches)
+    algo = MAPPO(TrainingEnv(env, env.cfg.episode_steps), cfg)
+    memory = algo.training_step.lower(algo.abstract_state()).compile().memory_analysis()
+    return {"team": team, "num_envs": num_envs, "microbatches": microbatches,
+            "temp_gib": memory.temp_size_in_bytes / 2**30,
+            "state_gib": memory.argument_size_in_bytes / 2**30}
+
+
+def memory_benchmark(teams, num_envs, microbatches) -> list[dict]:
+    """Rows of the training-memory table (ACCBR, partial, H = 3, paper MAPPO)."""
+    rows = []
+    for team in teams:
+        for count in microbatches:
+            row = train_memory(team, num_envs, count)
+            rows.append(row)
+            print(f"memory N={team} envs={num_envs} microbatches={count}: "
+                  f"{row['temp_gib']:.2f} GiB temporaries", flush=True)
     return rows
 
 
@@ -136,17 +165,33 @@ def main(argv=None) -> None:
     p.add_argument("--train-dtypes", nargs="+", default=["float32", "bfloat16"])
     p.add_argument("--train-filters", type=float, nargs="+", default=[0.5],
                    help="advantage-filter fractions (train.advantage_filter) to time")
+    p.add_argument("--train-microbatches", type=int, nargs="+", default=[1],
+                   help="train.microbatches values to time")
+    p.add_argument("--memory-teams", type=int, nargs="*", default=[3, 4, 5, 6] if gpu else [],
+                   help="team sizes whose paper training step's compiled memory is reported")
+    p.add_argument("--memory-envs", type=int, default=4096)
+    p.add_argument("--memory-microbatches", type=int, nargs="+", default=[1, 2, 4],
+                   help="train.microbatches values to compile")
     p.add_argument("--out", type=Path, default=Path("reports/bench"))
     args = p.parse_args(argv)
-    if args.train_envs:  # bad --train-dtypes / --train-filters fail now, not after the env rows
-        from multilift.train import TrainConfig
+    from multilift.train import TrainConfig
 
+    if args.train_envs:  # bad --train-dtypes / --train-filters fail now, not after the env rows
         try:
-            for dtype in args.train_dtypes:
-                for fraction in args.train_filters:
-                    TrainConfig(network_dtype=dtype, advantage_filter=fraction)
+            for dtype, fraction, count, envs in itertools.product(
+                    args.train_dtypes, args.train_filters, args.train_microbatches,
+                    args.train_envs):
+                TrainConfig(num_envs=envs, network_dtype=dtype, advantage_filter=fraction,
+                            microbatches=count).check_layout(3, 1)
         except ValueError as err:
-            p.error(f"{err} (--train-dtypes / --train-filters)")
+            p.error(f"{err} (--train-envs / --train-dtypes / --train-filters / "
+                    "--train-microbatches)")
+    try:  # and bad --memory-* values
+        for team in args.memory_teams:
+            for count in args.memory_microbatches:
+                TrainConfig(num_envs=args.memory_envs, microbatches=count).check_layout(team, 1)
+    except ValueError as err:
+        p.error(f"{err} (--memory-envs / --memory-microbatches)")
     if not os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
     tag = "gpu" if gpu else "cpu"
@@ -156,8 +201,11 @@ def main(argv=None) -> None:
         write_report(f"env_{tag}", rows, args.out, command)
     if args.train_envs:
         rows = train_benchmark(args.train_envs, args.train_dtypes, args.train_filters,
-                               args.repeats)
+                               args.repeats, args.train_microbatches)
         write_report(f"train_{tag}", rows, args.out, command)
+    if args.memory_teams:
+        rows = memory_benchmark(args.memory_teams, args.memory_envs, args.memory_microbatches)
+        write_report(f"memory_{tag}", rows, args.out, command)
 
 
 if __name__ == "__main__":

@@ -15,3 +15,12 @@ def test_bad_training_options_fail_before_any_benchmark(args, key, capsys, tmp_p
     assert exit_info.value.code == 2
     assert key in capsys.readouterr().err
     assert not any(tmp_path.iterdir())  # the env rows did not run either
+
+
+def test_bad_memory_options_fail_before_any_benchmark(capsys, tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        bench.main(["--teams", "3", "--memory-teams", "3", "--memory-microbatches", "1", "7",
+                    "--out", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "train.microbatches=7 does not divide" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())

@@ -6,11 +6,14 @@ from dataclasses import dataclass
 ACTIVATIONS = ("elu", "relu", "tanh", "silu", "gelu")
 NETWORK_DTYPES = ("float32", "bfloat16")
 
-_INT_FIELDS = ("num_envs", "rollout_steps", "epochs", "minibatches", "num_devices",
-               "total_env_steps", "seed", "checkpoint_every", "checkpoint_keep", "log_every")
+_INT_FIELDS = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatches",
+               "num_devices", "total_env_steps", "seed", "checkpoint_every", "checkpoint_keep",
+               "log_every")
 
-# Fields that change neither the compiled update nor the trajectory: a resumed run may change them.
-RUN_ONLY_FIELDS = ("total_env_steps", "checkpoint_every", "checkpoint_keep", "log_every")
+# Fields that change neither the update nor the trajectory (microbatches: beyond rounding): a
+# resumed run may change them, and they do not name a sweep's cell.
+RUN_ONLY_FIELDS = ("total_env_steps", "checkpoint_every", "checkpoint_keep", "log_every",
+                   "microbatches")
 
 
 @dataclass(frozen=True)
@@ -22,6 +25,9 @@ class TrainConfig:
     rollout_steps: int = 128
     epochs: int = 5
     minibatches: int = 4
+    # Each mini-batch's gradient is summed over this many equal chunks in sequence: the same
+    # update (to rounding) with 1/microbatches of the network activations in memory.
+    microbatches: int = 1
     num_devices: int | None = None  # None: all local devices; envs are split across them
     # Returns and advantages.
     discount: float = 0.99
@@ -66,7 +72,8 @@ class TrainConfig:
             if isinstance(value, bool) or float(value) != int(value):
                 raise ValueError(f"train.{name}={value!r} must be an integer")
             object.__setattr__(self, name, int(value))
-        positive = ("num_envs", "rollout_steps", "epochs", "minibatches", "total_env_steps",
+        positive = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatches",
+                    "total_env_steps",
                     "checkpoint_every", "log_every")
         for name in positive:
             if getattr(self, name) < 1:
@@ -138,6 +145,15 @@ class TrainConfig:
                 f"num_envs/devices*rollout_steps*num_agents = {self.num_envs}/{num_devices}"
                 f"*{self.rollout_steps}*{num_agents} = {samples} agent-samples"
             )
+        batch = samples // self.minibatches
+        kept = batch - int(float(self.advantage_filter) * batch)  # the actor's share
+        for name, size in (("mini-batch", batch), ("advantage-filtered mini-batch", kept)):
+            if size % self.microbatches:
+                raise ValueError(
+                    f"train.microbatches={self.microbatches} does not divide the {name} of "
+                    f"{size} agent-samples (train.minibatches={self.minibatches}, "
+                    f"train.advantage_filter={self.advantage_filter})"
+                )
 
     def to_dict(self) -> dict:
         """Plain JSON-friendly dict of every field."""

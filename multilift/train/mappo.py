@@ -238,9 +238,7 @@ class MAPPO:
 
     # ---------------------------------------------------------------- SGD
     def _actor_loss(self, params, batch: dict, hyper: dict):
-        # Advantage filter: the actor sees only the kept samples of the mini-batch.
-        kept = losses.advantage_filter_indices(batch["advantage"], self.cfg.advantage_filter)
-        batch = {k: batch[k][kept] for k in ("obs_actor", "action", "log_prob", "advantage")}
+        """Policy loss on the samples the advantage filter kept (`_actor_batch`)."""
         mean, log_std = self.actor.apply(params, batch["obs_actor"])
         log_prob = gaussian_log_prob(mean, log_std, batch["action"])
         loss, stats = losses.policy_loss(
@@ -254,6 +252,33 @@ class MAPPO:
         loss = losses.value_loss(value, batch["value"], batch["return"], self.cfg.clip_value)
         return self.cfg.value_loss_coef * loss, {"value": loss}
 
+    def _actor_batch(self, batch: dict) -> dict:
+        """Advantage filter: the actor sees only the kept samples of the mini-batch."""
+        kept = losses.advantage_filter_indices(batch["advantage"], self.cfg.advantage_filter)
+        return {k: batch[k][kept] for k in ("obs_actor", "action", "log_prob", "advantage")}
+
+    def _accumulated(self, grad_fn, params, batch: dict, *args):
+        """(stats, grads) of a mean loss over batch, summed over cfg.microbatches equal chunks
+        in sequence. Each chunk's loss and stats are means over it, so their average over the
+        chunks is the whole batch's: the same update as one pass, with a chunk's activations
+        in memory instead of the batch's."""
+        count = self.cfg.microbatches
+        if count == 1:
+            (_, stats), grads = grad_fn(params, batch, *args)
+            return stats, grads
+        chunks = jax.tree_util.tree_map(lambda x: x.reshape((count, -1) + x.shape[1:]), batch)
+
+        def add(total, chunk):
+            (_, stats), grads = grad_fn(params, chunk, *args)
+            return jax.tree_util.tree_map(jnp.add, total, (stats, grads)), None
+
+        first = jax.tree_util.tree_map(lambda x: x[0], chunks)
+        shapes = jax.eval_shape(lambda: grad_fn(params, first, *args))
+        zeros = jax.tree_util.tree_map(lambda x: jnp.zeros(x.shape, x.dtype),
+                                       (shapes[0][1], shapes[1]))
+        total, _ = jax.lax.scan(add, zeros, chunks)
+        return jax.tree_util.tree_map(lambda x: x / count, total)
+
     def _sgd(self, state: TrainState, data: dict, key: jax.Array):
         """epochs x minibatches of separate actor and critic updates over flat samples [M]."""
         actor_grad = gradients.loss_and_pgrad(self._actor_loss, AXIS, has_aux=True)
@@ -263,8 +288,11 @@ class MAPPO:
 
         def minibatch_step(carry, batch):
             actor_params, critic_params, actor_opt, critic_opt = carry
-            (_, actor_stats), a_grads = actor_grad(actor_params, batch, hyper)
-            (_, critic_stats), c_grads = critic_grad(critic_params, batch)
+            actor_stats, a_grads = self._accumulated(
+                actor_grad, actor_params, self._actor_batch(batch), hyper)
+            critic_stats, c_grads = self._accumulated(
+                critic_grad, critic_params,
+                {k: batch[k] for k in ("obs_critic", "value", "return")})
             updates, actor_opt = self.actor_optimizer.update(a_grads, actor_opt)
             actor_params = optax.apply_updates(actor_params, _scaled(updates, hyper["lr_actor"]))
             updates, critic_opt = self.critic_optimizer.update(c_grads, critic_opt)

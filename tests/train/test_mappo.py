@@ -130,6 +130,40 @@ def test_training_step_compiles_once(toy_env):
     assert before == after
 
 
+def test_microbatches_give_the_same_update(toy_env):
+    """Summing each mini-batch's gradient over 4 chunks is the one-pass update to rounding,
+    while the update itself moves the parameters by orders of magnitude more."""
+    start = MAPPO(toy_env, tiny(epochs=1)).init_state(0)
+    results = []
+    for count in (1, 4):
+        algo = MAPPO(toy_env, tiny(epochs=1, microbatches=count))
+        state, metrics, _ = algo.training_step(start)
+        results.append(jax.device_get((state.actor_params, state.critic_params, metrics)))
+    (actor1, critic1, metrics1), (actor4, critic4, metrics4) = results
+    start_params = jax.device_get((start.actor_params, start.critic_params))
+
+    def largest_gap(a, b):
+        gaps = jax.tree_util.tree_map(lambda x, y: np.max(np.abs(x - y)), a, b)
+        return max(float(g) for g in jax.tree_util.tree_leaves(gaps))
+
+    moved = largest_gap((actor1, critic1), start_params)
+    differ = largest_gap((actor1, critic1), (actor4, critic4))
+    assert moved > 1e-3 and differ < 1e-4 * moved, (moved, differ)
+    for name in ("losses/policy", "losses/value", "losses/approx_kl"):
+        assert metrics4[name] == pytest.approx(metrics1[name], rel=1e-4, abs=1e-7), name
+
+
+def test_microbatches_must_divide_both_batches(toy_env):
+    # 32 envs x 16 steps x 2 agents / 4 minibatches = 256 samples; the actor keeps 128.
+    with pytest.raises(ValueError, match=r"train\.microbatches=3 does not divide the mini-batch "
+                                         r"of 256"):
+        MAPPO(toy_env, tiny(microbatches=3))
+    with pytest.raises(ValueError, match=r"advantage-filtered mini-batch of 171"):
+        MAPPO(toy_env, tiny(microbatches=2, advantage_filter=1 / 3))
+    with pytest.raises(ValueError, match=r"train\.microbatches=0 must be >= 1"):
+        tiny(microbatches=0)
+
+
 def test_training_step_bfloat16(toy_env):
     algo = MAPPO(toy_env, tiny(network_dtype="bfloat16", epochs=1))
     state = algo.init_state(0)
