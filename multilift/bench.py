@@ -76,15 +76,19 @@ def env_benchmark(teams, batches, steps, repeats) -> list[dict]:
     return rows
 
 
+def _paper_algo(team: int, **train):
+    """MAPPO with the paper's table (TrainConfig defaults) on the ACCBR/partial env."""
+    from multilift.train import MAPPO, TrainConfig
+
+    env = make_env(team=team)
+    return MAPPO(TrainingEnv(env, env.cfg.episode_steps), TrainConfig(**train))
+
+
 def train_steps_per_s(num_envs: int, network_dtype: str, advantage_filter: float,
                       repeats: int, microbatches: int = 1) -> float:
     """Env steps/s of whole MAPPO iterations (rollout + GAE + SGD), paper network and layout."""
-    from multilift.train import MAPPO, TrainConfig
-
-    env = make_env(team=3)
-    cfg = TrainConfig(num_envs=num_envs, network_dtype=network_dtype,
-                      advantage_filter=advantage_filter, microbatches=microbatches)
-    algo = MAPPO(TrainingEnv(env, env.cfg.episode_steps), cfg)
+    algo = _paper_algo(3, num_envs=num_envs, network_dtype=network_dtype,
+                       advantage_filter=advantage_filter, microbatches=microbatches)
     state = algo.init_state(0)
 
     def iteration():
@@ -92,7 +96,7 @@ def train_steps_per_s(num_envs: int, network_dtype: str, advantage_filter: float
         state, metrics, _ = algo.training_step(state)
         return metrics
 
-    return _median_rate(iteration, cfg.steps_per_iteration, repeats)
+    return _median_rate(iteration, algo.cfg.steps_per_iteration, repeats)
 
 
 def train_benchmark(envs, dtypes, filters, repeats, microbatches=(1,)) -> list[dict]:
@@ -114,11 +118,7 @@ def train_benchmark(envs, dtypes, filters, repeats, microbatches=(1,)) -> list[d
 def train_memory(team: int, num_envs: int, microbatches: int) -> dict:
     """The compiled paper `training_step`'s memory (GiB; XLA's buffer assignment, nothing
     run): temporaries (activations, rollout, mini-batches) and the state it takes."""
-    from multilift.train import MAPPO, TrainConfig
-
-    env = make_env(team=team)
-    cfg = TrainConfig(num_envs=num_envs, microbatches=microbatches)
-    algo = MAPPO(TrainingEnv(env, env.cfg.episode_steps), cfg)
+    algo = _paper_algo(team, num_envs=num_envs, microbatches=microbatches)
     memory = algo.training_step.lower(algo.abstract_state()).compile().memory_analysis()
     return {"team": team, "num_envs": num_envs, "microbatches": microbatches,
             "temp_gib": memory.temp_size_in_bytes / 2**30,

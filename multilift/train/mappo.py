@@ -258,26 +258,22 @@ class MAPPO:
         return {k: batch[k][kept] for k in ("obs_actor", "action", "log_prob", "advantage")}
 
     def _accumulated(self, grad_fn, params, batch: dict, *args):
-        """(stats, grads) of a mean loss over batch, summed over cfg.microbatches equal chunks
-        in sequence. Each chunk's loss and stats are means over it, so their average over the
-        chunks is the whole batch's: the same update as one pass, with a chunk's activations
+        """(stats, grads) of a mean loss over batch, averaged over cfg.microbatches equal
+        chunks taken in sequence. Each chunk's loss and stats are means over it, so their
+        average is the whole batch's: the same update as one pass, with a chunk's activations
         in memory instead of the batch's."""
         count = self.cfg.microbatches
         if count == 1:
             (_, stats), grads = grad_fn(params, batch, *args)
             return stats, grads
-        chunks = jax.tree_util.tree_map(lambda x: x.reshape((count, -1) + x.shape[1:]), batch)
 
-        def add(total, chunk):
+        def one(_, chunk):
             (_, stats), grads = grad_fn(params, chunk, *args)
-            return jax.tree_util.tree_map(jnp.add, total, (stats, grads)), None
+            return None, (stats, grads)
 
-        first = jax.tree_util.tree_map(lambda x: x[0], chunks)
-        shapes = jax.eval_shape(lambda: grad_fn(params, first, *args))
-        zeros = jax.tree_util.tree_map(lambda x: jnp.zeros(x.shape, x.dtype),
-                                       (shapes[0][1], shapes[1]))
-        total, _ = jax.lax.scan(add, zeros, chunks)
-        return jax.tree_util.tree_map(lambda x: x / count, total)
+        chunks = jax.tree_util.tree_map(lambda x: x.reshape((count, -1) + x.shape[1:]), batch)
+        _, per_chunk = jax.lax.scan(one, None, chunks)  # count copies of grads: parameter-sized
+        return jax.tree_util.tree_map(lambda x: jnp.mean(x, axis=0), per_chunk)
 
     def _sgd(self, state: TrainState, data: dict, key: jax.Array):
         """epochs x minibatches of separate actor and critic updates over flat samples [M]."""

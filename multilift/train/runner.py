@@ -33,9 +33,8 @@ class TrainingDiverged(RuntimeError):
 
 def _check_resumable(saved: dict, cfg: TrainConfig) -> None:
     current = cfg.to_dict()
-    default = TrainConfig().to_dict()  # a key added since the checkpoint had its default
     changed = sorted(k for k in current
-                     if k not in RUN_ONLY_FIELDS and saved.get(k, default[k]) != current[k])
+                     if k not in RUN_ONLY_FIELDS and saved.get(k) != current[k])
     if changed:
         detail = ", ".join(f"train.{k}: {saved.get(k)!r} -> {current[k]!r}" for k in changed)
         raise ValueError(f"cannot resume: config differs from the checkpoint's ({detail})")
