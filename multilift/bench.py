@@ -19,7 +19,7 @@ import jax
 import mujoco
 
 from multilift import constants as c
-from multilift.envs import make_env
+from multilift.envs import env_config, make_env
 from multilift.envs.wrappers import TrainingEnv
 from multilift.hardware import hardware
 from multilift.sim.statics import hover_mav_forces_n
@@ -188,10 +188,11 @@ def main(argv=None) -> None:
                     "--train-microbatches)")
     try:  # and bad --memory-* values
         for team in args.memory_teams:
+            env_config(team=team)
             for count in args.memory_microbatches:
                 TrainConfig(num_envs=args.memory_envs, microbatches=count).check_layout(team, 1)
     except ValueError as err:
-        p.error(f"{err} (--memory-envs / --memory-microbatches)")
+        p.error(f"{err} (--memory-teams / --memory-envs / --memory-microbatches)")
     if not os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
     tag = "gpu" if gpu else "cpu"

@@ -17,10 +17,14 @@ def test_bad_training_options_fail_before_any_benchmark(args, key, capsys, tmp_p
     assert not any(tmp_path.iterdir())  # the env rows did not run either
 
 
-def test_bad_memory_options_fail_before_any_benchmark(capsys, tmp_path):
+@pytest.mark.parametrize("args, key", [
+    (["--memory-teams", "3", "--memory-microbatches", "1", "7"],
+     "train.microbatches=7 does not divide"),
+    (["--memory-teams", "1"], "team.num_mavs=1 must be an integer in [2, 8]"),
+])
+def test_bad_memory_options_fail_before_any_benchmark(args, key, capsys, tmp_path):
     with pytest.raises(SystemExit) as exit_info:
-        bench.main(["--teams", "3", "--memory-teams", "3", "--memory-microbatches", "1", "7",
-                    "--out", str(tmp_path)])
+        bench.main(["--teams", "3", *args, "--out", str(tmp_path)])
     assert exit_info.value.code == 2
-    assert "train.microbatches=7 does not divide" in capsys.readouterr().err
+    assert key in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
