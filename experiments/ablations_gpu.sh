@@ -8,7 +8,8 @@
 # Time per cell on an H200 (3 MAVs, from reports/benchmarks.md: ~0.6 M env steps/s while
 # training, ~40 s of compilation): ~45 s training + ~1-2 min compiling and evaluating; 6 MAVs
 # train ~3x slower. 18 cells x 2 seeds = 36 cell runs: ~1.5 h of device time, ~10 commands.
-# SEEDS=1 halves it; ABLATIONS="action_space critic" runs a subset; EXTRA="key=value ..." adds
+# SEEDS=1 halves it; SEEDS_<ablation>=k overrides it for one ablation (SEEDS=2 SEEDS_team_size=1);
+# ABLATIONS="action_space critic" runs a subset; EXTRA="key=value ..." adds
 # overrides to every sweep (e.g. EXTRA="train=tiny ..." for a dry run on a CPU).
 #
 # Resumable: rerun the same command until it prints no "interrupted"/"new" cell. Finished cells
@@ -46,17 +47,22 @@ OUT=${OUT:-.}
 MAX_JOBS=${MAX_JOBS:-3}
 source "$(dirname "$0")/check_env.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS
+for ablation in $ABLATIONS; do
+  seeds_key="SEEDS_$ablation"
+  [ -n "${!seeds_key:-}" ] && require_int "$seeds_key"
+done
 require_bool RETRY PARALLEL
 end=$((SECONDS + LIMIT_S))
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader
 
 sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the time is up
-  local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS))
+  local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS)) seeds_key="SEEDS_$1"
+  local seeds=${!seeds_key:-$SEEDS}
   mkdir -p "$dir"
   if [ -d "reports/$ablation/cells" ]; then cp -rn "reports/$ablation/cells/." "$dir/"; fi
   if [ "$left" -le 60 ]; then echo "[ablations_gpu] time is up before $ablation"; return; fi
   timeout --signal=INT --kill-after=30 "$left" python3 -m multilift.run +ablation="$ablation" \
-    ablation.seeds="$SEEDS" ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" \
+    ablation.seeds="$seeds" ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" \
     train.checkpoint_every=5 hydra.sweep.dir="$dir" ${EXTRA:-} 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
 }
