@@ -10,7 +10,8 @@
 # train ~3x slower. 18 cells x 2 seeds = 36 cell runs: ~1.5 h of device time, ~10 commands.
 # SEEDS=1 halves it; SEEDS_<ablation>=k overrides it for one ablation (SEEDS=2 SEEDS_team_size=1);
 # ABLATIONS="action_space critic" runs a subset; EXTRA="key=value ..." adds
-# overrides to every sweep (e.g. EXTRA="train=tiny ..." for a dry run on a CPU).
+# overrides to every sweep (e.g. EXTRA="train=tiny ..." for a dry run on a CPU), and
+# EXTRA_<ablation>="key=value ..." to one of them (EXTRA_team_size="train.microbatches=2").
 #
 # Resumable: rerun the same command until it prints no "interrupted"/"new" cell. Finished cells
 # are skipped, the interrupted one resumes from its last checkpoint (every 5 iterations), failed
@@ -57,13 +58,13 @@ nvidia-smi --query-gpu=name,memory.total --format=csv,noheader
 
 sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the time is up
   local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS)) seeds_key="SEEDS_$1"
-  local seeds=${!seeds_key:-$SEEDS}
+  local seeds=${!seeds_key:-$SEEDS} extra_key="EXTRA_$1"
   mkdir -p "$dir"
   if [ -d "reports/$ablation/cells" ]; then cp -rn "reports/$ablation/cells/." "$dir/"; fi
   if [ "$left" -le 60 ]; then echo "[ablations_gpu] time is up before $ablation"; return; fi
   timeout --signal=INT --kill-after=30 "$left" python3 -m multilift.run +ablation="$ablation" \
     ablation.seeds="$seeds" ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" \
-    train.checkpoint_every=5 hydra.sweep.dir="$dir" ${EXTRA:-} 2>&1 \
+    train.checkpoint_every=5 hydra.sweep.dir="$dir" ${EXTRA:-} ${!extra_key:-} 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
 }
 

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Session-7 device commands, as run (one GPU; each call under the 10-minute cap). From the repo
+# root on the device host, after the wheel install line:
+#   bash experiments/gpu_session7.sh first    # 6 MAVs (1.35 N slack threshold), and the second
+#       seed of critic and observation: three processes at once
+#   bash experiments/gpu_session7.sh second   # the second seed of history, then action_space
+# Session 6 ran its "first" (gpu_session6.sh) but its results were lost before they were
+# unpacked (the environment restarted), so this repeats it.
+# Each writes $OUT/ablations.tar (reports/<ablation>/ for the ablations it ran).
+# LIMIT_S (default 530) shortens a command when less device time is left.
+set -u
+here=$(dirname "$0")
+limit=${LIMIT_S:-530}
+case "${1:-}" in
+first)
+  # 6 MAVs need ~2x a 3-MAV cell's memory; microbatches=2 halves its training temporaries (the
+  # same update to rounding) so three processes fit an H100 as well as an H200.
+  SEEDS=2 SEEDS_team_size=1 EXTRA_team_size="train.microbatches=2" BUDGET=26214400 RETRY=true \
+    MAX_JOBS=3 LIMIT_S=$limit PARALLEL=true ABLATIONS="team_size critic observation" \
+    timeout -k 10 $((limit + 50)) bash "$here/ablations_gpu.sh"
+  ;;
+second)
+  SEEDS=2 BUDGET=26214400 RETRY=true MAX_JOBS=3 LIMIT_S=$limit PARALLEL=true \
+    ABLATIONS="history observation action_space" timeout -k 10 $((limit + 50)) \
+    bash "$here/ablations_gpu.sh"
+  ;;
+*)
+  echo "usage: bash experiments/gpu_session7.sh first|second" >&2
+  exit 2
+  ;;
+esac
