@@ -3,6 +3,8 @@
 # root on the device host, after the wheel install line:
 #   bash experiments/gpu_session7.sh first    # 6 MAVs (1.35 N slack threshold), and the second
 #       seed of critic and observation: three processes at once
+#   bash experiments/gpu_session7.sh team     # 6 MAVs and critic seed 1 only (two processes),
+#       for a lease too short for "first"
 #   bash experiments/gpu_session7.sh second   # the second seed of history, then action_space
 # Session 6 ran its "first" (gpu_session6.sh) but its results were lost before they were
 # unpacked (the environment restarted), so this repeats it.
@@ -19,13 +21,18 @@ first)
     MAX_JOBS=3 LIMIT_S=$limit PARALLEL=true ABLATIONS="team_size critic observation" \
     timeout -k 10 $((limit + 50)) bash "$here/ablations_gpu.sh"
   ;;
+team)
+  SEEDS=2 SEEDS_team_size=1 EXTRA_team_size="train.microbatches=2" BUDGET=26214400 RETRY=true \
+    MAX_JOBS=2 LIMIT_S=$limit PARALLEL=true ABLATIONS="team_size critic" \
+    timeout -k 10 $((limit + 50)) bash "$here/ablations_gpu.sh"
+  ;;
 second)
   SEEDS=2 BUDGET=26214400 RETRY=true MAX_JOBS=3 LIMIT_S=$limit PARALLEL=true \
     ABLATIONS="history observation action_space" timeout -k 10 $((limit + 50)) \
     bash "$here/ablations_gpu.sh"
   ;;
 *)
-  echo "usage: bash experiments/gpu_session7.sh first|second" >&2
+  echo "usage: bash experiments/gpu_session7.sh first|team|second" >&2
   exit 2
   ;;
 esac
