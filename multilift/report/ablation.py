@@ -26,7 +26,9 @@ class AblationReport:
     """How one ablation is shown: the axis label, the cell order, the columns, the figures."""
 
     axis: str
-    order: tuple[str, ...] = ()  # empty: numeric (or alphabetical) order of the cell values
+    # Every cell of the ablation's sweep (conf/ablation/<name>.yaml), in the paper's order; the
+    # table lists those without results as "not run". Other cells follow numerically.
+    order: tuple[str, ...] = ()
     shown: tuple[str, ...] = ("rmse", "crash")  # per-scenario columns, keys of COLUMNS
     figures: tuple[str, ...] = ("training_curves", "error_vs_time")  # keys of FIGURES
 
@@ -37,9 +39,9 @@ REPORTS = {
     "observation": AblationReport("observation", ("full", "augmented", "partial"),
                                   figures=("training_curves", "error_vs_time", "figure_eight")),
     "critic": AblationReport("critic", ("centralized", "local")),
-    "history": AblationReport("H", shown=("return", "rmse", "crash"),
-                              figures=("training_curves", "test_reward", "error_vs_time")),
-    "team_size": AblationReport("MAVs"),
+    "history": AblationReport("H", ("1", "2", "3", "5", "10"), ("return", "rmse", "crash"),
+                              ("training_curves", "test_reward", "error_vs_time")),
+    "team_size": AblationReport("MAVs", ("3", "4", "5", "6")),
 }
 GENERIC = AblationReport("cell")
 NOTES_FILE = "notes.md"  # reports/<ablation>/notes.md: where the results disagree with the paper
@@ -80,6 +82,8 @@ def cell_order(cells, preferred: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def _seeds_text(group: pd.DataFrame) -> str:
+    if group.empty:
+        return "not run"
     done = int((group["state"] == layout.DONE).sum())
     text = f"{done}/{len(group)}"
     failed = int((group["state"] == layout.FAILED).sum())
@@ -200,10 +204,12 @@ def table_baselines(rows: pd.DataFrame, folders: dict[str, Path]) -> tuple[list[
     return kept, lines
 
 
-def tables(name: str, rows: pd.DataFrame, spec: AblationReport, order,
+def tables(name: str, rows: pd.DataFrame, spec: AblationReport,
            baselines: list[Baseline] = ()) -> tuple[str, pd.DataFrame]:
-    """(markdown table, CSV frame) of one ablation: one row per cell value, then per baseline."""
+    """(markdown table, CSV frame) of one ablation: one row per cell value (every cell of the
+    sweep, run or not), then per baseline."""
     scenarios = results.scenarios_of(rows)
+    order = cell_order({*rows["cell"], *spec.order}, spec.order)
     stats = _Pooled.of(rows[rows["state"] == layout.DONE], scenarios, list(baselines))
     with_paper = [s for s in scenarios if any(paper_result(name, c, s) for c in order)]
     header = [spec.axis, "seeds", "env steps", "held-out final err", "held-out survival"]
@@ -270,7 +276,7 @@ def write_report(name: str, rows: pd.DataFrame, out_root: Path,
     data = FigureData(rows, order, spec.axis, title, out)
     figures = [p for f in spec.figures for p in FIGURES[f](data)]
     kept, baseline_lines = table_baselines(rows, baselines or {})
-    md, csv = tables(name, rows, spec, order, kept)
+    md, csv = tables(name, rows, spec, kept)
     csv.to_csv(out / "table.csv", index=False)
     text = (f"# {name} ablation\n\n{provenance}\n" + "".join(f"{b}\n" for b in baseline_lines)
             + "\nPer scenario: mean ± std over every "

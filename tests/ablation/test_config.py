@@ -8,6 +8,7 @@ from hydra.utils import get_class
 from omegaconf import OmegaConf
 
 from multilift.ablation.config import AblationConfig, ablation_config
+from multilift.report.ablation import REPORTS
 from multilift.run import CONF_DIR, configure
 
 ABLATIONS = sorted(p.stem for p in (Path(CONF_DIR) / "ablation").glob("*.yaml"))
@@ -38,15 +39,18 @@ def test_the_five_ablations_sweep_the_paper_axes():
 @pytest.mark.parametrize("name", ABLATIONS)
 def test_every_cell_composes_validates_and_names_itself(name, tmp_path):
     axis, values = _swept(name)
+    cells = []
     for v in values:
         cfg = _compose([f"+ablation={name}", f"{axis}={v}", *SHRINK])
         spec = ablation_config(OmegaConf.to_container(cfg.ablation, resolve=True), CONF_DIR)
+        cells.append(spec.cell)
         assert spec.name == name and spec.seeds == 3 and spec.eval == "gazebo_like"
         _, _, env_cfg, _ = configure(cfg, tmp_path)
         named = {"action_space": env_cfg.action_space, "observation": env_cfg.observation,
                  "critic": env_cfg.critic, "history": str(env_cfg.history),
                  "team_size": f"n{env_cfg.team.num_mavs}"}[name]
         assert named == v and spec.cell in (v, v.lstrip("n"))
+    assert tuple(cells) == REPORTS[name].order  # the report lists every cell of the sweep
     hydra = _compose([f"+ablation={name}"], hydra_config=True).hydra
     assert hydra.mode.name == "MULTIRUN" and hydra.sweeper.params.seed == "range(3)"
     assert hydra.sweep.dir == f"multirun/ablations/{name}"  # fixed: a rerun continues it

@@ -35,7 +35,8 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
     report_main([str(sweep), "--out", str(tmp_path / "reports")])
     out = tmp_path / "reports" / "action_space"
     table = pd.read_csv(out / "table.csv").set_index("cell")
-    assert list(table.index) == ["accbr", "ctbr", "vel"]  # the paper's order
+    assert list(table.index) == ["accbr", "ctbr", "acc", "vel"]  # the paper's order
+    assert table.loc["acc", "seeds"] == 0  # not run: a row all the same
     accbr = table.loc["accbr"]
     assert accbr["setpoint/eval/pos_rmse_m"] == pytest.approx(0.3)
     assert accbr["setpoint/eval/pos_rmse_m_std"] == pytest.approx(np.std([0.1, 0.3, 0.5]))
@@ -96,9 +97,14 @@ def test_every_ablation_report_writes_its_figures(name, tmp_path):
     for file in _expected_figures(name, scenarios):
         assert (out / file).stat().st_size > 5000, file
     table = pd.read_csv(out / "table.csv").set_index("cell")
-    assert set(table.index) == {*cells, "failing"}
-    if name in ("history", "team_size"):  # numeric cells in numeric order
-        assert list(table.index[:2]) == ["3", "4" if name == "team_size" else "10"]
+    # Every cell of the sweep in the paper's (or numeric) order, then the unknown one.
+    assert list(table.index) == [*REPORTS[name].order, "failing"]
+    not_run = [c for c in REPORTS[name].order if c not in cells]
+    assert (table.loc[not_run, "seeds"] == 0).all()
+    rows = {line.split("|")[1].strip(): line for line in (out / "table.md").read_text()
+            .splitlines() if line.startswith("| ")}
+    assert all("| not run |" in rows[c] for c in not_run)
+    assert "not run" not in rows[cells[0]]
     for s in scenarios:
         assert table.loc[cells[1], f"{s}/eval/pos_rmse_m"] == pytest.approx(0.2)
         assert table.loc[cells[1], f"{s}/{m.CRASHED}"] == pytest.approx(0.5)
@@ -152,7 +158,7 @@ def test_baselines_are_rows_with_their_numbers_on_the_tables_scenarios(tmp_path)
                  "--baseline", f"geometric={geo}", "--baseline", f"nmpc={nmpc}"])
     out = tmp_path / "reports" / "team_size"
     table = pd.read_csv(out / "table.csv").set_index("cell")
-    assert list(table.index) == ["3", "4", "baseline: geometric"]  # nmpc: no setpoint, no row
+    assert list(table.index) == ["3", "4", "5", "6", "baseline: geometric"]  # nmpc: no row
     geometric = table.loc["baseline: geometric"]
     assert geometric["setpoint/eval/pos_rmse_m"] == pytest.approx(0.2)
     assert geometric["setpoint/eval/pos_rmse_m_std"] == pytest.approx(0.1)
@@ -184,7 +190,7 @@ def test_a_baseline_under_other_perturbations_is_left_out(tmp_path):
                  "--baseline", f"same={same}", "--baseline", f"calm={calm}"])
     out = tmp_path / "reports" / "critic"
     table = pd.read_csv(out / "table.csv").set_index("cell")
-    assert list(table.index) == ["local", "baseline: same"]
+    assert list(table.index) == ["centralized", "local", "baseline: same"]
     assert table.loc["baseline: same", "setpoint/eval/pos_rmse_m"] == pytest.approx(0.1)
     assert "left out on setpoint: evaluated under other perturbations" in (
         out / "table.md").read_text()
