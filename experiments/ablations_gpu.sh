@@ -32,6 +32,10 @@
 # rounding; reports/benchmarks.md, "Training memory"); it names no cell, so finished cells are
 # still skipped. Its GPU speed cost is not measured yet.
 #
+# A lease can be taken back mid-command: while the sweeps run, the report of what has finished
+# so far is rebuilt into $OUT/ablations.tar every SNAPSHOT_S seconds (default 60; written whole,
+# then renamed), so an interrupted command still returns every cell it finished.
+#
 # Usage on the device host, from the repo root (after the wheel install line):
 #   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)
 set -u
@@ -46,8 +50,9 @@ LIMIT_S=${LIMIT_S:-540}          # leaves the rest of a 10-minute command for th
 ABLATIONS=${ABLATIONS:-"action_space observation critic history team_size"}
 OUT=${OUT:-.}
 MAX_JOBS=${MAX_JOBS:-3}
+SNAPSHOT_S=${SNAPSHOT_S:-60}
 source "$(dirname "$0")/check_env.sh"
-require_int BUDGET SEEDS LIMIT_S MAX_JOBS
+require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
 for ablation in $ABLATIONS; do
   seeds_key="SEEDS_$ablation"
   [ -n "${!seeds_key:-}" ] && require_int "$seeds_key"
@@ -68,22 +73,44 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
 }
 
+archive() {  # the report of every sweep so far; with OUT set, also as $OUT/ablations.tar
+  python3 -m multilift.report --out reports --baseline geometric=reports/baselines/geometric/gazebo_like \
+    --baseline nmpc=reports/baselines/nmpc/gazebo_like runs/ablations/*/ | tail -3
+  if [ "$OUT" != "." ]; then
+    local present
+    present=$(for a in $ABLATIONS; do [ -d "reports/$a" ] && echo "reports/$a"; done)
+    # One archive: the device returns few files. The report keeps only small files per cell.
+    [ -n "$present" ] && tar cf "$OUT/ablations.tar.part" $present \
+      && mv "$OUT/ablations.tar.part" "$OUT/ablations.tar" && du -sh "$OUT/ablations.tar"
+  fi
+}
+
+snapshots() {  # archive every SNAPSHOT_S seconds until runs/ablations/.done appears
+  local next=$((SECONDS + SNAPSHOT_S))
+  while [ ! -e runs/ablations/.done ]; do
+    sleep 2
+    if [ "$SECONDS" -ge "$next" ]; then archive > /dev/null 2>&1; next=$((SECONDS + SNAPSHOT_S)); fi
+  done
+}
+
+mkdir -p runs/ablations
+rm -f runs/ablations/.done
+snapshot_pid=""
+if [ "$OUT" != "." ]; then snapshots & snapshot_pid=$!; fi
 if [ "$PARALLEL" = true ]; then
   export XLA_PYTHON_CLIENT_PREALLOCATE=false
-  mkdir -p runs/ablations
+  sweeps=()
   for ablation in $ABLATIONS; do
-    while [ "$(jobs -rp | wc -l)" -ge "$MAX_JOBS" ]; do sleep 5; done
+    while [ "$(for p in "${sweeps[@]}"; do kill -0 "$p" 2>/dev/null && echo "$p"; done | wc -l)" \
+      -ge "$MAX_JOBS" ]; do sleep 5; done
     sweep "$ablation" > "runs/ablations/$ablation.log" 2>&1 &
+    sweeps+=($!)
   done
-  wait
+  wait "${sweeps[@]}"
   for ablation in $ABLATIONS; do echo "== $ablation"; tail -25 "runs/ablations/$ablation.log"; done
 else
   for ablation in $ABLATIONS; do sweep "$ablation"; done
 fi
-python3 -m multilift.report --out reports --baseline geometric=reports/baselines/geometric/gazebo_like \
-  --baseline nmpc=reports/baselines/nmpc/gazebo_like runs/ablations/*/ | tail -3
-if [ "$OUT" != "." ]; then
-  present=$(for a in $ABLATIONS; do [ -d "reports/$a" ] && echo "reports/$a"; done)
-  # One archive: the device returns few files. The report keeps only small files per cell.
-  [ -n "$present" ] && tar cf "$OUT/ablations.tar" $present && du -sh "$OUT/ablations.tar"
-fi
+touch runs/ablations/.done
+[ -n "$snapshot_pid" ] && wait "$snapshot_pid"  # lets a snapshot in progress finish first
+archive
