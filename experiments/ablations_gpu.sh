@@ -33,8 +33,9 @@
 # still skipped. Its GPU speed cost is not measured yet.
 #
 # A lease can be taken back mid-command: while the sweeps run, the report of what has finished
-# so far is rebuilt into $OUT/ablations.tar every SNAPSHOT_S seconds (default 60; written whole,
-# then renamed), so an interrupted command still returns every cell it finished.
+# so far is rebuilt into $OUT/ablations.tar every SNAPSHOT_S seconds (default 60) when a run or
+# an evaluation finished since the last one (written whole, then renamed), so an interrupted
+# command still returns every cell it finished.
 #
 # Usage on the device host, from the repo root (after the wheel install line):
 #   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)
@@ -85,12 +86,26 @@ archive() {  # the report of every sweep so far; with OUT set, also as $OUT/abla
   fi
 }
 
-snapshots() {  # archive every SNAPSHOT_S seconds until runs/ablations/.done appears
+finished_since_archive() {  # prints a summary.json written after $OUT/ablations.tar, if any
+  local newer=()
+  [ -e "$OUT/ablations.tar" ] && newer=(-newer "$OUT/ablations.tar")
+  find runs/ablations -name summary.json "${newer[@]}" -print -quit
+}
+
+snapshots() {  # every SNAPSHOT_S s, archive if a run or evaluation finished; stop at .done
   local next=$((SECONDS + SNAPSHOT_S))
   while [ ! -e runs/ablations/.done ]; do
     sleep 2
-    if [ "$SECONDS" -ge "$next" ]; then archive > /dev/null 2>&1; next=$((SECONDS + SNAPSHOT_S)); fi
+    if [ "$SECONDS" -ge "$next" ]; then
+      [ -n "$(finished_since_archive)" ] && archive > /dev/null 2>&1
+      next=$((SECONDS + SNAPSHOT_S))
+    fi
   done
+}
+
+running() {  # how many of the given process ids are still alive
+  local p
+  for p in "$@"; do kill -0 "$p" 2>/dev/null && echo "$p"; done | wc -l
 }
 
 mkdir -p runs/ablations
@@ -101,8 +116,7 @@ if [ "$PARALLEL" = true ]; then
   export XLA_PYTHON_CLIENT_PREALLOCATE=false
   sweeps=()
   for ablation in $ABLATIONS; do
-    while [ "$(for p in "${sweeps[@]}"; do kill -0 "$p" 2>/dev/null && echo "$p"; done | wc -l)" \
-      -ge "$MAX_JOBS" ]; do sleep 5; done
+    while [ "$(running "${sweeps[@]}")" -ge "$MAX_JOBS" ]; do sleep 5; done
     sweep "$ablation" > "runs/ablations/$ablation.log" 2>&1 &
     sweeps+=($!)
   done

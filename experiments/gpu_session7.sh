@@ -13,24 +13,17 @@
 set -u
 here=$(dirname "$0")
 limit=${LIMIT_S:-530}
+sweeps() {  # sweeps <settings...>: the session's common settings, then the command's own
+  env SEEDS=2 BUDGET=26214400 RETRY=true PARALLEL=true LIMIT_S="$limit" "$@" \
+    timeout -k 10 $((limit + 50)) bash "$here/ablations_gpu.sh"
+}
+# 6 MAVs need ~2x a 3-MAV cell's memory; microbatches=2 halves its training temporaries (the
+# same update to rounding) so three processes fit an H100 as well as an H200.
+six_mavs=(SEEDS_team_size=1 EXTRA_team_size="train.microbatches=2")
 case "${1:-}" in
-first)
-  # 6 MAVs need ~2x a 3-MAV cell's memory; microbatches=2 halves its training temporaries (the
-  # same update to rounding) so three processes fit an H100 as well as an H200.
-  SEEDS=2 SEEDS_team_size=1 EXTRA_team_size="train.microbatches=2" BUDGET=26214400 RETRY=true \
-    MAX_JOBS=3 LIMIT_S=$limit PARALLEL=true ABLATIONS="team_size critic observation" \
-    timeout -k 10 $((limit + 50)) bash "$here/ablations_gpu.sh"
-  ;;
-team)
-  SEEDS=2 SEEDS_team_size=1 EXTRA_team_size="train.microbatches=2" BUDGET=26214400 RETRY=true \
-    MAX_JOBS=2 LIMIT_S=$limit PARALLEL=true ABLATIONS="team_size critic" \
-    timeout -k 10 $((limit + 50)) bash "$here/ablations_gpu.sh"
-  ;;
-second)
-  SEEDS=2 BUDGET=26214400 RETRY=true MAX_JOBS=3 LIMIT_S=$limit PARALLEL=true \
-    ABLATIONS="history observation action_space" timeout -k 10 $((limit + 50)) \
-    bash "$here/ablations_gpu.sh"
-  ;;
+first) sweeps "${six_mavs[@]}" MAX_JOBS=3 ABLATIONS="team_size critic observation" ;;
+team) sweeps "${six_mavs[@]}" MAX_JOBS=2 ABLATIONS="team_size critic" ;;
+second) sweeps MAX_JOBS=3 ABLATIONS="history observation action_space" ;;
 *)
   echo "usage: bash experiments/gpu_session7.sh first|team|second" >&2
   exit 2
