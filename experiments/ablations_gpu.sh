@@ -54,6 +54,11 @@ MAX_JOBS=${MAX_JOBS:-3}
 SNAPSHOT_S=${SNAPSHOT_S:-60}
 source "$(dirname "$0")/check_env.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
+known=$(for f in "$(dirname "$0")"/../conf/ablation/*.yaml; do basename "$f" .yaml; done)
+require_among ABLATIONS "$ABLATIONS" $known
+for var in $(compgen -v | grep -E '^(SEEDS|EXTRA)_'); do  # a misspelt one would be ignored
+  require_among "$var names an ablation" "${var#*_}" $known
+done
 for ablation in $ABLATIONS; do
   seeds_key="SEEDS_$ablation"
   [ -n "${!seeds_key:-}" ] && require_int "$seeds_key"

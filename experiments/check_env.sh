@@ -2,6 +2,7 @@
 # naming the variable and what it allows.
 #   require_int NAME...    positive integers
 #   require_bool NAME...   true or false
+#   require_among LABEL WORDS ALLOWED...   every word of WORDS (one argument) is in ALLOWED
 require_int() {
   local name
   for name in "$@"; do
@@ -15,6 +16,15 @@ require_bool() {
   for name in "$@"; do
     if [ "${!name}" != true ] && [ "${!name}" != false ]; then
       echo "$name=${!name} must be true or false" >&2; exit 2
+    fi
+  done
+}
+require_among() {
+  local label=$1 words=$2 word
+  shift 2
+  for word in $words; do
+    if [[ " $* " != *" $word "* ]]; then
+      echo "$label: '$word' is not one of: $*" >&2; exit 2
     fi
   done
 }

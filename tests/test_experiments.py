@@ -14,6 +14,10 @@ REPO = Path(__file__).resolve().parents[1]
     ("ablations_gpu.sh", {"SEEDS": "0"}, "SEEDS=0 must be a positive integer"),
     ("ablations_gpu.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
     ("ablations_gpu.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
+    ("ablations_gpu.sh", {"ABLATIONS": "critic teamsize"},
+     "ABLATIONS: 'teamsize' is not one of: action_space critic history observation team_size"),
+    ("ablations_gpu.sh", {"EXTRA_teamsize": "train.microbatches=2"},
+     "EXTRA_teamsize names an ablation: 'teamsize' is not one of: action_space critic"),
     ("tune_gpu.sh", {"TUNE_LIMIT_S": "9m"}, "TUNE_LIMIT_S=9m must be a positive integer"),
 ])
 def test_bad_settings_fail_before_anything_runs(script, env, message, tmp_path):
