@@ -32,13 +32,16 @@
 # rounding; reports/benchmarks.md, "Training memory"); it names no cell, so finished cells are
 # still skipped. Its GPU speed cost is not measured yet.
 #
-# A lease can be taken back mid-command: while the sweeps run, the report of what has finished
-# so far is rebuilt into $OUT/ablations.tar every SNAPSHOT_S seconds (default 60) when a run or
-# an evaluation finished since the last one (written whole, then renamed), so an interrupted
-# command still returns every cell it finished.
+# A command can be killed at its limit (the call's timeout, or the session's device time running
+# out): while the sweeps run, the report of what has finished so far is rebuilt into
+# $OUT/ablations.tar every SNAPSHOT_S seconds (default 60) when a run or an evaluation finished
+# since the last one (written whole, then renamed), so a killed command still returns every cell
+# it finished. A machine taken back for other work returns nothing (twice in session 8): keep
+# each command short enough that losing one costs little.
 #
 # Usage on the device host, from the repo root (after the wheel install line):
 #   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)
+# DRY_RUN=true prints each sweep's command line and runs nothing (check a command file on a CPU).
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-runs/jax_cache}
@@ -52,6 +55,7 @@ ABLATIONS=${ABLATIONS:-"action_space observation critic history team_size"}
 OUT=${OUT:-.}
 MAX_JOBS=${MAX_JOBS:-3}
 SNAPSHOT_S=${SNAPSHOT_S:-60}
+DRY_RUN=${DRY_RUN:-false}
 source "$(dirname "$0")/check_env.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
 known=$(for f in "$(dirname "$0")"/../conf/ablation/*.yaml; do basename "$f" .yaml; done)
@@ -63,19 +67,29 @@ for ablation in $ABLATIONS; do
   seeds_key="SEEDS_$ablation"
   [ -n "${!seeds_key:-}" ] && require_int "$seeds_key"
 done
-require_bool RETRY PARALLEL
+require_bool RETRY PARALLEL DRY_RUN
 end=$((SECONDS + LIMIT_S))
+
+sweep_command() {  # sweep_command <ablation>: sets cmd, the sweep's command line
+  local seeds_key="SEEDS_$1" extra_key="EXTRA_$1"
+  cmd=(python3 -m multilift.run +ablation="$1" ablation.seeds="${!seeds_key:-$SEEDS}"
+    ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" train.checkpoint_every=5
+    hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
+}
+
+if [ "$DRY_RUN" = true ]; then  # the sweeps' command lines, one per ablation; nothing runs
+  for ablation in $ABLATIONS; do sweep_command "$ablation"; echo "${cmd[*]}"; done
+  exit 0
+fi
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader
 
 sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the time is up
-  local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS)) seeds_key="SEEDS_$1"
-  local seeds=${!seeds_key:-$SEEDS} extra_key="EXTRA_$1"
+  local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS)) cmd
+  sweep_command "$ablation"
   mkdir -p "$dir"
   if [ -d "reports/$ablation/cells" ]; then cp -rn "reports/$ablation/cells/." "$dir/"; fi
   if [ "$left" -le 60 ]; then echo "[ablations_gpu] time is up before $ablation"; return; fi
-  timeout --signal=INT --kill-after=30 "$left" python3 -m multilift.run +ablation="$ablation" \
-    ablation.seeds="$seeds" ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" \
-    train.checkpoint_every=5 hydra.sweep.dir="$dir" ${EXTRA:-} ${!extra_key:-} 2>&1 \
+  timeout --signal=INT --kill-after=30 "$left" "${cmd[@]}" 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
 }
 

@@ -1,10 +1,14 @@
-"""The device scripts refuse a bad setting, by name, before they start anything."""
+"""The device scripts refuse a bad setting, by name, before they start anything, and their
+dry runs show each session command's sweeps with settings that compose and validate."""
 
 import os
 import subprocess
 from pathlib import Path
 
 import pytest
+from hydra import compose, initialize_config_dir
+
+from multilift.run import CONF_DIR, configure
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -34,3 +38,44 @@ def test_session_script_names_its_commands_on_a_bad_one():
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert "sweeps|shared|team" in proc.stderr
+
+
+def _dry_run(command: str) -> dict[str, list[str]]:
+    """{ablation: overrides} of a session command's sweeps, from DRY_RUN=true (nothing runs)."""
+    proc = subprocess.run(["bash", "experiments/gpu_session7.sh", command], cwd=REPO,
+                          capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "DRY_RUN": "true"})
+    assert proc.returncode == 0, proc.stderr
+    sweeps = {}
+    for line in proc.stdout.splitlines():
+        head, overrides = line.split(" -m multilift.run ")
+        assert head == "python3"
+        args = overrides.split()
+        sweeps[args[0].removeprefix("+ablation=")] = args
+    return sweeps
+
+
+def test_session_commands_send_each_setting_to_its_own_sweep():
+    first = _dry_run("first")
+    assert list(first) == ["team_size", "critic", "observation"]
+    assert "ablation.seeds=1" in first["team_size"] and "train.microbatches=2" in first["team_size"]
+    for other in ("critic", "observation"):
+        assert "ablation.seeds=2" in first[other] and "train.microbatches=2" not in first[other]
+    six = _dry_run("six")
+    assert list(six) == ["team_size"] and "ablation.seeds=1" in six["team_size"]
+    assert "train.microbatches=2" not in six["team_size"]
+    assert list(_dry_run("second")) == ["history", "observation", "action_space"]
+    assert not (REPO / "runs").exists()  # a dry run starts nothing
+
+
+@pytest.mark.parametrize("command", ["first", "team", "six", "second"])
+def test_session_command_lines_compose_and_validate_for_every_cell(command, tmp_path):
+    for args in _dry_run(command).values():
+        overrides = [a for a in args if not a.startswith("hydra.")]
+        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+            params = compose(config_name="config", overrides=overrides,
+                             return_hydra_config=True).hydra.sweeper.params
+            (axis,) = [k for k in params if k != "seed"]
+            for value in params[axis].split(","):
+                cfg = compose(config_name="config", overrides=[*overrides, f"{axis}={value}"])
+                configure(cfg, tmp_path)  # refuses a bad key or value by name
