@@ -55,7 +55,12 @@ def _dry_run(command: str) -> dict[str, list[str]]:
     return sweeps
 
 
+def _tree(folder: Path) -> set[Path]:
+    return set(folder.rglob("*")) if folder.exists() else set()
+
+
 def test_session_commands_send_each_setting_to_its_own_sweep():
+    before = _tree(REPO / "runs")  # `make run` may have written runs/ already
     first = _dry_run("first")
     assert list(first) == ["team_size", "critic", "observation"]
     assert "ablation.seeds=1" in first["team_size"] and "train.microbatches=2" in first["team_size"]
@@ -65,7 +70,7 @@ def test_session_commands_send_each_setting_to_its_own_sweep():
     assert list(six) == ["team_size"] and "ablation.seeds=1" in six["team_size"]
     assert "train.microbatches=2" not in six["team_size"]
     assert list(_dry_run("second")) == ["history", "observation", "action_space"]
-    assert not (REPO / "runs").exists()  # a dry run starts nothing
+    assert _tree(REPO / "runs") == before  # a dry run starts nothing
 
 
 @pytest.mark.parametrize("command", ["first", "team", "six", "second"])
