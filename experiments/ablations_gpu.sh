@@ -62,10 +62,7 @@ known=$(for f in "$(dirname "$0")"/../conf/ablation/*.yaml; do basename "$f" .ya
 require_among ABLATIONS "$ABLATIONS" $known
 for var in $(compgen -v | grep -E '^(SEEDS|EXTRA)_'); do  # a misspelt one would be ignored
   require_among "$var names an ablation" "${var#*_}" $known
-done
-for ablation in $ABLATIONS; do
-  seeds_key="SEEDS_$ablation"
-  [ -n "${!seeds_key:-}" ] && require_int "$seeds_key"
+  if [[ $var == SEEDS_* ]]; then require_int "$var"; fi
 done
 require_bool RETRY PARALLEL DRY_RUN
 end=$((SECONDS + LIMIT_S))

@@ -6,9 +6,9 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from hydra import compose, initialize_config_dir
 
-from multilift.run import CONF_DIR, configure
+from multilift.run import configure
+from tests.ablation.test_config import compose_config, swept
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -18,6 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
     ("ablations_gpu.sh", {"SEEDS": "0"}, "SEEDS=0 must be a positive integer"),
     ("ablations_gpu.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
     ("ablations_gpu.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
+    ("ablations_gpu.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
     ("ablations_gpu.sh", {"ABLATIONS": "critic teamsize"},
      "ABLATIONS: 'teamsize' is not one of: action_space critic history observation team_size"),
     ("ablations_gpu.sh", {"EXTRA_teamsize": "train.microbatches=2"},
@@ -41,7 +42,8 @@ def test_session_script_names_its_commands_on_a_bad_one():
 
 
 def _dry_run(command: str) -> dict[str, list[str]]:
-    """{ablation: overrides} of a session command's sweeps, from DRY_RUN=true (nothing runs)."""
+    """{ablation: its other overrides} of a session command's sweeps, from DRY_RUN=true
+    (nothing runs)."""
     proc = subprocess.run(["bash", "experiments/gpu_session7.sh", command], cwd=REPO,
                           capture_output=True, text=True, timeout=60,
                           env={**os.environ, "DRY_RUN": "true"})
@@ -50,8 +52,8 @@ def _dry_run(command: str) -> dict[str, list[str]]:
     for line in proc.stdout.splitlines():
         head, overrides = line.split(" -m multilift.run ")
         assert head == "python3"
-        args = overrides.split()
-        sweeps[args[0].removeprefix("+ablation=")] = args
+        ablation, *args = overrides.split()
+        sweeps[ablation.removeprefix("+ablation=")] = args
     return sweeps
 
 
@@ -75,12 +77,9 @@ def test_session_commands_send_each_setting_to_its_own_sweep():
 
 @pytest.mark.parametrize("command", ["first", "team", "six", "second"])
 def test_session_command_lines_compose_and_validate_for_every_cell(command, tmp_path):
-    for args in _dry_run(command).values():
-        overrides = [a for a in args if not a.startswith("hydra.")]
-        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-            params = compose(config_name="config", overrides=overrides,
-                             return_hydra_config=True).hydra.sweeper.params
-            (axis,) = [k for k in params if k != "seed"]
-            for value in params[axis].split(","):
-                cfg = compose(config_name="config", overrides=[*overrides, f"{axis}={value}"])
-                configure(cfg, tmp_path)  # refuses a bad key or value by name
+    for ablation, args in _dry_run(command).items():
+        kept = [a for a in args if not a.startswith("hydra.")]
+        axis, values = swept(ablation, *kept)
+        for value in values:  # configure refuses a bad key or value by name
+            cell = compose_config([f"+ablation={ablation}", *kept, f"{axis}={value}"])
+            configure(cell, tmp_path)

@@ -15,33 +15,35 @@ ABLATIONS = sorted(p.stem for p in (Path(CONF_DIR) / "ablation").glob("*.yaml"))
 SHRINK = ["train=tiny", "evaluation.episodes=1"]
 
 
-def _compose(overrides, hydra_config=False):
+def compose_config(overrides, hydra_config=False):
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         return compose(config_name="config", overrides=overrides,
                        return_hydra_config=hydra_config)
 
 
-def _swept(name: str) -> tuple[str, list[str]]:
-    params = _compose([f"+ablation={name}"], hydra_config=True).hydra.sweeper.params
+def swept(name: str, *overrides: str) -> tuple[str, list[str]]:
+    """(axis, cell values) of an ablation's sweep, composed with the given overrides."""
+    cfg = compose_config([f"+ablation={name}", *overrides], hydra_config=True)
+    params = cfg.hydra.sweeper.params
     (axis,) = [k for k in params if k != "seed"]
     return axis, params[axis].split(",")
 
 
 def test_the_five_ablations_sweep_the_paper_axes():
     assert ABLATIONS == ["action_space", "critic", "history", "observation", "team_size"]
-    assert _swept("action_space") == ("action_space", ["accbr", "ctbr", "acc", "vel"])
-    assert _swept("observation") == ("observation", ["full", "augmented", "partial"])
-    assert _swept("critic") == ("critic", ["centralized", "local"])
-    assert _swept("history") == ("history", ["1", "2", "3", "5", "10"])
-    assert _swept("team_size") == ("team", ["n3", "n4", "n5", "n6"])
+    assert swept("action_space") == ("action_space", ["accbr", "ctbr", "acc", "vel"])
+    assert swept("observation") == ("observation", ["full", "augmented", "partial"])
+    assert swept("critic") == ("critic", ["centralized", "local"])
+    assert swept("history") == ("history", ["1", "2", "3", "5", "10"])
+    assert swept("team_size") == ("team", ["n3", "n4", "n5", "n6"])
 
 
 @pytest.mark.parametrize("name", ABLATIONS)
 def test_every_cell_composes_validates_and_names_itself(name, tmp_path):
-    axis, values = _swept(name)
+    axis, values = swept(name)
     cells = []
     for v in values:
-        cfg = _compose([f"+ablation={name}", f"{axis}={v}", *SHRINK])
+        cfg = compose_config([f"+ablation={name}", f"{axis}={v}", *SHRINK])
         spec = ablation_config(OmegaConf.to_container(cfg.ablation, resolve=True), CONF_DIR)
         cells.append(spec.cell)
         assert spec.name == name and spec.seeds == 3 and spec.eval == "gazebo_like"
@@ -51,17 +53,17 @@ def test_every_cell_composes_validates_and_names_itself(name, tmp_path):
                  "team_size": f"n{env_cfg.team.num_mavs}"}[name]
         assert named == v and spec.cell in (v, v.lstrip("n"))
     assert tuple(cells) == REPORTS[name].order  # the report lists every cell of the sweep
-    hydra = _compose([f"+ablation={name}"], hydra_config=True).hydra
+    hydra = compose_config([f"+ablation={name}"], hydra_config=True).hydra
     assert hydra.mode.name == "MULTIRUN" and hydra.sweeper.params.seed == "range(3)"
     assert hydra.sweep.dir == f"multirun/ablations/{name}"  # fixed: a rerun continues it
 
 
 def test_budget_is_one_key_and_defaults_to_the_paper():
-    cfg = _compose(["+ablation=critic"])
+    cfg = compose_config(["+ablation=critic"])
     assert cfg.train.total_env_steps == 1_000_000_000 and cfg.train.num_envs == 4096
-    small = _compose(["+ablation=critic", "ablation.budget_env_steps=1234", "train=tiny"])
+    small = compose_config(["+ablation=critic", "ablation.budget_env_steps=1234", "train=tiny"])
     assert small.train.total_env_steps == 1234 and small.train.num_envs == 4
-    seeds = _compose(["+ablation=critic", "ablation.seeds=2"], hydra_config=True)
+    seeds = compose_config(["+ablation=critic", "ablation.seeds=2"], hydra_config=True)
     assert seeds.hydra.sweeper.params.seed == "range(2)"
     excluded = seeds.hydra.job.config.override_dirname.exclude_keys
     assert {"seed", "ablation", "ablation.seeds", "ablation.budget_env_steps",
@@ -91,13 +93,13 @@ def test_bad_ablation_settings_are_refused_by_name(change, message):
     ("ray", "hydra_plugins.hydra_ray_launcher.ray_launcher.RayLauncher"),
 ])
 def test_launcher_configs_compose_with_an_ablation(launcher, target):
-    cfg = _compose(["+ablation=team_size", f"hydra/launcher={launcher}"], hydra_config=True)
+    cfg = compose_config(["+ablation=team_size", f"hydra/launcher={launcher}"], hydra_config=True)
     assert cfg.hydra.launcher._target_ == target
     if launcher != "ray":  # the ray plugin is not in the dev extra (it brings Ray itself)
         assert get_class(target).__name__ == target.rsplit(".", 1)[1]
 
 
 def test_ablation_defaults_match_the_dataclass():
-    cfg = _compose(["+ablation=history"])
+    cfg = compose_config(["+ablation=history"])
     assert cfg.ablation.repetitions == AblationConfig.repetitions == 10
     assert cfg.ablation.cell == 3 and list(cfg.ablation.scenarios) == ["random_goals"]
