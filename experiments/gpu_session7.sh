@@ -15,15 +15,7 @@
 # each sweep's command line and runs nothing. Session 8 added "six"; no command ran there either
 # (no machine started, two were taken back before the command returned).
 set -u
-here=$(dirname "$0")
-limit=${LIMIT_S:-530}
-sweeps() {  # sweeps <settings...>: the session's common settings, then the command's own
-  env SEEDS=2 BUDGET=26214400 RETRY=true PARALLEL=true LIMIT_S="$limit" "$@" \
-    timeout -k 10 $((limit + 50)) bash "$here/ablations_gpu.sh"
-}
-# 6 MAVs need ~2x a 3-MAV cell's memory; microbatches=2 halves its training temporaries (the
-# same update to rounding) so three processes fit an H100 as well as an H200.
-six_mavs=(SEEDS_team_size=1 EXTRA_team_size="train.microbatches=2")
+source "$(dirname "$0")/session_sweeps.sh"  # sweeps, six_mavs
 case "${1:-}" in
 first) sweeps "${six_mavs[@]}" MAX_JOBS=3 ABLATIONS="team_size critic observation" ;;
 team) sweeps "${six_mavs[@]}" MAX_JOBS=2 ABLATIONS="team_size critic" ;;

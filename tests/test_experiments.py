@@ -34,17 +34,19 @@ def test_bad_settings_fail_before_anything_runs(script, env, message, tmp_path):
     assert not out.exists()  # nothing started: no output folder, no hardware probe
 
 
-def test_session_script_names_its_commands_on_a_bad_one():
-    proc = subprocess.run(["bash", "experiments/gpu_session5.sh", "all"], cwd=REPO,
+@pytest.mark.parametrize("script, usage", [("gpu_session5.sh", "sweeps|shared|team"),
+                                           ("gpu_session9.sh", "first|resume|finish|next")])
+def test_session_script_names_its_commands_on_a_bad_one(script, usage):
+    proc = subprocess.run(["bash", f"experiments/{script}", "all"], cwd=REPO,
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
-    assert "sweeps|shared|team" in proc.stderr
+    assert usage in proc.stderr
 
 
-def _dry_run(command: str) -> dict[str, list[str]]:
+def _dry_run(command: str, script: str = "gpu_session7.sh") -> dict[str, list[str]]:
     """{ablation: its other overrides} of a session command's sweeps, from DRY_RUN=true
     (nothing runs)."""
-    proc = subprocess.run(["bash", "experiments/gpu_session7.sh", command], cwd=REPO,
+    proc = subprocess.run(["bash", f"experiments/{script}", command], cwd=REPO,
                           capture_output=True, text=True, timeout=60,
                           env={**os.environ, "DRY_RUN": "true"})
     assert proc.returncode == 0, proc.stderr
@@ -72,12 +74,24 @@ def test_session_commands_send_each_setting_to_its_own_sweep():
     assert list(six) == ["team_size"] and "ablation.seeds=1" in six["team_size"]
     assert "train.microbatches=2" not in six["team_size"]
     assert list(_dry_run("second")) == ["history", "observation", "action_space"]
+    assert _dry_run("first", "gpu_session9.sh") == first  # session 9 ran session 7's first
+    assert list(_dry_run("resume", "gpu_session9.sh")) == ["critic", "observation", "history"]
+    assert list(_dry_run("finish", "gpu_session9.sh")) == ["history", "observation"]
+    upcoming = _dry_run("next", "gpu_session9.sh")
+    assert list(upcoming) == ["history", "action_space", "team_size"]
+    assert all("ablation.seeds=2" in args for args in upcoming.values())
+    assert "train.microbatches=2" in upcoming["team_size"]
+    assert "train.microbatches=2" not in upcoming["action_space"]
     assert _tree(REPO / "runs") == before  # a dry run starts nothing
 
 
-@pytest.mark.parametrize("command", ["first", "team", "six", "second"])
-def test_session_command_lines_compose_and_validate_for_every_cell(command, tmp_path):
-    for ablation, args in _dry_run(command).items():
+SESSION_COMMANDS = [("gpu_session7.sh", c) for c in ("first", "team", "six", "second")] + [
+    ("gpu_session9.sh", c) for c in ("resume", "finish", "next")]
+
+
+@pytest.mark.parametrize("script, command", SESSION_COMMANDS)
+def test_session_command_lines_compose_and_validate_for_every_cell(script, command, tmp_path):
+    for ablation, args in _dry_run(command, script).items():
         kept = [a for a in args if not a.startswith("hydra.")]
         axis, values = swept(ablation, *kept)
         for value in values:  # configure refuses a bad key or value by name

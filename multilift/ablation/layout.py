@@ -3,7 +3,8 @@
     <cell>/cell.json      who the cell is (ablation, cell value, seed, overrides, scenarios,
                           preset) and what the last invocation did with it (`outcome`)
     <cell>/failed.json    the error of the last failed attempt (stage, type, message, traceback)
-    <cell>/config.yaml    ... the run folder of `multilift.run`; summary.json once trained
+    <cell>/config.yaml    ... the run folder of `multilift.run`; summary.json once trained,
+                          policy/ (the exported actor, which evaluation loads)
     <cell>/eval/<preset>/<scenario>/summary.json (+ metrics.csv, timeseries.csv)
 """
 
@@ -15,6 +16,7 @@ FAILED_FILE = "failed.json"
 CONFIG_FILE = "config.yaml"  # written by multilift.run before training starts
 SUMMARY_FILE = "summary.json"  # = multilift.train.runner.SUMMARY_FILE (a test checks)
 CHECKPOINT_DIR = "checkpoints"  # = multilift.train.runner.CHECKPOINT_DIR
+POLICY_DIR = "policy"  # = multilift.train.runner.POLICY_DIR
 HARDWARE_FILE = "hardware.txt"
 
 NEW, INTERRUPTED, TRAINED, DONE, FAILED = "new", "interrupted", "trained", "done", "failed"
@@ -43,13 +45,19 @@ def missing_scenarios(cell_dir: Path, preset: str, scenarios) -> list[str]:
 
 def cell_state(cell_dir: Path, preset: str, scenarios) -> str:
     """NEW, INTERRUPTED (recorded, not finished training), TRAINED (evaluations missing),
-    DONE, or FAILED (the last attempt failed)."""
+    DONE, or FAILED (the last attempt failed).
+
+    A trained cell with evaluations missing and no policy/ to evaluate (a cell copied from
+    reports/, which keeps no weights) is INTERRUPTED: it trains again rather than failing
+    every evaluation."""
     cell_dir = Path(cell_dir)
     if (cell_dir / FAILED_FILE).exists():
         return FAILED
     if not (cell_dir / SUMMARY_FILE).exists():
         return INTERRUPTED if (cell_dir / CONFIG_FILE).exists() else NEW
-    return TRAINED if missing_scenarios(cell_dir, preset, scenarios) else DONE
+    if not missing_scenarios(cell_dir, preset, scenarios):
+        return DONE
+    return TRAINED if (cell_dir / POLICY_DIR).is_dir() else INTERRUPTED
 
 
 def latest_checkpoint(cell_dir: Path) -> int | None:

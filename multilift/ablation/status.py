@@ -32,6 +32,8 @@ def cell_line(cell_dir: Path) -> tuple[str, str]:
     elif state == layout.INTERRUPTED:
         it = layout.latest_checkpoint(cell_dir)
         detail = f"resumes from iteration {it}" if it is not None else "restarts (no checkpoint)"
+        if (cell_dir / layout.SUMMARY_FILE).exists():
+            detail += "; trained before, but its policy is not here to evaluate"
     else:
         summary = layout.read_json(cell_dir / layout.SUMMARY_FILE) or {}
         detail = f"{summary.get('env_steps', 0):,} env steps"

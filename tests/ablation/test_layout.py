@@ -10,6 +10,10 @@ def test_cell_states_follow_the_files(tmp_path):
     assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.DONE
     assert layout.cell_state(done, PRESET, ["setpoint", "hover"]) == layout.TRAINED
     assert layout.missing_scenarios(done, PRESET, ["hover", "setpoint"]) == ["hover"]
+    copied = make_cell(tmp_path / "reports", "critic", "local", 0)
+    (copied / layout.POLICY_DIR).rmdir()  # reports/ keeps no weights: evaluation cannot run
+    assert layout.cell_state(copied, PRESET, ["setpoint"]) == layout.INTERRUPTED
+    assert layout.cell_state(copied, PRESET, []) == layout.DONE
     (done / layout.SUMMARY_FILE).unlink()  # killed before training finished
     assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.INTERRUPTED
     (done / layout.CONFIG_FILE).unlink()
@@ -25,6 +29,7 @@ def test_layout_names_match_the_trainer():
 
     assert layout.SUMMARY_FILE == runner.SUMMARY_FILE
     assert layout.CHECKPOINT_DIR == runner.CHECKPOINT_DIR
+    assert layout.POLICY_DIR == runner.POLICY_DIR
 
 
 def test_status_has_one_line_per_cell_and_a_count(tmp_path):

@@ -99,3 +99,23 @@ def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
     assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
     resumed = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
     pd.testing.assert_frame_equal(resumed, uninterrupted)
+
+
+@pytest.mark.slow
+def test_a_trained_cell_without_its_policy_trains_again(sweep, tmp_path):
+    """A cell as reports/ keeps it (no weights, no checkpoints) with an evaluation missing: the
+    rerun trains it again from scratch (the same metrics, on the CPU) and evaluates it, instead
+    of failing the evaluation on every rerun."""
+    sweep_dir = tmp_path / "history"
+    shutil.copytree(sweep[0], sweep_dir)
+    cell = _cells(sweep_dir)["1"]
+    timing = ["charts/sps", "charts/wall_time_s"]
+    trained = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
+    for folder in (layout.POLICY_DIR, layout.CHECKPOINT_DIR, "eval"):
+        shutil.rmtree(cell / folder)
+    _sweep(sweep_dir)
+    assert not (cell / layout.FAILED_FILE).exists()
+    assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
+    assert (cell / layout.POLICY_DIR / "network.json").exists()
+    retrained = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
+    pd.testing.assert_frame_equal(retrained, trained)

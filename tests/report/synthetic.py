@@ -59,6 +59,7 @@ def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict |
                                                                       index=False)
     layout.write_json(folder / layout.SUMMARY_FILE,
                       {"env_steps": int(steps[-1]), **(held_out or {})})
+    (folder / layout.POLICY_DIR).mkdir()  # a trained run exports its actor here
     for scenario, runs in scenarios.items():
         out = layout.eval_dir(folder, PRESET, scenario)
         out.mkdir(parents=True)
