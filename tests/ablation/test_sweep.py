@@ -35,6 +35,18 @@ def _cells(sweep_dir: Path) -> dict[str, Path]:
     return {layout.read_json(c / layout.CELL_FILE)["cell"]: c for c in layout.find_cells(sweep_dir)}
 
 
+def _copied_cell(sweep, tmp_path: Path) -> tuple[Path, Path]:
+    """A copy of the fixture's sweep folder, and its finished cell (H = 1) in the copy."""
+    sweep_dir = tmp_path / "history"
+    shutil.copytree(sweep[0], sweep_dir)
+    return sweep_dir, _cells(sweep_dir)["1"]
+
+
+def _metrics(cell: Path) -> pd.DataFrame:
+    """The cell's metrics.csv without its timing columns (which differ between runs)."""
+    return pd.read_csv(cell / "metrics.csv").drop(columns=["charts/sps", "charts/wall_time_s"])
+
+
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     sweep_dir = tmp_path_factory.mktemp("sweep") / "history"
@@ -85,11 +97,8 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
 def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
     """Killed after the checkpoint of iteration 1 of 2: the rerun trains iteration 2 from it
     (the same metrics as uninterrupted, on the CPU), then evaluates."""
-    sweep_dir = tmp_path / "history"
-    shutil.copytree(sweep[0], sweep_dir)
-    cell = _cells(sweep_dir)["1"]
-    timing = ["charts/sps", "charts/wall_time_s"]
-    uninterrupted = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
+    sweep_dir, cell = _copied_cell(sweep, tmp_path)
+    uninterrupted = _metrics(cell)
     assert layout.latest_checkpoint(cell) == 2
     shutil.rmtree(cell / layout.CHECKPOINT_DIR / "2")
     (cell / layout.SUMMARY_FILE).unlink()
@@ -97,8 +106,7 @@ def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
     _sweep(sweep_dir)
     assert layout.read_json(cell / layout.CELL_FILE)["outcome"] == "resumed"
     assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
-    resumed = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
-    pd.testing.assert_frame_equal(resumed, uninterrupted)
+    pd.testing.assert_frame_equal(_metrics(cell), uninterrupted)
 
 
 @pytest.mark.slow
@@ -106,16 +114,12 @@ def test_a_trained_cell_without_its_policy_trains_again(sweep, tmp_path):
     """A cell as reports/ keeps it (no weights, no checkpoints) with an evaluation missing: the
     rerun trains it again from scratch (the same metrics, on the CPU) and evaluates it, instead
     of failing the evaluation on every rerun."""
-    sweep_dir = tmp_path / "history"
-    shutil.copytree(sweep[0], sweep_dir)
-    cell = _cells(sweep_dir)["1"]
-    timing = ["charts/sps", "charts/wall_time_s"]
-    trained = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
+    sweep_dir, cell = _copied_cell(sweep, tmp_path)
+    trained = _metrics(cell)
     for folder in (layout.POLICY_DIR, layout.CHECKPOINT_DIR, "eval"):
         shutil.rmtree(cell / folder)
     _sweep(sweep_dir)
     assert not (cell / layout.FAILED_FILE).exists()
     assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
     assert (cell / layout.POLICY_DIR / "network.json").exists()
-    retrained = pd.read_csv(cell / "metrics.csv").drop(columns=timing)
-    pd.testing.assert_frame_equal(retrained, trained)
+    pd.testing.assert_frame_equal(_metrics(cell), trained)
