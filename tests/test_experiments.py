@@ -24,11 +24,16 @@ REPO = Path(__file__).resolve().parents[1]
     ("ablations_gpu.sh", {"EXTRA_teamsize": "train.microbatches=2"},
      "EXTRA_teamsize names an ablation: 'teamsize' is not one of: action_space critic"),
     ("tune_gpu.sh", {"TUNE_LIMIT_S": "9m"}, "TUNE_LIMIT_S=9m must be a positive integer"),
+    ("gpu_session9.sh resume", {"LIMIT_S": "9m", "DRY_RUN": "true"},
+     "LIMIT_S=9m must be a positive integer"),
+    ("gpu_session7.sh first", {"LIMIT_S": "abc", "DRY_RUN": "true"},
+     "LIMIT_S=abc must be a positive integer"),
 ])
 def test_bad_settings_fail_before_anything_runs(script, env, message, tmp_path):
     out = tmp_path / "out"
-    proc = subprocess.run(["bash", f"experiments/{script}"], cwd=REPO, capture_output=True,
-                          text=True, timeout=60, env={**os.environ, "OUT": str(out), **env})
+    proc = subprocess.run(["bash", *f"experiments/{script}".split()], cwd=REPO,
+                          capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "OUT": str(out), **env})
     assert proc.returncode == 2
     assert message in proc.stderr
     assert not out.exists()  # nothing started: no output folder, no hardware probe
