@@ -20,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
+from multilift.envs.revision import REVISION_FILE, check_resumable, record_revision
 from multilift.sim.team import TeamConfig
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.tune import register_sweeper_plugin
@@ -110,6 +111,9 @@ def _record_run(run_dir: Path, cfg: DictConfig, resumed: bool = False) -> None:
         f.write(command + "\n")
     with (run_dir / "git_revision.txt").open(mode) as f:
         f.write(_git_revision() + "\n")
+    if not resumed:
+        (run_dir / REVISION_FILE).unlink(missing_ok=True)
+    record_revision(run_dir)
 
 
 def _note_hardware(run_dir: Path) -> None:
@@ -163,6 +167,7 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
         saved = run_dir / "config.yaml"
         if not saved.exists():
             raise ValueError(f"resume={resume!r} is not a run folder (no config.yaml)")
+        check_resumable(run_dir)
         changes = _resume_overrides(cfg, list(overrides or []))
         cfg = OmegaConf.merge(OmegaConf.load(saved), {"resume": str(run_dir)})
         for key, value in changes.items():

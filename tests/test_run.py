@@ -10,6 +10,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from multilift.envs.revision import REVISION_FILE, TASK_REVISION
 from multilift.eval import episodes
 from multilift.run import CONF_DIR, configure, run
 
@@ -106,6 +107,11 @@ def _resume_with_a_larger_budget(run_dir, steps_per_iteration):
     refused = [f"resume={run_dir}", "team.num_mavs=4"]
     with pytest.raises(ValueError, match="team.num_mavs"):
         configure(_compose(refused), Path("unused"), refused)
+    revisions = run_dir / REVISION_FILE
+    assert revisions.read_text().split() == [str(TASK_REVISION)] * 2  # one line per launch
+    revisions.unlink()  # as a run trained before the revisions were recorded
+    with pytest.raises(ValueError, match="trained under task revision 1"):
+        configure(_compose(extend), Path("unused"), extend)
 
 
 def test_cli_rejects_bad_key_without_traceback(tmp_path):

@@ -17,6 +17,9 @@ REWARD_TERMS = ("pos", "ori", "down", "act", "br", "thrust")
 # which the paper gives no threshold for, keeps that fraction (6 MAVs: 1.35 N of 2.94 N).
 SLACK_TENSION_N = {4: 2.0, 5: 1.6}
 SLACK_FRACTION_OF_HOVER = 0.46
+# MAV-MAV separation limit (the authors' code: 0.6 m for 3 MAVs, 0.7 m for 4 and 5); larger
+# teams keep 0.7 m, two MAVs 0.6 m.
+MAV_DISTANCE_M = {3: 0.6, 4: 0.7, 5: 0.7}
 
 
 def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
@@ -55,10 +58,12 @@ class TerminationLimits:
     """Early-termination thresholds (code values where known)."""
 
     min_height_m: float = 0.1
-    max_load_cable_angle_deg: float = 85.0
-    max_cable_mav_angle_deg: float = 90.0
+    # The authors' code ends an episode when the cosine of a cable's tilt from the load's z
+    # axis falls below -sqrt(2)/2 (`cable_angle_limits_payload`): 135 deg.
+    max_load_cable_angle_deg: float = 135.0
+    max_cable_mav_angle_deg: float = 90.0  # their `cable_angle_limits_drone = 0.0`
     min_cable_distance_m: float = 0.2
-    min_mav_distance_m: float = 0.6
+    min_mav_distance_m: float | None = None  # None: per-team default (MAV_DISTANCE_M)
     bounds_m: float = 5.0
     slack_tension_n: float | None = None  # None: per-team default (SLACK_TENSION_N), off for <= 3
 
@@ -182,6 +187,15 @@ class EnvConfig:
     def episode_steps(self) -> int:
         """Policy steps per episode."""
         return int(round(self.episode_s / (c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP)))
+
+    @property
+    def limits(self) -> TerminationLimits:
+        """The termination limits in force for this team (per-team defaults filled in)."""
+        n = self.team.num_mavs
+        distance = self.termination.min_mav_distance_m
+        if distance is None:
+            distance = MAV_DISTANCE_M.get(n, MAV_DISTANCE_M[3] if n < 3 else MAV_DISTANCE_M[5])
+        return dataclasses.replace(self.termination, min_mav_distance_m=distance)
 
     @property
     def slack_tension_n(self) -> float | None:

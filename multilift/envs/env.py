@@ -84,6 +84,7 @@ class MultiLiftEnv(PipelineEnv):
         )
         self._mass_range = cfg.load_mass_range_kg
         self._slack_n = cfg.slack_tension_n
+        self._limits = cfg.limits
 
     # ---- sizes -------------------------------------------------------------------------------
     @property
@@ -265,7 +266,7 @@ class MultiLiftEnv(PipelineEnv):
             body_rate_cmd=rate_cmds[-1], rotor_thrust=rotor_thrusts(rotor_speed, self.plant),
             thrust_max_n=self.mav.thrust_max_n, weights=info["reward_weights"], dt=self.dt,
         )
-        causes = termination_causes(k, tension, self.cfg.termination, self._slack_n)
+        causes = termination_causes(k, tension, self._limits, self._slack_n)
         done = jnp.any(jnp.stack(list(causes.values()))).astype(jnp.float32)
         obs, history, obs_queue = self._observe(k, goal, info["history"], info["obs_queue"], k_obs)
         obs = jax.tree_util.tree_map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), obs)

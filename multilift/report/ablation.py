@@ -13,6 +13,7 @@ from pathlib import Path
 import pandas as pd
 
 from multilift.ablation import layout
+from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.report import results
 from multilift.report.baselines import Baseline, plant_of, same_plant
@@ -89,7 +90,11 @@ def _seeds_text(group: pd.DataFrame) -> str:
     failed = int((group["state"] == layout.FAILED).sum())
     unfinished = len(group) - done - failed
     text += f", {failed} failed" if failed else ""
-    return text + (f", {unfinished} unfinished" if unfinished else "")
+    text += f", {unfinished} unfinished" if unfinished else ""
+    old = sorted({int(r) for r, state in zip(group["task_revision"], group["state"], strict=True)
+                  if state == layout.DONE and int(r) < TASK_REVISION})
+    return text + (f", old definitions (task revision {', '.join(map(str, old))})"
+                   if old else "")
 
 
 def _paper_csv(name: str, cell: str, scenarios) -> dict:
@@ -147,6 +152,7 @@ def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
 def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
     steps = group["env_steps"].dropna()
     row = {"cell": cell, "seeds": len(group),
+           "task_revisions": " ".join(map(str, sorted(set(group["task_revision"])))),
            "seeds_done": int((group["state"] == layout.DONE).sum()),
            "seeds_failed": int((group["state"] == layout.FAILED).sum()),
            "errors": "; ".join(sorted({e for e in group["error"] if e})),
@@ -284,7 +290,10 @@ def write_report(name: str, rows: pd.DataFrame, out_root: Path,
             "preset (n per number in table.csv). Held-out: median final error and survival on "
             "noise-free random goals after training, mean ± std over seeds. Baseline rows: a "
             "centralized controller on the same scenarios and perturbations, mean ± std over "
-            "its repetitions (its team size N beside its name).\n\n" + md + "\n"
+            "its repetitions (its team size N beside its name). A seeds entry marked 'old "
+            f"definitions' was trained under an earlier task revision than this code's "
+            f"({TASK_REVISION}; multilift/envs/revision.py lists the changes): it is to be "
+            "retrained, not compared with cells of the current one.\n\n" + md + "\n"
             + "".join(f"![{p.stem}]({p.name})\n" for p in figures))
     notes = out / NOTES_FILE
     if notes.is_file():  # the reading of the results, written by hand; kept across rebuilds

@@ -9,9 +9,9 @@ import dataclasses
 from pathlib import Path
 
 import pandas as pd
-from omegaconf import OmegaConf
 
 from multilift.ablation import layout
+from multilift.report import results
 
 METRICS_FILE = "metrics.csv"  # = the one multilift.eval.harness.write_results writes
 PLANT_KEYS = ("perturbations", "scenario_config")  # what must match for numbers to compare
@@ -43,11 +43,7 @@ def repetition_rows(folder: Path, scenario: str) -> pd.DataFrame:
 
 def team_size(summary: dict) -> int | None:
     """How many MAVs the evaluated team had: the `run=` folder's team, None if unknown."""
-    config = Path(str(summary.get("run"))) / layout.CONFIG_FILE
-    if not config.exists():
-        return None
-    size = OmegaConf.select(OmegaConf.load(config), "team.num_mavs")
-    return None if size is None else int(size)
+    return results.num_mavs(summary.get("run"))
 
 
 def plant_of(summary: dict) -> dict:

@@ -91,7 +91,11 @@ def training_curves(data: FigureData) -> list[Path]:
     if curves.empty:
         return []
     fig, axes = plt.subplots(1, 2, figsize=(12, 4))
-    panels = (("episode/return", "episode return"), ("episode/length", "episode length (steps)"))
+    team = results.TEAM_RETURN in curves and curves[results.TEAM_RETURN].notna().all()
+    panels = (((results.TEAM_RETURN, "episode return, summed over the N agents\n(the paper's "
+                "scale: its skrl logging sums the agents' rewards)") if team
+               else ("episode/return", "episode return (one agent's)")),
+              ("episode/length", "episode length (steps)"))
     for i, cell in enumerate(data.order):
         one = curves[curves["cell"] == cell]
         for ax, (col, ylabel) in zip(axes, panels, strict=True):
@@ -160,7 +164,7 @@ def test_reward(data: FigureData) -> list[Path]:
            yerr=stats.loc[cells, f"{m.RETURN}_std"], color=[f"C{i}" for i in range(len(cells))],
            capsize=4)
     ax.set_xticks(range(len(cells)), [f"{data.axis} {c}" for c in cells])
-    ax.set_ylabel("test-time return (random goals)")
+    ax.set_ylabel("test-time return, one agent's (random goals)")
     ax.grid(alpha=0.3, axis="y")
     return [_save(fig, data.out / "test_reward.png", data.title)]
 

@@ -6,14 +6,28 @@ Reads the files an ablation cell leaves (multilift/ablation/layout.py); never im
 from pathlib import Path
 
 import pandas as pd
+from omegaconf import OmegaConf
 
 from multilift.ablation import layout
+from multilift.envs.revision import recorded_revision
 from multilift.eval import metrics as m
 from multilift.eval.timeseries import TIMESERIES_FILE
 from multilift.report.curves import hardware_of
 
 HELD_OUT = (m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN)  # summary.json, noise-free
 CURVES = ("charts/env_steps", "episode/return", "episode/length")
+# The agents share one reward, and `episode/return` is one agent's. The authors' skrl logging
+# sums the agents' rewards, so the paper's training curves are on N times our scale.
+TEAM_RETURN = "episode/team_return"
+
+
+def num_mavs(folder) -> int | None:
+    """Team size of a run folder (its config.yaml), None where it does not say."""
+    config = Path(str(folder)) / layout.CONFIG_FILE
+    if not config.exists():
+        return None
+    size = OmegaConf.select(OmegaConf.load(config), "team.num_mavs")
+    return None if size is None else int(size)
 
 
 def scenarios_of(rows: pd.DataFrame) -> list[str]:
@@ -40,6 +54,7 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
             "state": layout.cell_state(cell, info["eval"], info["scenarios"]),
             "error": _failure_text(cell), "env_steps": summary.get("env_steps"),
             "wall_time_s": summary.get("wall_time_s"),
+            "num_mavs": num_mavs(cell), "task_revision": recorded_revision(cell),
             **{name: summary.get(name) for name in HELD_OUT},
             "hardware": tuple(hardware_of(cell).splitlines())  # one line per launch
             if (cell / layout.HARDWARE_FILE).exists() else (),
@@ -71,8 +86,14 @@ def scenario_series(rows: pd.DataFrame, scenario: str) -> pd.DataFrame:
 
 
 def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:
-    """env steps, episode return and length of every logged iteration, with cell and seed."""
-    return _concat(rows, lambda r: Path(r.folder) / "metrics.csv", CURVES)
+    """env steps, episode return and length of every logged iteration, with cell and seed;
+    TEAM_RETURN (the return summed over the team's agents) where the team size is known."""
+    curves = _concat(rows, lambda r: Path(r.folder) / "metrics.csv", CURVES)
+    if curves.empty or "episode/return" not in curves:
+        return curves
+    sizes = rows.set_index(["cell", "seed"])["num_mavs"]
+    team = pd.MultiIndex.from_frame(curves[["cell", "seed"]]).map(sizes.to_dict())
+    return curves.assign(**{TEAM_RETURN: curves["episode/return"] * team.to_numpy(float)})
 
 
 def eval_summaries(rows: pd.DataFrame, scenario: str | None = None) -> list[dict]:

@@ -6,11 +6,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from multilift.envs.config import TerminationLimits
+from multilift.envs.config import EnvConfig, TerminationLimits
 from multilift.envs.kinematics import Kinematics
 from multilift.envs.terminations import segment_distance, termination_causes
+from multilift.sim.team import TeamConfig
 
-LIMITS = TerminationLimits()
+LIMITS = EnvConfig().limits  # 3 MAVs
 
 
 def nominal() -> Kinematics:
@@ -58,8 +59,8 @@ def test_each_cause_triggers():
     assert "mav_proximity" in fired(close)
     crossed = k._replace(seg_end=k.seg_end.at[1, 0].set(k.seg_end[0, 0] + 0.05))
     assert "cable_proximity" in fired(crossed)
-    tipped = k._replace(load_rot=jnp.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]]))
-    assert "load_cable_angle" in fired(tipped)
+    upside_down = k._replace(load_rot=jnp.diag(jnp.array([1.0, -1.0, -1.0])))
+    assert "load_cable_angle" in fired(upside_down)  # 145 deg from the load's z axis
     flip = jnp.diag(jnp.array([1.0, -1.0, -1.0]))
     upside = k._replace(mav_rot=k.mav_rot.at[2].set(flip))
     assert fired(upside) == {"cable_mav_angle"}
@@ -74,3 +75,27 @@ def test_limits_are_configurable():
     strict = dataclasses.replace(LIMITS, min_mav_distance_m=2.0)
     causes = termination_causes(k, jnp.full(3, 5.0), strict, None)
     assert bool(causes["mav_proximity"])
+
+
+def _cable_tilt(k: Kinematics, deg: float) -> Kinematics:
+    """k with cable 0 tilted `deg` from the load's z axis, outward (towards +x)."""
+    u = jnp.array([np.sin(np.deg2rad(deg)), 0.0, np.cos(np.deg2rad(deg))])
+    return k._replace(seg_end=k.seg_end.at[0, 0].set(k.seg_start[0, 0] + u))
+
+
+def test_load_cable_limit_is_the_authors_135_deg():
+    """cos(tilt) < -sqrt(2)/2 in the authors' code: a cable 100 deg from the load's z axis
+    (hanging below the load's plane) is no termination, 140 deg is."""
+    assert LIMITS.max_load_cable_angle_deg == 135.0
+    assert "load_cable_angle" not in fired(_cable_tilt(nominal(), 100.0))
+    assert "load_cable_angle" in fired(_cable_tilt(nominal(), 140.0))
+
+
+@pytest.mark.parametrize(("num_mavs", "metres"), [(2, 0.6), (3, 0.6), (4, 0.7), (5, 0.7),
+                                                  (6, 0.7)])
+def test_mav_separation_limit_per_team_size(num_mavs, metres):
+    cfg = EnvConfig(team=TeamConfig(num_mavs=num_mavs))
+    assert cfg.limits.min_mav_distance_m == metres
+    given = EnvConfig(team=TeamConfig(num_mavs=num_mavs),
+                      termination=TerminationLimits(min_mav_distance_m=0.4))
+    assert given.limits.min_mav_distance_m == 0.4

@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 
 from multilift.ablation import layout
+from multilift.envs.revision import REVISION_FILE, TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.eval.timeseries import TIMESERIES_FILE, error_series
 
@@ -31,7 +32,8 @@ def scenario_series(pos_err_m: float, steps: int = 40, repetitions: int = 2,
 
 def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict | None = None,
               returns=(0.0, 1.0, 2.0), held_out: dict | None = None, hardware: str = "GPU: X",
-              error: str | None = None) -> Path:
+              error: str | None = None, num_mavs: int = 3,
+              task_revision: int | None = TASK_REVISION) -> Path:
     """One cell folder under root.
 
     Args:
@@ -39,6 +41,8 @@ def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict |
       returns: the logged episode returns (one training iteration each).
       held_out: summary.json metrics (noise-free held-out evaluation).
       error: make a failed cell (failed.json, nothing trained) with this message.
+      task_revision: the task revision it was trained under (None: no record, as cells
+        trained before revisions were recorded).
     """
     scenarios = scenarios or {}
     folder = root / f"{ablation}={cell},seed={seed}"
@@ -50,7 +54,9 @@ def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict |
         layout.write_json(folder / layout.FAILED_FILE, {
             "stage": "train", "type": "ValueError", "error": error, "traceback": ""})
         return folder
-    (folder / layout.CONFIG_FILE).write_text("seed: 0\n")
+    (folder / layout.CONFIG_FILE).write_text(f"seed: 0\nteam:\n  num_mavs: {num_mavs}\n")
+    if task_revision is not None:
+        (folder / REVISION_FILE).write_text(f"{task_revision}\n")
     (folder / "command.txt").write_text(f"python -m multilift.run +ablation={ablation}\n")
     (folder / layout.HARDWARE_FILE).write_text(hardware + "\n")
     steps = 1000 * (np.arange(len(returns)) + 1)

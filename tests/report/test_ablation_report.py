@@ -10,7 +10,9 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
+from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
+from multilift.report import results
 from multilift.report.__main__ import main as report_main
 from multilift.report.ablation import REPORTS
 from tests.report.synthetic import make_cell, make_evaluation, run
@@ -194,3 +196,30 @@ def test_a_baseline_under_other_perturbations_is_left_out(tmp_path):
     assert table.loc["baseline: same", "setpoint/eval/pos_rmse_m"] == pytest.approx(0.1)
     assert "left out on setpoint: evaluated under other perturbations" in (
         out / "table.md").read_text()
+
+
+def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path):
+    sweep = tmp_path / "sweep"
+    make_cell(sweep, "critic", "centralized", 0, {"setpoint": [run(0.1, 10)]}, held_out=HELD)
+    make_cell(sweep, "critic", "local", 0, {"setpoint": [run(0.2, 20)]}, held_out=HELD,
+              task_revision=None)  # trained before revisions were recorded: revision 1
+    report_main([str(sweep), "--out", str(tmp_path / "reports")])
+    out = tmp_path / "reports" / "critic"
+    rows = {line.split("|")[1].strip(): line for line in (out / "table.md").read_text()
+            .splitlines() if line.startswith("| ") and not line.startswith("| critic")}
+    assert "old definitions (task revision 1)" in rows["local"]
+    assert "old definitions" not in rows["centralized"]
+    table = pd.read_csv(out / "table.csv").set_index("cell")
+    assert str(table.loc["local", "task_revisions"]) == "1"
+    assert str(table.loc["centralized", "task_revisions"]) == str(TASK_REVISION)
+
+
+def test_training_curves_carry_the_return_summed_over_the_team(tmp_path):
+    sweep = tmp_path / "sweep"
+    make_cell(sweep, "team_size", "4", 0, returns=(1.0, 2.0), num_mavs=4)
+    make_cell(sweep, "team_size", "3", 0, returns=(1.0, 2.0), num_mavs=3)
+    rows = results.cell_rows(sorted(sweep.iterdir()))
+    curves = results.learning_curves(rows).set_index(["cell", "charts/env_steps"])
+    assert curves.loc[("4", 2000), results.TEAM_RETURN] == pytest.approx(8.0)
+    assert curves.loc[("3", 1000), results.TEAM_RETURN] == pytest.approx(3.0)
+    assert curves.loc[("3", 1000), "episode/return"] == pytest.approx(1.0)
