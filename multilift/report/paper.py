@@ -39,7 +39,7 @@ PAPER: dict[str, dict[str, tuple[PaperResult, ...]]] = {
     },
     "observation": {
         "full": (PaperResult("heterogeneous", 0.42, 30.08),
-                 PaperResult("failure", 1.50, 73.37, "crashes")),
+                 PaperResult("failure", 1.50, 73.37, "oscillates; hanging MAV hits ground")),
         "partial": (PaperResult("heterogeneous", 0.28, 8.88),
                     PaperResult("failure", 0.67, 50.31, "survives"),
                     PaperResult("figure_eight", 0.82, 18.22),
