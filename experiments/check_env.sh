@@ -1,4 +1,4 @@
-# Sourced by the device scripts: refuse a bad environment setting before anything starts,
+# Sourced by the recipes: refuse a bad environment setting before anything starts,
 # naming the variable and what it allows.
 #   require_int NAME...    positive integers
 #   require_bool NAME...   true or false

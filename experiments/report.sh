@@ -6,7 +6,7 @@
 # - reports/scenarios_gazebo_like*.md: each policy's gazebo_like scenarios beside the baselines;
 # - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
 #   files of the sweep cells (copied there when the report was first built from the sweep folder,
-#   see experiments/ablations_gpu.sh), with a row per committed baseline (reports/baselines/,
+#   see experiments/ablations.sh), with a row per committed baseline (reports/baselines/,
 #   N = 3) on each table's scenarios, and notes.md (the reading, by hand) at the end of table.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,5 +1,5 @@
-"""The device scripts refuse a bad setting, by name, before they start anything, and their
-dry runs show each session command's sweeps with settings that compose and validate."""
+"""The recipes of experiments/ refuse a bad setting by name before they start anything, and
+their dry runs print command lines whose overrides compose and validate."""
 
 import os
 import subprocess
@@ -7,98 +7,126 @@ from pathlib import Path
 
 import pytest
 
+from multilift.eval.__main__ import configure as configure_eval
 from multilift.run import configure
-from tests.ablation.test_config import compose_config, swept
+from tests.ablation.test_config import ABLATIONS, compose_config, swept
 
 REPO = Path(__file__).resolve().parents[1]
+POLICY = "reports/policies/paper_accbr_partial_h3"
+
+
+def _recipe(script: str, env: dict, check: bool = True) -> subprocess.CompletedProcess:
+    proc = subprocess.run(["bash", f"experiments/{script}"], cwd=REPO, capture_output=True,
+                          text=True, timeout=60, env={**os.environ, **env})
+    if check:
+        assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def _dry_run(script: str, **env: str) -> list[list[str]]:
+    """The command lines a recipe would run, split into words (DRY_RUN=true: nothing runs)."""
+    proc = _recipe(script, {"DRY_RUN": "true", **env})
+    return [line.split() for line in proc.stdout.splitlines()]
+
+
+def _overrides(words: list[str], module: str) -> list[str]:
+    """The overrides after `python3 -m <module>`."""
+    at = words.index(module)
+    assert words[at - 2:at] == ["python3", "-m"]
+    return words[at + 1:]
 
 
 @pytest.mark.parametrize("script, env, message", [
-    ("ablations_gpu.sh", {"MAX_JOBS": "three"}, "MAX_JOBS=three must be a positive integer"),
-    ("ablations_gpu.sh", {"SEEDS": "0"}, "SEEDS=0 must be a positive integer"),
-    ("ablations_gpu.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
-    ("ablations_gpu.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
-    ("ablations_gpu.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
-    ("ablations_gpu.sh", {"ABLATIONS": "critic teamsize"},
+    ("ablations.sh", {"MAX_JOBS": "three"}, "MAX_JOBS=three must be a positive integer"),
+    ("ablations.sh", {"SEEDS": "0"}, "SEEDS=0 must be a positive integer"),
+    ("ablations.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
+    ("ablations.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
+    ("ablations.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
+    ("ablations.sh", {"ABLATIONS": "critic teamsize"},
      "ABLATIONS: 'teamsize' is not one of: action_space critic history observation team_size"),
-    ("ablations_gpu.sh", {"EXTRA_teamsize": "train.microbatches=2"},
+    ("ablations.sh", {"EXTRA_teamsize": "train.microbatches=2"},
      "EXTRA_teamsize names an ablation: 'teamsize' is not one of: action_space critic"),
-    ("tune_gpu.sh", {"TUNE_LIMIT_S": "9m"}, "TUNE_LIMIT_S=9m must be a positive integer"),
-    ("gpu_session9.sh resume", {"LIMIT_S": "9m", "DRY_RUN": "true"},
-     "LIMIT_S=9m must be a positive integer"),
-    ("gpu_session7.sh first", {"LIMIT_S": "abc", "DRY_RUN": "true"},
-     "LIMIT_S=abc must be a positive integer"),
+    ("tune.sh", {"TUNE_LIMIT_S": "9m"}, "TUNE_LIMIT_S=9m must be a positive integer"),
+    ("tune.sh", {"DRY_RUN": "1"}, "DRY_RUN=1 must be true or false"),
+    ("paper.sh", {"BUDGET": "1e9"}, "BUDGET=1e9 must be a positive integer"),
+    ("eval_gazebo_like.sh", {"CONTROLLERS": "policy mpc"},
+     "CONTROLLERS: 'mpc' is not one of: policy geometric nmpc"),
+    ("eval_gazebo_like.sh", {"SCENARIOS": "hover figure8"}, "SCENARIOS: 'figure8' is not one"),
+    ("eval_gazebo_like.sh", {"CORE": "one"}, "CORE=one must be a core number"),
 ])
 def test_bad_settings_fail_before_anything_runs(script, env, message, tmp_path):
     out = tmp_path / "out"
-    proc = subprocess.run(["bash", *f"experiments/{script}".split()], cwd=REPO,
-                          capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "OUT": str(out), **env})
+    proc = _recipe(script, {"OUT": str(out), **env}, check=False)
     assert proc.returncode == 2
     assert message in proc.stderr
     assert not out.exists()  # nothing started: no output folder, no hardware probe
 
 
-@pytest.mark.parametrize("script, usage", [("gpu_session5.sh", "sweeps|shared|team"),
-                                           ("gpu_session9.sh", "first|resume|finish|next")])
-def test_session_script_names_its_commands_on_a_bad_one(script, usage):
-    proc = subprocess.run(["bash", f"experiments/{script}", "all"], cwd=REPO,
-                          capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 2
-    assert usage in proc.stderr
+def test_ablation_settings_reach_only_their_own_sweep():
+    before = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()
+    sweeps = {_overrides(w, "multilift.run")[0]: _overrides(w, "multilift.run")[1:]
+              for w in _dry_run("ablations.sh", SEEDS_team_size="1", BUDGET="1024",
+                                EXTRA_team_size="train.microbatches=2",
+                                ABLATIONS="team_size critic")}
+    assert list(sweeps) == ["+ablation=team_size", "+ablation=critic"]
+    team, critic = sweeps["+ablation=team_size"], sweeps["+ablation=critic"]
+    assert "ablation.seeds=1" in team and "train.microbatches=2" in team
+    assert "ablation.seeds=2" in critic and "train.microbatches=2" not in critic
+    assert all("ablation.budget_env_steps=1024" in s for s in (team, critic))
+    assert "hydra.sweep.dir=runs/ablations/critic" in critic
+    after = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()
+    assert after == before  # a dry run starts nothing
 
 
-def _dry_run(command: str, script: str = "gpu_session7.sh") -> dict[str, list[str]]:
-    """{ablation: its other overrides} of a session command's sweeps, from DRY_RUN=true
-    (nothing runs)."""
-    proc = subprocess.run(["bash", f"experiments/{script}", command], cwd=REPO,
-                          capture_output=True, text=True, timeout=60,
-                          env={**os.environ, "DRY_RUN": "true"})
-    assert proc.returncode == 0, proc.stderr
-    sweeps = {}
-    for line in proc.stdout.splitlines():
-        head, overrides = line.split(" -m multilift.run ")
-        assert head == "python3"
-        ablation, *args = overrides.split()
-        sweeps[ablation.removeprefix("+ablation=")] = args
-    return sweeps
+@pytest.mark.parametrize("ablation", ABLATIONS)
+def test_every_ablation_cell_of_the_published_command_composes_and_validates(ablation,
+                                                                             tmp_path):
+    (words,) = _dry_run("ablations.sh", ABLATIONS=ablation, RETRY="true",
+                        EXTRA_team_size="train.microbatches=2")
+    kept = [a for a in _overrides(words, "multilift.run") if not a.startswith("hydra.")]
+    axis, values = swept(ablation, *kept[1:])
+    for value in values:  # configure refuses a bad key or value by name
+        configure(compose_config([*kept, f"{axis}={value}"]), tmp_path)
 
 
-def _tree(folder: Path) -> set[Path]:
-    return set(folder.rglob("*")) if folder.exists() else set()
+def test_tune_study_command_composes_with_its_sweeper(tmp_path):
+    (words,) = _dry_run("tune.sh", N_TRIALS="3", TUNE_SWEEP_S="100")
+    args = _overrides(words, "multilift.run")
+    assert args[0] == "-m"
+    cfg = compose_config(args[1:], hydra_config=True)
+    assert cfg.hydra.sweeper.n_trials == 3 and cfg.hydra.sweeper.timeout_s == 100
+    configure(compose_config([a for a in args[1:] if not a.startswith("hydra.")]), tmp_path)
 
 
-def test_session_commands_send_each_setting_to_its_own_sweep():
-    before = _tree(REPO / "runs")  # `make run` may have written runs/ already
-    first = _dry_run("first")
-    assert list(first) == ["team_size", "critic", "observation"]
-    assert "ablation.seeds=1" in first["team_size"] and "train.microbatches=2" in first["team_size"]
-    for other in ("critic", "observation"):
-        assert "ablation.seeds=2" in first[other] and "train.microbatches=2" not in first[other]
-    six = _dry_run("six")
-    assert list(six) == ["team_size"] and "ablation.seeds=1" in six["team_size"]
-    assert "train.microbatches=2" not in six["team_size"]
-    assert list(_dry_run("second")) == ["history", "observation", "action_space"]
-    assert _dry_run("first", "gpu_session9.sh") == first  # session 9 ran session 7's first
-    assert list(_dry_run("resume", "gpu_session9.sh")) == ["critic", "observation", "history"]
-    assert list(_dry_run("finish", "gpu_session9.sh")) == ["history", "observation"]
-    upcoming = _dry_run("next", "gpu_session9.sh")
-    assert list(upcoming) == ["history", "action_space", "team_size"]
-    assert all("ablation.seeds=2" in args for args in upcoming.values())
-    assert "train.microbatches=2" in upcoming["team_size"]
-    assert "train.microbatches=2" not in upcoming["action_space"]
-    assert _tree(REPO / "runs") == before  # a dry run starts nothing
+def test_paper_recipe_starts_then_resumes_and_refuses_changes_to_a_resumed_run(tmp_path):
+    run = tmp_path / "paper"
+    (new,) = _dry_run("paper.sh", RUN=str(run), EXTRA="train.advantage_filter=0")
+    args = _overrides(new, "multilift.run")
+    assert f"hydra.run.dir={run}" in args and "train.advantage_filter=0" in args
+    cfg, _, _, train_cfg = configure(
+        compose_config([a for a in args if not a.startswith("hydra.")]), tmp_path)
+    assert train_cfg.total_env_steps == 157286400 and train_cfg.network_dtype == "bfloat16"
+    assert cfg.evaluation.every == 50
+    (run / "checkpoints").mkdir(parents=True)
+    (resumed,) = _dry_run("paper.sh", RUN=str(run), BUDGET="262144000")
+    assert _overrides(resumed, "multilift.run") == [f"resume={run}",
+                                                    "train.total_env_steps=262144000"]
+    proc = _recipe("paper.sh", {"RUN": str(run), "EXTRA": "seed=1", "DRY_RUN": "true"},
+                   check=False)
+    assert proc.returncode == 2 and "EXTRA=seed=1 cannot change a resumed run" in proc.stderr
 
 
-SESSION_COMMANDS = [("gpu_session7.sh", c) for c in ("first", "team", "six", "second")] + [
-    ("gpu_session9.sh", c) for c in ("resume", "finish", "next")]
-
-
-@pytest.mark.parametrize("script, command", SESSION_COMMANDS)
-def test_session_command_lines_compose_and_validate_for_every_cell(script, command, tmp_path):
-    for ablation, args in _dry_run(command, script).items():
-        kept = [a for a in args if not a.startswith("hydra.")]
-        axis, values = swept(ablation, *kept)
-        for value in values:  # configure refuses a bad key or value by name
-            cell = compose_config([f"+ablation={ablation}", *kept, f"{axis}={value}"])
-            configure(cell, tmp_path)
+def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_path):
+    scored = tmp_path / "eval" / "gazebo_like" / "hover"
+    scored.mkdir(parents=True)
+    (scored / "summary.json").write_text("{}")
+    lines = _dry_run("eval_gazebo_like.sh", RUN=str(tmp_path), CONTROLLERS="policy",
+                     SCENARIOS="hover setpoint")
+    assert [w[4] for w in lines] == ["scenario=setpoint"]  # hover has its summary
+    forced = _dry_run("eval_gazebo_like.sh", FORCE="true", SCENARIOS="hover")
+    assert [w[0] for w in forced] == ["python3", "python3", "taskset"]
+    for words in forced:  # each controller's overrides, on the committed headline policy
+        args = _overrides(words, "multilift.eval")
+        assert f"run={POLICY}" in args and "eval=gazebo_like" in args
+        configure_eval(args)
+    assert "repetitions=1" in forced[2]  # the NMPC's hover: one repetition

@@ -1,47 +1,28 @@
 #!/usr/bin/env bash
-# The five ablations on one GPU (H100 / H200) in commands of at most ~10 minutes. Every cell
-# trains the paper's MAPPO table (train=paper: 4096 envs x 128 rollout steps, [1024, 512, 256,
-# 128] ELU) for BUDGET env steps with SEEDS seeds, then is scored under eval=gazebo_like on the
-# paper's scenarios for that ablation, 10 repetitions each (conf/ablation/*.yaml).
-#
-# Budget per cell (stated): BUDGET=26214400 env steps = 50 iterations (the paper: 1e9), SEEDS=2.
-# Time per cell on an H200 (3 MAVs, from reports/benchmarks.md: ~0.6 M env steps/s while
-# training, ~40 s of compilation): ~45 s training + ~1-2 min compiling and evaluating; 6 MAVs
-# train ~3x slower. 18 cells x 2 seeds = 36 cell runs: ~1.5 h of device time, ~10 commands.
-# SEEDS=1 halves it; SEEDS_<ablation>=k overrides it for one ablation (SEEDS=2 SEEDS_team_size=1);
-# ABLATIONS="action_space critic" runs a subset; EXTRA="key=value ..." adds
-# overrides to every sweep (e.g. EXTRA="train=tiny ..." for a dry run on a CPU), and
-# EXTRA_<ablation>="key=value ..." to one of them (EXTRA_team_size="train.microbatches=2").
+# The five ablations (reports/<ablation>/): every cell trains train=paper for BUDGET env steps
+# (default 26,214,400 = 50 iterations; the paper: 1e9) at SEEDS seeds, then is scored under
+# eval=gazebo_like on its ablation's scenarios (conf/ablation/*.yaml). One GPU, commands of at
+# most ~10 minutes; the published cells ran as
+#   SEEDS=2 RETRY=true PARALLEL=true EXTRA_team_size="train.microbatches=2" bash experiments/ablations.sh
+# (reports/provenance.md lists each session's command).
 #
 # Resumable: rerun the same command until it prints no "interrupted"/"new" cell. Finished cells
-# are skipped, the interrupted one resumes from its last checkpoint (every 5 iterations), failed
-# ones are skipped (RETRY=true retries them). Sweep folders live in runs/ablations/<ablation>
-# (kept while the device machine stays warm); on a fresh machine they are seeded from the
-# committed reports/<ablation>/cells/, so only unfinished cells start again.
+# are skipped, an interrupted one resumes from its last checkpoint (every 5 iterations), failed
+# ones are skipped unless RETRY=true. Sweeps live in runs/ablations/<ablation>; on a fresh
+# machine they are seeded from the committed reports/<ablation>/cells/.
 #
-# PARALLEL=true runs the ablations as concurrent processes on the one GPU (no preallocation,
-# one log per ablation in runs/ablations/<ablation>.log): their compilations and evaluations
-# (host CPU) overlap the others' training (GPU), which is most of a small-budget cell's time.
-# At most MAX_JOBS (default 3) run at once: in session 3, six processes at 4,096 envs ran out of
-# the H100's 80 GB (one cell needs ~10-12 GiB at its peak), and each trained at 110-170 k env
-# steps/s (three: ~290 k/s each), so more processes buy no throughput. In session 4, four sweeps
-# beside the reward-weight study (five processes) ran out of memory again: 4 and 5 MAVs ask for
-# single blocks of 13.6 and 17.5 GiB. MAX_JOBS counts only these sweeps, so leave room for
-# anything else on the GPU, and give team_size at most one neighbour.
-# EXTRA="train.microbatches=2" halves a cell's training temporaries (the same update to
-# rounding; reports/benchmarks.md, "Training memory"); it names no cell, so finished cells are
-# still skipped. Its GPU speed cost is not measured yet.
-#
-# A command can be killed at its limit (the call's timeout, or the session's device time running
-# out): while the sweeps run, the report of what has finished so far is rebuilt into
-# $OUT/ablations.tar every SNAPSHOT_S seconds (default 60) when a run or an evaluation finished
-# since the last one (written whole, then renamed), so a killed command still returns every cell
-# it finished. A machine taken back for other work returns nothing (twice in session 8): keep
-# each command short enough that losing one costs little.
-#
-# Usage on the device host, from the repo root (after the wheel install line):
-#   bash experiments/ablations_gpu.sh   # results: $OUT/ablations.tar of reports/<ablation>/ (commit)
-# DRY_RUN=true prints each sweep's command line and runs nothing (check a command file on a CPU).
+# Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
+# SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
+# EXTRA="train=tiny" on a CPU), LIMIT_S (default 540: the sweeps stop themselves, leaving the
+# report time inside a 10-minute command). A misspelt setting is refused by name.
+# PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
+# (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
+# 17.5 GiB, and more than three processes buy no throughput: reports/provenance.md, sessions 3
+# and 4). EXTRA_team_size="train.microbatches=2" halves a cell's training temporaries (the same
+# update to rounding; reports/benchmarks.md, "Training memory").
+# With OUT set, the report of what has finished is rebuilt into $OUT/ablations.tar every
+# SNAPSHOT_S s (default 60) when a run or evaluation finished, so a killed command still returns
+# every cell it finished. DRY_RUN=true prints each sweep's command line and runs nothing.
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-runs/jax_cache}
@@ -85,7 +66,7 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
   sweep_command "$ablation"
   mkdir -p "$dir"
   if [ -d "reports/$ablation/cells" ]; then cp -rn "reports/$ablation/cells/." "$dir/"; fi
-  if [ "$left" -le 60 ]; then echo "[ablations_gpu] time is up before $ablation"; return; fi
+  if [ "$left" -le 60 ]; then echo "[ablations] time is up before $ablation"; return; fi
   timeout --signal=INT --kill-after=30 "$left" "${cmd[@]}" 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
 }
