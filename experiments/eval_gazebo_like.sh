@@ -7,12 +7,13 @@
 #   geometric  3 repetitions  -> reports/baselines/geometric/gazebo_like/
 #   nmpc       3 repetitions (hover 1) -> reports/baselines/nmpc/gazebo_like/; IPOPT runs on the
 #              host (~0.05-0.3 s a 10 ms step on 2 cores), pinned to core CORE (1), niced
-# Resumable: a scenario whose summary.json exists is skipped (FORCE=true scores it again).
-# Settings: CONTROLLERS ("policy geometric nmpc"), SCENARIOS (all seven), RUN (the policy
-# folder), FORCE, CORE, DRY_RUN=true (print the command lines, run nothing). On a CPU.
+# Resumable: a scenario whose summary.json exists is skipped; FORCE=true scores it again (after
+# a change of the task or of the crash definition, docs/metrics.md). Settings: CONTROLLERS
+# ("policy geometric nmpc"), SCENARIOS (every conf/scenario/*.yaml), RUN (the policy folder),
+# FORCE, CORE, DRY_RUN=true (print the command lines, run nothing). On a CPU.
 set -euo pipefail
 RUN=${RUN:-reports/policies/paper_accbr_partial_h3}
-ALL="setpoint hover random_goals load_mismatch failure heterogeneous figure_eight"
+ALL=$(for f in "$(dirname "$0")"/../conf/scenario/*.yaml; do basename "$f" .yaml; done)
 CONTROLLERS=${CONTROLLERS:-"policy geometric nmpc"} SCENARIOS=${SCENARIOS:-$ALL}
 FORCE=${FORCE:-false} CORE=${CORE:-1} DRY_RUN=${DRY_RUN:-false}
 source "$(dirname "$0")/check_env.sh"
