@@ -19,7 +19,13 @@ from omegaconf import DictConfig, OmegaConf
 
 from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains, NmpcConfig
-from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
+from multilift.envs.config import (
+    EVAL_TERMINATIONS,
+    Perturbations,
+    RewardWeights,
+    SamplingRanges,
+    TerminationLimits,
+)
 from multilift.sim.team import TeamConfig
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.tune import register_sweeper_plugin
@@ -42,7 +48,7 @@ def register_schemas() -> None:
     cs.store(group="sampling", name="default", node=_defaults(SamplingRanges()))
     pert = {k: v for k, v in _defaults(Perturbations()).items()
             if k not in ("failed_mav", "failure_time_s")}  # scenarios own the failure
-    cs.store(group="eval", name="base", node=pert)
+    cs.store(group="eval", name="base", node={**pert, "terminations": EVAL_TERMINATIONS})
     cs.store(group="controller", name="geometric_base",
              node={"name": "geometric", **_defaults(GeometricGains())})
     cs.store(group="ablation", name="base", node=ablation_base_node(), package="_global_")

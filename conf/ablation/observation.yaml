@@ -10,7 +10,7 @@ defaults:
 ablation:
   name: observation
   cell: ${observation.name}
-  scenarios: [setpoint, heterogeneous, failure, figure_eight]
+  scenarios: [setpoint, heterogeneous, failure, failure_commands, figure_eight]
 
 hydra:
   sweeper:

@@ -1,8 +1,13 @@
-# MAV 0 loses power at 5 s and hangs from its cable; at 10 s the goal yaws -180 deg, drops 0.5 m
-# and moves 1 m along y.
+# In-flight failure, no command after it (paper appendix): MAV 0, one of the two attached at
+# x = +0.26 m of the hardware basket, loses power at 5 s and hangs below the load; the goal stays
+# the start. The failed MAV is in no crash check and lands on a floor it alone collides with
+# (team.floor_contact_mav, set by the harness); its ground contacts are counted.
 name: failure
 duration_s: 25.0
-reference: failure
+reference: hover
 fixed_start: true
+start_height_m: 2.0   # the hanging MAV (about 1 m below the load) clears the floor
 failed_mav: 0
 failure_time_s: 5.0
+team:
+  layout: hardware

@@ -7,3 +7,5 @@ fixed_start: true
 model_based_mav: 0
 out_time_s: 5.0
 in_time_s: 12.0
+team:
+  layout: hardware   # the paper's 3-MAV basket (other team sizes keep theirs)

@@ -8,6 +8,7 @@ reference: setpoint
 fixed_start: true
 load_mass_scale: 1.154   # total (box + items) / trained; the box itself stays 1.40 kg
 team:
+  layout: hardware   # the paper's 3-MAV basket (other team sizes keep theirs)
   loose_items: 4
   loose_item_mass_kg: 0.054
   loose_item_travel_m: 0.1

@@ -3,3 +3,5 @@ name: setpoint
 duration_s: 20.0
 reference: setpoint
 fixed_start: true
+team:
+  layout: hardware   # the paper's 3-MAV basket (other team sizes keep theirs)

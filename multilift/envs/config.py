@@ -10,6 +10,8 @@ from multilift.sim.team import TeamConfig
 ACTION_SPACE_NAMES = ("accbr", "acc", "ctbr", "vel")
 OBSERVATION_NAMES = ("full", "augmented", "partial")
 CRITIC_NAMES = ("centralized", "local")
+TERMINATION_NAMES = ("training", "physical")  # envs/terminations.py TERMINATION_SETS
+EVAL_TERMINATIONS = "physical"  # default of `eval.terminations`: a scenario ends on a crash only
 REWARD_TERMS = ("pos", "ori", "down", "act", "br", "thrust")
 
 # Slack-cable termination threshold per team size (code: 2.0 N for 4 MAVs, 1.6 N for 5). Both
@@ -159,6 +161,8 @@ class EnvConfig:
     critic: str = "centralized"
     reward: RewardWeights = RewardWeights()
     termination: TerminationLimits = TerminationLimits()
+    # What ends an episode: "training" (the limits above) or "physical" (an evaluation crash).
+    terminations: str = "training"
     sampling: SamplingRanges = SamplingRanges()
     episode_s: float = c.EPISODE_DURATION_S
     action_scales: dict = dataclasses.field(default_factory=dict)  # adapter scale overrides
@@ -168,6 +172,7 @@ class EnvConfig:
         _choice("action_space", self.action_space, ACTION_SPACE_NAMES)
         _choice("observation", self.observation, OBSERVATION_NAMES)
         _choice("critic", self.critic, CRITIC_NAMES)
+        _choice("terminations", self.terminations, TERMINATION_NAMES)
         if not isinstance(self.history, int) or self.history < 1:
             raise ValueError(f"history={self.history!r} must be an integer >= 1")
         if not -1 <= self.perturbations.failed_mav < self.team.num_mavs:

@@ -45,7 +45,7 @@ from multilift.envs.perturbations import (
 )
 from multilift.envs.rewards import reward_terms, weight_vector
 from multilift.envs.sampling import sample_goal, sample_spawn
-from multilift.envs.terminations import TERMINATION_CAUSES, termination_causes
+from multilift.envs.terminations import make_terminations
 from multilift.sim.physics import build_team_model, mav_wrench_xfrc, spawn_qpos
 from multilift.sim.statics import hover_mav_forces_n
 
@@ -83,7 +83,7 @@ class MultiLiftEnv(PipelineEnv):
             dtype=jnp.float32,
         )
         self._mass_range = cfg.load_mass_range_kg
-        self._slack_n = cfg.slack_tension_n
+        self._terminations, self.termination_causes = make_terminations(cfg)
 
     # ---- sizes -------------------------------------------------------------------------------
     @property
@@ -193,7 +193,7 @@ class MultiLiftEnv(PipelineEnv):
             **{k: jnp.asarray(v) for k, v in self.task_data.items()},
         }
         metrics = {f"reward/{t}": jnp.zeros(()) for t in REWARD_TERMS}
-        metrics.update({f"termination/{t}": jnp.zeros(()) for t in TERMINATION_CAUSES})
+        metrics.update({f"termination/{t}": jnp.zeros(()) for t in self.termination_causes})
         return State(data, obs, jnp.zeros(()), jnp.zeros(()), metrics, info)
 
     def _external_forces(self, k: Kinematics, thrust_axis, thrust, wind):
@@ -204,6 +204,11 @@ class MultiLiftEnv(PipelineEnv):
         load = load + downwash_force(k.mav_pos, thrust_axis, thrust, k.load_pos, p)
         return mav, load
 
+    def _powered(self, time_s) -> jax.Array:
+        """[N] bool: which MAVs have power at time_s (a failed MAV loses it at failure_time_s)."""
+        return ((jnp.arange(self.num_agents) != self.pert.failed_mav)
+                | (time_s < self.pert.failure_time_s))
+
     def _substep(self, sys, wind, carry, action):
         data, rotor_speed, ctrl, prev_vel, prev_thrust, cmd_queue, key, time_s = carry
         key, k_meas = jax.random.split(key)
@@ -212,8 +217,7 @@ class MultiLiftEnv(PipelineEnv):
         cmd_queue, applied = delay(cmd_queue, action)
         cmd, ctrl = self.adapter.command(applied, meas, ctrl)
         # A failed MAV has lost power: its rotors stop and it hangs from its cable.
-        alive = jnp.arange(self.num_agents) != self.pert.failed_mav
-        powered = (alive | (time_s < self.pert.failure_time_s)).astype(rotor_speed.dtype)
+        powered = self._powered(time_s).astype(rotor_speed.dtype)
         rotor_speed = rotor_speed_step(rotor_speed, cmd.speed_cmd, self.plant) * powered[:, None]
         thrust, torque_body = body_wrench(rotor_speed, self.plant)
         axis = k.mav_rot[:, :, 2]
@@ -265,7 +269,7 @@ class MultiLiftEnv(PipelineEnv):
             body_rate_cmd=rate_cmds[-1], rotor_thrust=rotor_thrusts(rotor_speed, self.plant),
             thrust_max_n=self.mav.thrust_max_n, weights=info["reward_weights"], dt=self.dt,
         )
-        causes = termination_causes(k, tension, self.cfg.termination, self._slack_n)
+        causes = self._terminations(k, tension, self._powered(time_s))
         done = jnp.any(jnp.stack(list(causes.values()))).astype(jnp.float32)
         obs, history, obs_queue = self._observe(k, goal, info["history"], info["obs_queue"], k_obs)
         obs = jax.tree_util.tree_map(lambda x: jnp.where(jnp.isfinite(x), x, 0.0), obs)

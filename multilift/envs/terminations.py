@@ -1,10 +1,23 @@
-"""Early-termination conditions (DESIGN.md), each a named boolean so causes can be logged."""
+"""What ends an episode, each cause a named boolean so it can be logged.
+
+Two definitions, picked at env construction by `EnvConfig.terminations` (TERMINATION_SETS):
+- "training": the early terminations that shape learning (cable angles, slack, proximity,
+  a 0.1 m ground margin, bounds);
+- "physical": an evaluation crash, as a real flight ends: the load or a powered MAV touches the
+  ground plane, two MAVs touch, a MAV touches another MAV's cable or the load, or the state is
+  not finite. Bodies keep their size: the load is its box, a MAV a sphere of its rotor-tip
+  radius. A MAV that has lost power (the failure scenario) is part of no check.
+"""
+
+from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
-from multilift.envs.config import TerminationLimits
+from multilift.envs.config import EnvConfig, TerminationLimits
 from multilift.envs.kinematics import Kinematics
+from multilift.sim.mjcf import MAV_TIP_RADIUS_M
 from multilift.sim.rotations import vector_angle
 
 TERMINATION_CAUSES = (
@@ -17,6 +30,7 @@ TERMINATION_CAUSES = (
     "slack",
     "nan",
 )
+CRASH_CAUSES = ("load_ground", "mav_ground", "mav_collision", "mav_cable", "mav_load", "nan")
 
 
 def segment_distance(p1, q1, p2, q2):
@@ -78,3 +92,75 @@ def termination_causes(
         "slack": slack,
         "nan": ~finite,
     }
+
+
+def point_segment_distance(x, p, q):
+    """Distance from points x [..., 3] to segments [p, q] ([..., 3] each, broadcast)."""
+    d = q - p
+    t = jnp.clip(jnp.sum((x - p) * d, -1) / jnp.maximum(jnp.sum(d * d, -1), 1e-12), 0.0, 1.0)
+    return jnp.linalg.norm(x - (p + d * t[..., None]), axis=-1)
+
+
+def load_lowest_z(load_pos, load_rot, half_size_m) -> jax.Array:
+    """Height of the load box's lowest corner; load_pos [3], load_rot [3, 3], half_size_m [3]."""
+    return load_pos[2] - jnp.sum(jnp.abs(load_rot[2]) * jnp.asarray(half_size_m))
+
+
+def crash_causes(k: Kinematics, powered, load_half_size_m, tip_radius_m: float = MAV_TIP_RADIUS_M
+                 ) -> dict[str, jax.Array]:
+    """Boolean per physical crash cause, in CRASH_CAUSES order.
+
+    Args:
+      k: the team's kinematics (N MAVs, S segments per cable);
+      powered: [N] bool, False for a MAV that has lost power (in no check, as body or cable);
+      load_half_size_m: [3] the load box; tip_radius_m: a MAV's rotor-tip radius (m).
+    """
+    n = k.mav_pos.shape[0]
+    finite = (jnp.all(jnp.isfinite(k.load_pos)) & jnp.all(jnp.isfinite(k.mav_pos))
+              & jnp.all(jnp.isfinite(k.mav_rot)) & jnp.all(jnp.isfinite(k.load_rot)))
+    pair = powered[:, None] & powered[None] & ~jnp.eye(n, dtype=bool)
+    centre_dist = jnp.linalg.norm(k.mav_pos[:, None] - k.mav_pos[None], axis=-1)
+    # [N (MAV), N (cable), S]: MAV i against every segment of cable j.
+    to_cable = point_segment_distance(k.mav_pos[:, None, None], k.seg_start[None], k.seg_end[None])
+    near_cable = jnp.any(to_cable < tip_radius_m, -1) & pair
+    local = (k.mav_pos - k.load_pos) @ k.load_rot  # [N, 3] in the load frame
+    in_load = jnp.all(jnp.abs(local) < jnp.asarray(load_half_size_m) + tip_radius_m, -1)
+    return {
+        "load_ground": load_lowest_z(k.load_pos, k.load_rot, load_half_size_m) < 0.0,
+        "mav_ground": jnp.any(powered & (k.mav_pos[:, 2] < tip_radius_m)),
+        "mav_collision": jnp.any(pair & (centre_dist < 2.0 * tip_radius_m)),
+        "mav_cable": jnp.any(near_cable),
+        "mav_load": jnp.any(powered & in_load),
+        "nan": ~finite,
+    }
+
+
+# (k, tensions_n [N], powered [N] bool) -> {cause: bool}, and the cause names, for a config.
+Terminations = tuple[Callable[..., dict[str, jax.Array]], tuple[str, ...]]
+
+
+def _training(cfg: EnvConfig) -> Terminations:
+    def causes(k, tensions_n, powered):
+        return termination_causes(k, tensions_n, cfg.termination, cfg.slack_tension_n)
+
+    return causes, TERMINATION_CAUSES
+
+
+def _physical(cfg: EnvConfig) -> Terminations:
+    half = np.asarray(cfg.team.load_half_size_m, np.float32)
+
+    def causes(k, tensions_n, powered):
+        return crash_causes(k, powered, half)
+
+    return causes, CRASH_CAUSES
+
+
+TERMINATION_SETS: dict[str, Callable[[EnvConfig], Terminations]] = {
+    "training": _training,
+    "physical": _physical,
+}
+
+
+def make_terminations(cfg: EnvConfig) -> Terminations:
+    """The termination function and cause names that `cfg.terminations` selects."""
+    return TERMINATION_SETS[cfg.terminations](cfg)

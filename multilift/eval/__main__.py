@@ -33,9 +33,9 @@ def configure(overrides: list[str]):
 
     Raises ValueError naming a bad key."""
     from multilift.envs import env_config
-    from multilift.envs.config import Perturbations
+    from multilift.envs.config import TERMINATION_NAMES, Perturbations
     from multilift.eval.controllers import make_controller
-    from multilift.eval.harness import Scenario, scenario_env_config
+    from multilift.eval.harness import Scenario, scenario_env_config, scenario_nominal_config
     from multilift.run import env_config_from
 
     cfg = _compose(overrides)
@@ -61,8 +61,14 @@ def configure(overrides: list[str]):
     scenario = Scenario(**sc)
     pert = OmegaConf.to_container(cfg.eval, resolve=True)
     pert["wind_mean_m_s"] = tuple(pert["wind_mean_m_s"])
+    terminations = pert.pop("terminations")
+    if terminations not in TERMINATION_NAMES:
+        raise ValueError(f"eval.terminations={terminations!r} is not one of "
+                         f"{list(TERMINATION_NAMES)}")
     base = env_config_from(OmegaConf.load(folder / "config.yaml")) if folder else env_config()
-    env_cfg = scenario_env_config(controller.observe(base), scenario, Perturbations(**pert))
+    base = scenario_nominal_config(base, scenario)
+    env_cfg = scenario_env_config(controller.observe(base), scenario, Perturbations(**pert),
+                                  terminations)
     return cfg, folder, controller, base, env_cfg, scenario
 
 

@@ -16,18 +16,18 @@ import numpy as np
 import pandas as pd
 
 from multilift import constants as c
-from multilift.envs.config import EnvConfig, Perturbations
+from multilift.envs.config import EVAL_TERMINATIONS, EnvConfig, Perturbations
 from multilift.eval import metrics as m
 from multilift.eval.episodes import rollout
 from multilift.eval.references import SCENARIOS, heterogeneous_offsets
+from multilift.sim.mjcf import MAV_TIP_RADIUS_M
 from multilift.sim.rotations import quat_to_mat
 from multilift.sim.team import TeamConfig
 
-START_POS_M = (0.0, 0.0, 1.0)  # fixed-start scenarios spawn the load here, level, yaw 0
 # Team keys a scenario may change (the policy's team size and the load mass, which
-# `load_mass_scale` sets, stay as trained).
+# `load_mass_scale` sets, stay as trained; the harness sets `floor_contact_mav`).
 SCENARIO_TEAM_KEYS = tuple(sorted({f.name for f in dataclasses.fields(TeamConfig)}
-                                  - {"num_mavs", "load_mass_kg"}))
+                                  - {"num_mavs", "load_mass_kg", "floor_contact_mav"}))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -37,7 +37,9 @@ class Scenario:
     name: str
     duration_s: float
     reference: str | None = None  # key of references.SCENARIOS; None: the env's sampled goal
+    reference_args: dict = dataclasses.field(default_factory=dict)  # its keyword arguments
     fixed_start: bool = True
+    start_height_m: float = 1.0  # fixed starts: the load at (0, 0, this), level, yaw 0
     load_mass_scale: float = 1.0  # total load mass (rigid box + loose items) / the trained one
     team: dict = dataclasses.field(default_factory=dict)  # e.g. {"loose_items": 4}
     failed_mav: int = -1
@@ -50,6 +52,8 @@ class Scenario:
         if self.reference is not None and self.reference not in SCENARIOS:
             raise ValueError(f"scenario.reference={self.reference!r} is not one of "
                              f"{sorted(SCENARIOS)} or null")
+        if not self.start_height_m > 0:
+            raise ValueError(f"scenario.start_height_m={self.start_height_m!r} must be > 0")
         if not self.duration_s > 0:
             raise ValueError(f"scenario.duration_s={self.duration_s!r} must be > 0")
         unknown = sorted(set(self.team) - set(SCENARIO_TEAM_KEYS))
@@ -58,18 +62,41 @@ class Scenario:
                              f"{list(SCENARIO_TEAM_KEYS)}")
 
     @property
+    def start_pos_m(self) -> np.ndarray:
+        """[3] where a fixed start puts the load."""
+        return np.array([0.0, 0.0, self.start_height_m])
+
+    @property
     def steps(self) -> int:
         """Policy steps of one repetition."""
         return int(round(self.duration_s / (c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP)))
 
 
-def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations) -> EnvConfig:
-    """The evaluation env: the run's task plus the scenario's and the preset's changes."""
+def _team_changes(base: EnvConfig, scenario: Scenario) -> dict:
+    """The scenario's team keys for this team: `layout: hardware` applies to 3-MAV teams only
+    (the paper's basket); other sizes keep their layout."""
+    changes = {k: tuple(v) if isinstance(v, list) else v for k, v in scenario.team.items()}
+    if changes.get("layout") == "hardware" and base.team.num_mavs != len(c.HW_ATTACHMENTS_M):
+        changes.pop("layout")
+    return changes
+
+
+def scenario_nominal_config(base: EnvConfig, scenario: Scenario) -> EnvConfig:
+    """The task as a controller's model knows it: the run's, with the scenario's attachment
+    layout (known geometry; loose items, extra mass and failures stay unknown)."""
+    layout = _team_changes(base, scenario).get("layout", base.team.layout)
+    return dataclasses.replace(base, team=dataclasses.replace(base.team, layout=layout))
+
+
+def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations,
+                        terminations: str = EVAL_TERMINATIONS) -> EnvConfig:
+    """The evaluation env: the run's task plus the scenario's and the preset's changes, ending
+    on `terminations` (envs.config.TERMINATION_NAMES; default a physical crash)."""
     if not -1 <= scenario.model_based_mav < base.team.num_mavs:
         raise ValueError(f"scenario.model_based_mav={scenario.model_based_mav} must be -1 or a "
                          f"MAV index below team.num_mavs={base.team.num_mavs}")
-    changed = dataclasses.replace(
-        base.team, **{k: tuple(v) if isinstance(v, list) else v for k, v in scenario.team.items()})
+    changed = dataclasses.replace(base.team, **_team_changes(base, scenario),
+                                  floor_contact_mav=scenario.failed_mav)
     total_kg = base.team.total_load_mass_kg * scenario.load_mass_scale
     items_kg = changed.total_load_mass_kg - changed.load_mass_kg
     if not items_kg < total_kg:
@@ -78,14 +105,14 @@ def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations
     team = dataclasses.replace(changed, load_mass_kg=total_kg - items_kg)
     sampling = base.sampling
     if scenario.fixed_start:
-        z = START_POS_M[2]  # START_POS_M is on the z axis: spawn_xy_m = 0 puts the load there
+        z = scenario.start_height_m  # on the z axis: spawn_xy_m = 0 puts the load there
         sampling = dataclasses.replace(sampling, spawn_xy_m=0.0, spawn_z_m=(z, z),
                                        spawn_yaw_deg=0.0)
     sampling = dataclasses.replace(sampling, load_mass_kg=(team.load_mass_kg,) * 2)
     pert = dataclasses.replace(pert, failed_mav=scenario.failed_mav,
                                failure_time_s=scenario.failure_time_s)
     return dataclasses.replace(base, team=team, sampling=sampling, perturbations=pert,
-                               episode_s=scenario.duration_s)
+                               episode_s=scenario.duration_s, terminations=terminations)
 
 
 def goal_reference(scenario: Scenario) -> dict | None:
@@ -93,7 +120,7 @@ def goal_reference(scenario: Scenario) -> dict | None:
     if scenario.reference is None:
         return None
     t = np.arange(scenario.steps) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
-    pos, quat = SCENARIOS[scenario.reference](np.asarray(START_POS_M), t)
+    pos, quat = SCENARIOS[scenario.reference](scenario.start_pos_m, t, **scenario.reference_args)
     return {"pos": np.asarray(pos, np.float32), "quat": np.asarray(quat, np.float32)}
 
 
@@ -149,7 +176,11 @@ def evaluate_scenario(env, policy: Callable, scenario: Scenario, repetitions: in
         one = {k: v[r] for k, v in series.items() if k != "t"}
         row = m.score_repetition({**one, "t": series["t"], "alive": one["alive"] > 0})
         row[m.RETURN] = float(returns[r])
-        row["crash_cause"] = m.crash_cause({k: one[k] > 0 for k in causes}) or ""
+        if scenario.failed_mav >= 0:
+            row[m.GROUND_CONTACTS] = float(m.ground_contacts(
+                one["mav_pos"][:, scenario.failed_mav, 2], MAV_TIP_RADIUS_M))
+        cause = m.crash_cause({k: one[k] > 0 for k in causes})
+        row["crash_cause"] = cause.removeprefix("termination/") if cause else ""
         row["repetition"] = r
         rows.append(row)
     return series, rows
@@ -167,7 +198,9 @@ def write_results(out: Path, scenario: Scenario, series: dict, rows: list[dict],
     error_series(series).to_csv(out / TIMESERIES_FILE, index=False)
     numeric = [{k: v for k, v in r.items() if isinstance(v, float)} for r in rows]
     summary = {"scenario": scenario.name, **meta, **m.aggregate(numeric),
-               "crash_causes": sorted({r["crash_cause"] for r in rows if r["crash_cause"]})}
+               "crash_causes": sorted({r["crash_cause"] for r in rows if r["crash_cause"]}),
+               "crashes": [{"repetition": r["repetition"], "t_s": r[m.CRASH_TIME],
+                            "cause": r["crash_cause"]} for r in rows if r[m.CRASHED]]}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     plot_scenario(series, out / "timeseries.png", f"{scenario.name} — {meta.get('hardware', '')}")
     if mcap:

@@ -11,12 +11,14 @@ FINAL_ATT_ERR = "eval/final_att_err_deg"  # theta(q_G, q_L) at the end of the ep
 SURVIVAL = "eval/survival"  # fraction of episodes that ran to time-out
 RETURN = "eval/return"  # undiscounted episode return
 
-POS_RMSE = "eval/pos_rmse_m"  # RMSE of ||p_G - p_L|| over the evaluated (alive) window
-ATT_RMSE = "eval/att_rmse_deg"  # RMSE of theta(q_G, q_L) over the evaluated window
+POS_RMSE = "eval/pos_rmse_m"  # RMSE of ||p_G - p_L|| over the whole scenario; NaN if crashed
+ATT_RMSE = "eval/att_rmse_deg"  # RMSE of theta(q_G, q_L) over the whole scenario; NaN if crashed
 TIME_TO_TARGET = "eval/time_to_target_s"  # first t with both errors under tolerance; NaN if never
 FINAL_POS = "eval/final_pos_m"  # position RMSE over the last window; NaN if crashed
 FINAL_ATT = "eval/final_att_deg"  # attitude RMSE over the last window; NaN if crashed
 CRASHED = "eval/crashed"  # 1.0 if any termination before the end; its mean is the crash rate
+CRASH_TIME = "eval/crash_time_s"  # time of the crash (the first terminated step); NaN if none
+GROUND_CONTACTS = "eval/failed_mav_ground_contacts"  # touch-downs of the unpowered MAV
 OSCILLATION = "eval/oscillation_m"  # detrended load-position RMS over the last window
 
 POS_TOL_M = 0.10  # time-to-target tolerances (DESIGN.md "Metric definitions")
@@ -115,6 +117,13 @@ def crash_cause(termination_flags: dict) -> str | None:
     return cause
 
 
+def ground_contacts(height_m, radius_m: float) -> int:
+    """How many times a body of radius_m comes down onto the ground: the number of runs of
+    height_m [T] (its centre, m) below radius_m (one counted if it starts there)."""
+    down = np.asarray(height_m, float) < radius_m
+    return int(down[0]) + int(np.sum(down[1:] & ~down[:-1])) if down.size else 0
+
+
 def score_repetition(series: dict, window_s: float = FINAL_WINDOW_S,
                      pos_tol: float = POS_TOL_M, att_tol_deg: float = ATT_TOL_DEG
                      ) -> dict[str, float]:
@@ -124,9 +133,11 @@ def score_repetition(series: dict, window_s: float = FINAL_WINDOW_S,
       series: `t` [T] (s), `load_pos` and `goal_pos` [T, 3], `load_quat` and `goal_quat` [T, 4],
         and optionally `alive` [T] bool (True while the episode runs; all True if absent).
     Returns:
-      {POS_RMSE, ATT_RMSE, TIME_TO_TARGET} over the alive samples; {FINAL_POS, FINAL_ATT,
-      OSCILLATION} over the last `window_s` seconds, NaN for a crashed repetition (it never
-      reached the end); CRASHED as 0.0 or 1.0.
+      {POS_RMSE, ATT_RMSE} over the whole scenario; {FINAL_POS, FINAL_ATT, OSCILLATION} over
+      its last `window_s` seconds; all NaN for a crashed repetition (it flew part of the
+      scenario, so no number comparable to a whole-flight one exists); TIME_TO_TARGET over the
+      samples before a crash; CRASHED as 0.0 or 1.0 and CRASH_TIME (t of the first step not
+      alive; NaN if none).
     """
     t = np.asarray(series["t"], float)
     alive = np.asarray(series.get("alive", np.ones(t.shape, bool)), bool)
@@ -135,14 +146,15 @@ def score_repetition(series: dict, window_s: float = FINAL_WINDOW_S,
     crashed = not alive.all()
     nan = float("nan")
     return {
-        POS_RMSE: rmse(pos_err, alive),
-        ATT_RMSE: rmse(att_err, alive),
+        POS_RMSE: nan if crashed else rmse(pos_err),
+        ATT_RMSE: nan if crashed else rmse(att_err),
         TIME_TO_TARGET: time_to_target(t[alive], pos_err[alive], att_err[alive],
                                        pos_tol, att_tol_deg),
         FINAL_POS: nan if crashed else final_displacement(t, pos_err, window_s),
         FINAL_ATT: nan if crashed else final_displacement(t, att_err, window_s),
         OSCILLATION: nan if crashed else oscillation_index(t, series["load_pos"], window_s),
         CRASHED: float(crashed),
+        CRASH_TIME: float(t[np.argmin(alive)]) if crashed else nan,
     }
 
 

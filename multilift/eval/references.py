@@ -91,21 +91,19 @@ def figure_eight(center, t, max_speed: float = 1.0,
     return pos + offset, quat
 
 
-def failure_schedule(start_pos, t, t_fail: float = 5.0,
-                     t_move: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
-    """Hold start_pos [3] level until t_move, then yaw -180 deg, 0.5 m down and 1 m along +y.
-
-    The env switches the MAV off at t_fail; the argument is taken so one scenario config drives
-    both, and to insist that the move comes after the failure.
-    """
-    if t_move < t_fail:
-        raise ValueError(f"failure_schedule: t_move={t_move} precedes t_fail={t_fail}")
-    start_pos = np.asarray(start_pos, float)
-    hold_pos, hold_quat = hover(start_pos, t)
-    move_pos, move_quat = _constant(start_pos + np.asarray(FAILURE_MOVE_M),
-                                    euler_to_quat(0.0, 0.0, np.radians(FAILURE_YAW_DEG)), t)
-    moved = (np.asarray(t, float) >= t_move)[..., None]
-    return np.where(moved, move_pos, hold_pos), np.where(moved, move_quat, hold_quat)
+def failure_commands(start_pos, t, t_attitude: float = 15.0,
+                     t_position: float = 25.0) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's commands after an in-flight failure (appendix): hold start_pos [3] level,
+    yaw -180 deg from t_attitude, then also 0.5 m down and 1 m along +y from t_position."""
+    if t_position < t_attitude:
+        raise ValueError(f"failure_commands: t_position={t_position} precedes "
+                         f"t_attitude={t_attitude}")
+    start_pos, t = np.asarray(start_pos, float), np.asarray(t, float)
+    pos, quat = hover(start_pos, t)
+    turned = euler_to_quat(0.0, 0.0, np.radians(FAILURE_YAW_DEG))
+    quat = np.where((t >= t_attitude)[..., None], turned, quat)
+    pos = np.where((t >= t_position)[..., None], start_pos + np.asarray(FAILURE_MOVE_M), pos)
+    return pos, quat
 
 
 def heterogeneous_offsets(t, t_out: float = 5.0, t_in: float = 12.0, out_m: float = 0.7,
@@ -124,5 +122,5 @@ SCENARIOS: dict[str, Callable[..., tuple[np.ndarray, np.ndarray]]] = {
     "setpoint": setpoint,
     "hover": hover,
     "figure_eight": figure_eight,
-    "failure": failure_schedule,
+    "failure_commands": failure_commands,
 }

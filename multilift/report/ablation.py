@@ -18,7 +18,7 @@ from multilift.report import results
 from multilift.report.baselines import Baseline, plant_of, same_plant
 from multilift.report.figures import FIGURES, FigureData
 from multilift.report.paper import SOURCE, paper_result
-from multilift.report.tables import fmt, markdown, pooled, value
+from multilift.report.tables import fmt, markdown, pooled, rmse_or_crash, survivors_only, value
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,8 +53,8 @@ def _percent(stats, cell, col) -> str:
 
 
 def _rmse(stats, cell) -> str:
-    pos, att = value(stats, cell, m.POS_RMSE), value(stats, cell, m.ATT_RMSE)
-    return f"{fmt(*pos)} m / {fmt(*att, digits=1)} deg" if pos[2] else "—"
+    return rmse_or_crash(*(value(stats, cell, k) for k in (m.POS_RMSE, m.ATT_RMSE, m.CRASHED,
+                                                            m.CRASH_TIME)))
 
 
 def _final(stats, cell) -> str:
@@ -64,14 +64,14 @@ def _final(stats, cell) -> str:
 
 # Per-scenario markdown columns: header -> text of one cell's pooled statistics.
 COLUMNS = {
-    "rmse": ("pos / att RMSE", _rmse),
+    "rmse": ("pos / att RMSE (whole scenario)", _rmse),
     "crash": ("crash rate", lambda s, c: _percent(s, c, m.CRASHED)),
     "oscillation": ("oscillation (m)", lambda s, c: fmt(*value(s, c, m.OSCILLATION), digits=3)),
     "final": ("final pos / att", _final),
     "return": ("return", lambda s, c: fmt(*value(s, c, m.RETURN), digits=1)),
 }
-RUN_METRICS = (m.POS_RMSE, m.ATT_RMSE, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.OSCILLATION,
-               m.TIME_TO_TARGET, m.RETURN)
+RUN_METRICS = (m.POS_RMSE, m.ATT_RMSE, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.CRASH_TIME,
+               m.OSCILLATION, m.TIME_TO_TARGET, m.GROUND_CONTACTS, m.RETURN)
 
 
 def cell_order(cells, preferred: tuple[str, ...]) -> tuple[str, ...]:
@@ -112,8 +112,9 @@ class _Pooled:
 
     @classmethod
     def of(cls, done: pd.DataFrame, scenarios, baselines: list[Baseline]) -> "_Pooled":
-        runs = {s: pd.concat([results.eval_runs(done, s), *(b.runs(s) for b in baselines)],
-                             ignore_index=True) for s in scenarios}
+        runs = {s: survivors_only(pd.concat([results.eval_runs(done, s),
+                                             *(b.runs(s) for b in baselines)], ignore_index=True))
+                for s in scenarios}
         return cls(pooled(done, results.HELD_OUT),
                    {s: pooled(frame, RUN_METRICS) for s, frame in runs.items()})
 

@@ -30,6 +30,11 @@ SOURCE = {
     "team_size": "real flights, setpoint (3 and 4 MAVs)",
 }
 
+# The in-flight failure (paper appendix): both policies fly on after it; the RMSEs are given for
+# the variant with commands after the failure (attitude at 15 s, position at 25 s).
+_FAILURE_PARTIAL = "real flight: compensates, tracks 5 DoF"
+_FAILURE_FULL = "real flight: strong oscillation, the hanging MAV repeatedly hits the ground"
+
 PAPER: dict[str, dict[str, tuple[PaperResult, ...]]] = {
     "action_space": {
         "accbr": (PaperResult("setpoint", 0.64, 33.87),),
@@ -39,9 +44,11 @@ PAPER: dict[str, dict[str, tuple[PaperResult, ...]]] = {
     },
     "observation": {
         "full": (PaperResult("heterogeneous", 0.42, 30.08),
-                 PaperResult("failure", 1.50, 73.37, "crashes")),
+                 PaperResult("failure", note=_FAILURE_FULL),
+                 PaperResult("failure_commands", 1.50, 73.37, _FAILURE_FULL)),
         "partial": (PaperResult("heterogeneous", 0.28, 8.88),
-                    PaperResult("failure", 0.67, 50.31, "survives"),
+                    PaperResult("failure", note=_FAILURE_PARTIAL),
+                    PaperResult("failure_commands", 0.67, 50.31, _FAILURE_PARTIAL),
                     PaperResult("figure_eight", 0.82, 18.22),
                     PaperResult("setpoint", 0.52, 22.93, "real flight")),
     },
@@ -68,7 +75,9 @@ SCENARIO_PAPER: dict[str, PaperResult] = {
                             "real flight; NMPC 0.45 / 16.24; final 0.04 m / 5.78 deg; "
                             "time to target 8.36 s (NMPC 6.84)"),
     "load_mismatch": PaperResult("load_mismatch", 0.63, 26.93, "vs 0.60 / 26.49 nominal"),
-    "failure": PaperResult("failure", 0.67, 50.31, "survives; full-obs 1.50 / 73.37 crashes"),
+    "failure": PaperResult("failure", note="no RMSE given; " + _FAILURE_PARTIAL),
+    "failure_commands": PaperResult("failure_commands", 0.67, 50.31,
+                                    f"{_FAILURE_PARTIAL}; full-obs 1.50 / 73.37"),
     "heterogeneous": PaperResult("heterogeneous", 0.28, 8.88, "full-obs 0.42 / 30.08"),
     "figure_eight": PaperResult("figure_eight", 0.82, 18.22, "NMPC 0.10 / 4.80"),
 }

@@ -2,21 +2,24 @@
 
 `python -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md --policy
 <folder>/eval/gazebo_like --baseline geometric=reports/baselines/geometric/gazebo_like ...`
-reads each scenario's `summary.json` (written by `python -m multilift.eval`) and writes one
-markdown table: our policy's metrics (mean +- std over repetitions), every baseline's RMSEs and
-crash rate, and the paper's number. Reads files only (no JAX).
+reads each scenario's `summary.json` and `metrics.csv` (written by `python -m multilift.eval`) and
+writes one markdown table: our policy's metrics (mean +- std over repetitions), every baseline's
+RMSEs and crash rate, and the paper's number. An RMSE is over the whole scenario, so it is the
+survivors'; a crashed repetition shows as `crashed at t = x s` (as the paper's tables do). Reads
+files only (no JAX).
 """
 
 import argparse
 import sys
 from pathlib import Path
 
-from multilift.report.baselines import parse_baselines, read_summary
+from multilift.eval import metrics as m
+from multilift.report.baselines import parse_baselines, read_summary, repetition_rows
 from multilift.report.paper import SCENARIO_PAPER
-from multilift.report.tables import fmt, markdown
+from multilift.report.tables import fmt, markdown, pooled, rmse_or_crash, survivors_only, value
 
 SCENARIO_ORDER = ("setpoint", "hover", "random_goals", "load_mismatch", "failure",
-                  "heterogeneous", "figure_eight")
+                  "failure_commands", "heterogeneous", "figure_eight")
 
 
 def _stat(summary: dict, key: str, digits: int = 2) -> str:
@@ -31,39 +34,54 @@ def _crash(summary: dict) -> str:
     rate = float(summary.get("eval/crashed", 0.0))
     causes = summary.get("crash_causes") or []
     named = ", ".join(sorted({str(c).removeprefix("termination/") for c in causes}))
-    return f"{100 * rate:.0f}%" + (f" ({named})" if rate > 0 and named else "")
+    text = f"{100 * rate:.0f}%" + (f" ({named})" if rate > 0 and named else "")
+    contacts = summary.get(m.GROUND_CONTACTS)
+    if contacts is not None:
+        text += f"; failed MAV on the floor {_stat(summary, m.GROUND_CONTACTS[5:], 1)} times"
+    return text
 
 
-def _rmse(summary: dict | None) -> str:
-    if summary is None:
+def crash_definition(summary: dict) -> str:
+    """What ended a repetition: `eval.terminations` as recorded (older evaluations, which have
+    no such key, ended on the training terminations)."""
+    return str((summary.get("perturbations") or {}).get("terminations", "training"))
+
+
+def _rmse(folder: Path, scenario: str) -> str:
+    """The survivors' RMSEs and the crashes of one evaluation folder's scenario."""
+    runs = survivors_only(repetition_rows(folder, scenario))
+    if runs.empty:
         return "not run"
-    return (f"{_stat(summary, 'pos_rmse_m')} m / {_stat(summary, 'att_rmse_deg', 1)} deg, "
-            f"crash {_crash(summary)}")
+    stats = pooled(runs.assign(cell=scenario), (m.POS_RMSE, m.ATT_RMSE, m.CRASHED, m.CRASH_TIME))
+    return rmse_or_crash(*(value(stats, scenario, k) for k in (m.POS_RMSE, m.ATT_RMSE,
+                                                                m.CRASHED, m.CRASH_TIME)))
 
 
 def scenario_table(policy: Path, baselines: dict[str, Path]) -> str:
     """The markdown text: provenance lines, then one row per scenario the policy was run on."""
-    header = ["scenario", "pos RMSE (m)", "att RMSE (deg)", "final pos (m)", "final att (deg)",
+    header = ["scenario", "pos / att RMSE (whole scenario)", "final pos (m)", "final att (deg)",
               "time to target (s)", "crash rate", "oscillation (m)",
-              *(f"{name} (RMSE pos / att, crash)" for name in baselines), "paper"]
-    rows, hardware, reps = [], set(), set()
+              *(f"{name} (RMSE pos / att)" for name in baselines), "paper"]
+    rows, hardware, reps, definitions = [], set(), set(), set()
     for scenario in SCENARIO_ORDER:
         ours = read_summary(policy, scenario)
         if ours is None:
             continue
         hardware.add(str(ours.get("hardware")))
         reps.add(int(ours.get("repetitions", 1)))
+        definitions.add(crash_definition(ours))
         paper = SCENARIO_PAPER.get(scenario)
-        rows.append([scenario, _stat(ours, "pos_rmse_m"), _stat(ours, "att_rmse_deg", 1),
+        rows.append([scenario, _rmse(policy, scenario),
                      _stat(ours, "final_pos_m"), _stat(ours, "final_att_deg", 1),
                      _stat(ours, "time_to_target_s", 1), _crash(ours),
                      _stat(ours, "oscillation_m", 3),
-                     *(_rmse(read_summary(folder, scenario)) for folder in baselines.values()),
+                     *(_rmse(folder, scenario) for folder in baselines.values()),
                      paper.text() if paper else "—"])
     if not rows:
         raise ValueError(f"{policy} holds no <scenario>/summary.json")
     lines = [f"Policy evaluations: `{policy}` ({', '.join(map(str, sorted(reps)))} "
-             f"repetitions); evaluated on: {'; '.join(sorted(hardware))}.",
+             f"repetitions); evaluated on: {'; '.join(sorted(hardware))}; crash definition "
+             f"(eval.terminations): {', '.join(sorted(definitions))}.",
              "Baselines: " + ", ".join(f"{n} = `{f}`" for n, f in baselines.items()) + ".",
              "", markdown(header, rows)]
     return "\n".join(lines)

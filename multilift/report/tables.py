@@ -4,6 +4,8 @@ import math
 
 import pandas as pd
 
+from multilift.eval import metrics as m
+
 
 def pooled(frame: pd.DataFrame, columns, by: str = "cell") -> pd.DataFrame:
     """Per group: mean, std (ddof 0) and count of each column over its rows, NaN left out.
@@ -43,3 +45,39 @@ def markdown(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines) + "\n"
+
+
+def survivors_only(runs: pd.DataFrame) -> pd.DataFrame:
+    """Per-repetition rows with the RMSEs of crashed repetitions blanked (NaN): an RMSE is over
+    the whole scenario, so only survivors have one (rows written before that rule carried an
+    alive-window RMSE for a crash, which must not be pooled either)."""
+    if runs.empty or m.CRASHED not in runs:
+        return runs
+    crashed = runs[m.CRASHED].fillna(0) > 0
+    return runs.assign(**{c: runs[c].where(~crashed) for c in (m.POS_RMSE, m.ATT_RMSE)
+                          if c in runs})
+
+
+def crash_time_text(mean: float, std: float, n: int) -> str:
+    """`crashed at t = 5.3 ± 0.2 s` from pooled crash times; without any recorded time (older
+    evaluations) `crashed (time not recorded)`."""
+    if n == 0 or math.isnan(mean):
+        return "crashed (time not recorded)"
+    return f"crashed at t = {fmt(mean, std, n, digits=1)} s"
+
+
+def rmse_or_crash(pos, att, crashed, crash_time) -> str:
+    """An RMSE cell: the survivors' whole-scenario position / attitude RMSE, and how many
+    crashed when; `crashed at t = x s` alone if none survived.
+
+    Each argument is a (mean, std, n) triple of `value` over repetitions (CRASHED's mean is the
+    crash rate)."""
+    rate, _, reps = crashed
+    lost = round(rate * reps) if reps else 0
+    if reps == 0 and pos[2] == 0:
+        return "—"
+    crash = crash_time_text(*crash_time)
+    if pos[2] == 0:
+        return crash if lost else "—"
+    text = f"{fmt(*pos)} m / {fmt(*att, digits=1)} deg"
+    return f"{text} ({pos[2]} survivors; {lost} {crash})" if lost else text

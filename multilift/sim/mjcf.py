@@ -18,6 +18,7 @@ from multilift.sim.team import TeamConfig
 
 MAV_HALF_SIZE_M = (0.08, 0.08, 0.025)
 ROTOR_RADIUS_M = 0.05
+MAV_TIP_RADIUS_M = c.ROTOR_ARM_M + ROTOR_RADIUS_M  # centre to rotor tip: a MAV's size in crashes
 LOOSE_ITEM_RADIUS_M = 0.02  # drawn size and inertia of a loose item (a small ball)
 LOOSE_ITEM_PREFIX = "load_item"  # bodies load_item<k>, slide joints load_item<k>_x / _y
 # Limit stiffness of the item slides: a 0.01 s time constant (MuJoCo's default 0.02 s lets an
@@ -64,13 +65,22 @@ def _add_mav(parent: ET.Element, name: str, pos, quat, team: TeamConfig) -> None
         diaginertia=_fmt(team.mav_inertia_kg_m2),
     )
     ET.SubElement(mav, "geom", name=f"{name}_frame", type="box", size=_fmt(MAV_HALF_SIZE_M),
-                  mass="0", rgba="0.2 0.2 0.25 1")
+                  mass="0", rgba="0.2 0.2 0.25 1", **_collision(team, name))
     arm = c.ROTOR_ARM_M / np.sqrt(2.0)
     for j, (sx, sy) in enumerate(((1, -1), (-1, -1), (-1, 1), (1, 1))):
         rotor_pos = (sx * arm, sy * arm, MAV_HALF_SIZE_M[2])
         ET.SubElement(mav, "site", name=f"{name}_rotor{j}", pos=_fmt(rotor_pos), type="cylinder",
                       size=_fmt((ROTOR_RADIUS_M, 0.003)), rgba="0.9 0.5 0.1 0.6")
     ET.SubElement(mav, "site", name=f"{name}_imu", pos="0 0 0", size="0.01")
+
+
+def _collision(team: TeamConfig, geom: str) -> dict[str, str]:
+    """contype / conaffinity of a geom when only the floor and one MAV touch (`floor_contact_mav`):
+    the floor and that MAV's frame collide, with each other alone; {} (MuJoCo's defaults) else."""
+    if team.contacts or team.floor_contact_mav < 0:
+        return {}
+    touches = geom in ("floor", f"mav{team.floor_contact_mav}")
+    return {"contype": "1", "conaffinity": "1"} if touches else {"contype": "0", "conaffinity": "0"}
 
 
 def _add_cable(parent: ET.Element, i: int, attach: np.ndarray, direction: np.ndarray,
@@ -91,7 +101,7 @@ def _add_cable(parent: ET.Element, i: int, attach: np.ndarray, direction: np.nda
                       diaginertia=_fmt((i_perp, i_perp, i_axis)))
         ET.SubElement(body, "geom", name=f"cable{i}_{k}", type="capsule",
                       fromto=_fmt((0, 0, 0, 0, 0, seg_len)), size=_fmt(c.CABLE_RADIUS_M),
-                      mass="0", rgba="0.1 0.1 0.1 1")
+                      mass="0", rgba="0.1 0.1 0.1 1", **_collision(team, "cable"))
         pos, quat = (0.0, 0.0, seg_len), (1.0, 0.0, 0.0, 0.0)
     _add_mav(body, f"mav{i}", (0.0, 0.0, seg_len), _quat_conj(tilt), team)
 
@@ -125,21 +135,22 @@ def build_mjcf(team: TeamConfig) -> str:
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     option = ET.SubElement(root, "option", timestep=_fmt(team.timestep_s),
                            gravity=_fmt((0, 0, -c.GRAVITY_M_S2)), integrator="Euler")
-    if not team.contacts:
+    if not (team.contacts or team.floor_contact_mav >= 0):
         ET.SubElement(option, "flag", contact="disable")
     ET.SubElement(root, "size", memory="4M")
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="1280", offheight="720")
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="0 0 6", dir="0 0 -1", directional="true")
+    floor = {"contype": "1" if team.contacts else "0", "conaffinity": "1"}
     ET.SubElement(world, "geom", name="floor", type="plane", size="6 6 0.1",
-                  rgba="0.8 0.85 0.9 1", contype="1" if team.contacts else "0", conaffinity="1")
+                  rgba="0.8 0.85 0.9 1", **{**floor, **_collision(team, "floor")})
     load = ET.SubElement(world, "body", name="load", pos="0 0 1")
     ET.SubElement(load, "freejoint", name="load")
     ET.SubElement(load, "inertial", pos=_fmt(team.load_com_offset_m), mass=_fmt(team.load_mass_kg),
                   diaginertia=_fmt(team.load_inertia_kg_m2))
     ET.SubElement(load, "geom", name="load", type="box", size=_fmt(team.load_half_size_m),
-                  mass="0", rgba="0.55 0.35 0.2 1")
+                  mass="0", rgba="0.55 0.35 0.2 1", **_collision(team, "load"))
     ET.SubElement(load, "camera", name="track", mode="trackcom", pos="0 -4.5 2.5",
                   xyaxes="1 0 0 0 0.5 1")
     for i, (a, u) in enumerate(zip(team.attachment_points(), team.cable_directions(), strict=True)):

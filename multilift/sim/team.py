@@ -13,14 +13,17 @@ from multilift import constants as c
 
 MIN_MAVS, MAX_MAVS = 2, 8
 MAX_LOOSE_ITEMS = 16
+LAYOUTS = ("default", "hardware")  # `hardware`: the paper's 3-MAV basket (HW_ATTACHMENTS_M)
 
 
 @dataclasses.dataclass(frozen=True)
 class TeamConfig:
     """Geometry and masses of a load-cable-MAV team.
 
-    Attachment points default to a regular polygon on the load's top face (the load COM is at
-    the polygon's centre, so the nominal hover is an exact equilibrium). Cables leave their
+    Attachment points (`layout`): "default", a regular polygon on the load's top face (the load
+    COM at its centre); "hardware", the paper's asymmetric basket (constants.HW_ATTACHMENTS_M:
+    two attachments at x = +0.26 m, one at x = -0.28 m), defined for 3 MAVs only; an explicit
+    `attachments_m` replaces the default polygon. Cables leave their
     attachment points along lines that all meet on the load's vertical axis below it ("focal
     point"), tilted outward by `cable_tilt_deg` on average; that makes the nominal pose a
     moment-free equilibrium for any attachment layout.
@@ -47,7 +50,11 @@ class TeamConfig:
     mav_inertia_kg_m2: tuple[float, float, float] = c.MAV_INERTIA_KG_M2
     joint_armature_kg_m2: float = 1e-4
     joint_damping_nms: float = 1e-3
+    layout: str = "default"
     contacts: bool = False
+    # This MAV's frame (-1: none) and the floor collide, with each other alone (contacts off):
+    # the failure scenario's unpowered MAV lands on the floor instead of sinking through it.
+    floor_contact_mav: int = -1
     loose_items: int = 0
     loose_item_mass_kg: float = 0.054
     loose_item_travel_m: float = 0.1  # each way along load x and y from the rest place
@@ -78,6 +85,17 @@ class TeamConfig:
             raise ValueError(f"team.cable_segments={self.cable_segments!r} must be in [1, 10]")
         if not 0.0 < self.cable_tilt_deg < 80.0:
             raise ValueError(f"team.cable_tilt_deg={self.cable_tilt_deg!r} must be in (0, 80)")
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"team.layout={self.layout!r} is not one of {list(LAYOUTS)}")
+        if self.layout == "hardware" and self.num_mavs != len(c.HW_ATTACHMENTS_M):
+            raise ValueError(f"team.layout='hardware' is the paper's {len(c.HW_ATTACHMENTS_M)}-MAV "
+                             f"basket; team.num_mavs={self.num_mavs} has none (use 'default')")
+        if self.layout == "hardware" and self.attachments_m is not None:
+            raise ValueError("team.layout='hardware' and team.attachments_m both set the "
+                             "attachment points; give one")
+        if not -1 <= self.floor_contact_mav < self.num_mavs:
+            raise ValueError(f"team.floor_contact_mav={self.floor_contact_mav!r} must be -1 or a "
+                             f"MAV index below team.num_mavs={self.num_mavs}")
         if self.attachments_m is not None and len(self.attachments_m) != self.num_mavs:
             raise ValueError(
                 f"team.attachments_m has {len(self.attachments_m)} points for "
@@ -136,6 +154,8 @@ class TeamConfig:
 
     def attachment_points(self) -> np.ndarray:
         """[N, 3] cable attachment points in the load frame (m)."""
+        if self.layout == "hardware":
+            return np.asarray(c.HW_ATTACHMENTS_M, dtype=float)
         if self.attachments_m is not None:
             return np.asarray(self.attachments_m, dtype=float)
         angles = 2.0 * np.pi * np.arange(self.num_mavs) / self.num_mavs

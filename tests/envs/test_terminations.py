@@ -8,7 +8,8 @@ import pytest
 
 from multilift.envs.config import TerminationLimits
 from multilift.envs.kinematics import Kinematics
-from multilift.envs.terminations import segment_distance, termination_causes
+from multilift.envs.terminations import crash_causes, segment_distance, termination_causes
+from multilift.sim.mjcf import MAV_TIP_RADIUS_M
 
 LIMITS = TerminationLimits()
 
@@ -74,3 +75,78 @@ def test_limits_are_configurable():
     strict = dataclasses.replace(LIMITS, min_mav_distance_m=2.0)
     causes = termination_causes(k, jnp.full(3, 5.0), strict, None)
     assert bool(causes["mav_proximity"])
+
+
+HALF = np.array((0.3, 0.25, 0.06))
+R = MAV_TIP_RADIUS_M
+POWERED = jnp.ones(3, bool)
+
+
+def crashed(k, powered=POWERED):
+    return {name for name, v in crash_causes(k, powered, HALF).items() if bool(v)}
+
+
+def test_tip_radius_is_arm_plus_rotor():
+    assert R == pytest.approx(0.106 + 0.05)
+
+
+def test_nominal_state_is_no_crash():
+    assert crashed(nominal()) == set()
+
+
+def test_load_ground_uses_the_box_size_and_attitude():
+    k = nominal()
+    assert crashed(k._replace(load_pos=jnp.array([0.0, 0.0, 0.061]))) == set()
+    assert crashed(k._replace(load_pos=jnp.array([0.0, 0.0, 0.059]))) == {"load_ground"}
+    # Rolled 90 deg about x: the 0.25 m half width points down.
+    rolled = k._replace(load_pos=jnp.array([0.0, 0.0, 0.2]),
+                        load_rot=jnp.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]]))
+    assert crashed(rolled) == {"load_ground"}
+    # The training definition's 0.1 m margin fires where the physical one does not.
+    assert "ground" in fired(k._replace(load_pos=jnp.array([0.0, 0.0, 0.08])))
+    assert crashed(k._replace(load_pos=jnp.array([0.0, 0.0, 0.08]))) == set()
+
+
+def test_mav_ground_and_collision_use_the_rotor_tip_radius():
+    k = nominal()
+    low = k._replace(mav_pos=k.mav_pos.at[0, 2].set(R - 0.01))
+    assert crashed(low) == {"mav_ground"}
+    assert crashed(k._replace(mav_pos=k.mav_pos.at[0, 2].set(R + 0.01))) == set()
+    gap = lambda d: k._replace(mav_pos=k.mav_pos.at[1].set(k.mav_pos[0]  # noqa: E731
+                                                             + jnp.array([0.0, 0.0, d])))
+    assert "mav_collision" in crashed(gap(2 * R - 0.01))
+    assert "mav_collision" not in crashed(gap(2 * R + 0.01))
+    # 0.5 m apart: the training proximity limit (0.6 m) ends it, a real flight goes on.
+    assert "mav_proximity" in fired(gap(0.5)) and "mav_collision" not in crashed(gap(0.5))
+
+
+def test_mav_cable_checks_other_mavs_cables_only():
+    k = nominal()
+    mid = 0.5 * (k.seg_start[1, 0] + k.seg_end[1, 0])  # the middle of cable 1
+    across = jnp.array([-np.sin(2 * np.pi / 3), np.cos(2 * np.pi / 3), 0.0])  # normal to it
+    hit = k._replace(mav_pos=k.mav_pos.at[0].set(mid + (R - 0.01) * across))
+    assert crashed(hit) == {"mav_cable"}
+    clear = k._replace(mav_pos=k.mav_pos.at[0].set(mid + (R + 0.01) * across))
+    assert "mav_cable" not in crashed(clear)
+    # Every MAV sits at the end of its own cable (distance 0): never a crash.
+    assert crashed(k) == set()
+
+
+def test_mav_load_is_the_box_grown_by_the_tip_radius():
+    k = nominal()
+    beside = lambda x: k._replace(mav_pos=k.mav_pos.at[2].set(  # noqa: E731
+        k.load_pos + jnp.array([x, 0.0, 0.0])))
+    assert "mav_load" in crashed(beside(0.3 + R - 0.01))
+    assert "mav_load" not in crashed(beside(0.3 + R + 0.01))
+
+
+def test_unpowered_mav_is_in_no_check_and_nan_is_a_crash():
+    k = nominal()
+    failed = jnp.array([False, True, True])
+    below = k._replace(mav_pos=k.mav_pos.at[0].set(jnp.array([0.0, 0.0, 0.05])))  # on the floor
+    assert crashed(below) == {"mav_ground"}
+    assert crashed(below, failed) == set()
+    onto = k._replace(mav_pos=k.mav_pos.at[0].set(k.mav_pos[1]))
+    assert crashed(onto, failed) == set() and "mav_collision" in crashed(onto)
+    nan = k._replace(load_pos=k.load_pos.at[0].set(jnp.nan))
+    assert "nan" in crashed(nan) and "nan" not in crashed(k)

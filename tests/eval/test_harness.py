@@ -19,7 +19,7 @@ SCENARIO_CONF = Path(__file__).resolve().parents[2] / "conf" / "scenario"
 
 def test_scenario_changes_reach_the_env_config():
     base = env_config(team=3)
-    sc = Scenario(name="failure", duration_s=2.0, reference="failure", load_mass_scale=1.154,
+    sc = Scenario(name="failure", duration_s=2.0, reference="hover", load_mass_scale=1.154,
                   failed_mav=0, failure_time_s=1.0)
     cfg = scenario_env_config(base, sc, Perturbations(obs_latency_steps=1))
     assert cfg.team.load_mass_kg == pytest.approx(1.4 * 1.154)

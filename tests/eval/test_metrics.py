@@ -102,16 +102,25 @@ def test_score_repetition_of_a_steady_offset_hover():
     assert row[m.CRASHED] == 0.0
 
 
-def test_score_repetition_of_a_crash_scores_only_the_alive_window():
+def test_score_repetition_of_a_crash_has_a_crash_time_and_no_rmse():
     series = _hover_series(0.05, crash_at=1000)
     series["goal_quat"] = np.tile([1.0, 0.0, 0.0, 0.0], (T.size, 1))
     series["load_pos"] = series["load_pos"].copy()
     series["load_pos"][1000:] += 4.0  # frozen garbage after the crash must not count
     row = m.score_repetition(series)
-    assert row[m.POS_RMSE] == pytest.approx(0.05)
     assert row[m.TIME_TO_TARGET] == pytest.approx(0.0)
-    assert row[m.CRASHED] == 1.0
-    assert all(np.isnan(row[k]) for k in (m.FINAL_POS, m.FINAL_ATT, m.OSCILLATION))
+    assert row[m.CRASHED] == 1.0 and row[m.CRASH_TIME] == pytest.approx(T[1000])
+    # Part of a flight has no RMSE comparable to a whole-flight one.
+    assert all(np.isnan(row[k]) for k in (m.POS_RMSE, m.ATT_RMSE, m.FINAL_POS, m.FINAL_ATT,
+                                          m.OSCILLATION))
+    assert np.isnan(m.score_repetition(_hover_series(0.05))[m.CRASH_TIME])
+
+
+def test_ground_contacts_count_touch_downs():
+    z = np.array([1.0, 0.5, 0.1, 0.05, 0.2, 0.3, 0.1, 0.12, 0.5])
+    assert m.ground_contacts(z, 0.156) == 2  # [0.1, 0.05] and [0.1, 0.12]
+    assert m.ground_contacts(np.array([0.1, 0.2]), 0.156) == 1  # starts on the ground
+    assert m.ground_contacts(np.ones(5), 0.156) == 0
 
 
 def test_aggregate_mean_std_is_nan_aware():
@@ -129,7 +138,8 @@ def test_aggregate_mean_std_is_nan_aware():
 
 def test_metric_names_are_distinct_eval_names():
     names = [m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN, m.POS_RMSE, m.ATT_RMSE,
-             m.TIME_TO_TARGET, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.OSCILLATION]
+             m.TIME_TO_TARGET, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.OSCILLATION,
+             m.CRASH_TIME, m.GROUND_CONTACTS]
     assert len(set(names)) == len(names) and all(n.startswith("eval/") for n in names)
 
 

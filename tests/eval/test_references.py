@@ -76,17 +76,17 @@ def test_figure_eight_parameters_hit_both_peaks():
     assert 17.0 / 8.0 * a * w**2 == pytest.approx(0.5)
 
 
-def test_failure_schedule_before_and_after_the_move():
-    t = np.array([0.0, 5.0, 9.99, 10.0, 15.0])
-    pos, quat = r.failure_schedule(START, t)
-    np.testing.assert_allclose(pos[:3], np.tile(START, (3, 1)))
-    np.testing.assert_allclose(quat[:3], np.tile([1.0, 0.0, 0.0, 0.0], (3, 1)))
-    np.testing.assert_allclose(pos[3:], np.tile(START + [0.0, 1.0, -0.5], (2, 1)))
-    np.testing.assert_allclose(np.abs(quat[3:]), np.tile([0.0, 0.0, 0.0, 1.0], (2, 1)),
+def test_failure_commands_attitude_then_position_at_the_papers_times():
+    t = np.array([0.0, 14.99, 15.0, 24.99, 25.0, 30.0])
+    pos, quat = r.failure_commands(START, t)
+    level, turned = np.array([1.0, 0.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0, 1.0])
+    np.testing.assert_allclose(np.abs(quat), [level, level, turned, turned, turned, turned],
                                atol=1e-12)
-    assert attitude_error_deg(quat[:1], quat[3:4]) == pytest.approx([180.0])
-    with pytest.raises(ValueError):
-        r.failure_schedule(START, t, t_fail=12.0, t_move=10.0)
+    moved = START + np.array([0.0, 1.0, -0.5])
+    np.testing.assert_allclose(pos, [START, START, START, START, moved, moved])
+    assert attitude_error_deg(quat[:1], quat[2:3]) == pytest.approx([180.0])
+    with pytest.raises(ValueError, match="t_position=10"):
+        r.failure_commands(START, t, t_attitude=12.0, t_position=10.0)
 
 
 def test_heterogeneous_offsets_at_representative_times():

@@ -76,6 +76,7 @@ def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict |
 def run(pos: float, att: float, crashed: float = 0.0, ret: float = 1.0) -> dict:
     """One evaluated repetition's metrics row."""
     return {m.POS_RMSE: pos, m.ATT_RMSE: att, m.CRASHED: crashed, m.RETURN: ret,
+            m.CRASH_TIME: 4.0 if crashed else float("nan"),
             m.FINAL_POS: pos / 2, m.FINAL_ATT: att / 2, m.OSCILLATION: 0.01,
             m.TIME_TO_TARGET: float("nan")}
 

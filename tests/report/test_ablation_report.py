@@ -160,16 +160,18 @@ def test_baselines_are_rows_with_their_numbers_on_the_tables_scenarios(tmp_path)
     table = pd.read_csv(out / "table.csv").set_index("cell")
     assert list(table.index) == ["3", "4", "5", "6", "baseline: geometric"]  # nmpc: no row
     geometric = table.loc["baseline: geometric"]
-    assert geometric["setpoint/eval/pos_rmse_m"] == pytest.approx(0.2)
-    assert geometric["setpoint/eval/pos_rmse_m_std"] == pytest.approx(0.1)
-    assert geometric["setpoint/eval/pos_rmse_m_n"] == 2
+    # An RMSE is the survivors' (whole scenario): the crashed repetition has none.
+    assert geometric["setpoint/eval/pos_rmse_m"] == pytest.approx(0.1)
+    assert geometric["setpoint/eval/pos_rmse_m_n"] == 1
+    assert geometric[f"setpoint/{m.CRASH_TIME}"] == pytest.approx(4.0)
     assert geometric[f"setpoint/{m.CRASHED}"] == pytest.approx(0.5)
     assert geometric["num_mavs"] == 3 and geometric["evaluated_on"] == "CPU: Z"
     assert table.loc["4", "setpoint/eval/pos_rmse_m"] == pytest.approx(0.5)  # cells untouched
     assert not any(c.startswith("hover/") for c in table.columns)
     text = (out / "table.md").read_text()
     row, header = _rows(text)["baseline: geometric (N = 3)"], _rows(text)["MAVs"]
-    assert row[header.index("setpoint: pos / att RMSE")] == "0.20 ± 0.10 m / 15.0 ± 5.0 deg"
+    assert (row[header.index("setpoint: pos / att RMSE (whole scenario)")]
+            == "0.10 m / 10.0 deg (1 survivors; 1 crashed at t = 4.0 s)")
     assert row[header.index("setpoint: crash rate")] == "50 ± 50 %"
     assert row[header.index("setpoint: paper")] == "—"
     assert row[header.index("held-out survival")] == "—"

@@ -2,34 +2,67 @@
 
 import json
 
+import pandas as pd
 import pytest
 
+from multilift.eval import metrics as m
 from multilift.report.scenarios import main
 
 
-def _summary(folder, scenario, pos, crashed=0.0, reps=3):
+def _evaluation(folder, scenario, runs, terminations="physical"):
+    """`folder/<scenario>/` as multilift.eval writes it, for per-repetition rows
+    (pos RMSE, crash time or None)."""
     (folder / scenario).mkdir(parents=True)
+    rows = [{m.POS_RMSE: float("nan") if t is not None else pos, m.ATT_RMSE: 20.0,
+             m.CRASHED: float(t is not None), m.CRASH_TIME: float("nan") if t is None else t,
+             "crash_cause": "mav_collision" if t is not None else ""} for pos, t in runs]
+    pd.DataFrame(rows).to_csv(folder / scenario / "metrics.csv", index=False)
+    numeric = [{k: v for k, v in r.items() if isinstance(v, float)} for r in rows]
     (folder / scenario / "summary.json").write_text(json.dumps({
-        "repetitions": reps, "hardware": "CPU: test", "eval/pos_rmse_m": pos,
-        "eval/pos_rmse_m_std": 0.01, "eval/att_rmse_deg": 20.0, "eval/att_rmse_deg_std": 1.0,
-        "eval/crashed": crashed, "crash_causes": ["termination/ground"] if crashed else []}))
+        "repetitions": len(runs), "hardware": "CPU: test", **m.aggregate(numeric),
+        "perturbations": {"terminations": terminations},
+        "crash_causes": sorted({r["crash_cause"] for r in rows if r["crash_cause"]})}))
+
+
+def _line(lines, scenario):
+    return next(line for line in lines if line.startswith(f"| {scenario} "))
 
 
 def test_table_rows_carry_policy_baseline_and_paper(tmp_path):
     policy, geo = tmp_path / "policy", tmp_path / "geo"
-    _summary(policy, "setpoint", 0.44)
-    _summary(policy, "failure", 0.08, crashed=1.0)
-    _summary(geo, "setpoint", 0.52, reps=1)
+    _evaluation(policy, "setpoint", [(0.43, None), (0.45, None)])
+    _evaluation(policy, "failure", [(0.1, 5.3), (0.2, 5.5)])
+    _evaluation(policy, "failure_commands", [(0.6, None), (0.1, 8.0)])
+    _evaluation(geo, "setpoint", [(0.52, None)])
     out = main(["--out", str(tmp_path / "t.md"), "--policy", str(policy),
                 "--baseline", f"geometric={geo}"])
     lines = out.read_text().splitlines()
-    setpoint = next(line for line in lines if line.startswith("| setpoint"))
-    assert "0.44 ± 0.01" in setpoint and "0.52 m / 20.0 deg, crash 0%" in setpoint
+    setpoint = _line(lines, "setpoint")
+    assert "0.44 ± 0.01 m / 20.0 ± 0.0 deg" in setpoint and "| 0.52 m / 20.0 deg |" in setpoint
     assert "0.52 m / 22.93 deg" in setpoint  # the paper's number
-    failure = next(line for line in lines if line.startswith("| failure"))
-    assert "100% (ground)" in failure and "not run" in failure
+    failure = _line(lines, "failure")
+    # No survivor: no RMSE at all, the crash time instead (its partial-window RMSE is not shown).
+    assert failure.split("|")[2].strip() == "crashed at t = 5.4 ± 0.1 s"
+    assert "100% (mav_collision)" in failure and "not run" in failure
+    commanded = _line(lines, "failure_commands")
+    assert "0.60 m / 20.0 deg (1 survivors; 1 crashed at t = 8.0 s)" in commanded
+    assert "0.67 m / 50.31 deg" in commanded  # the paper's partial-observation number
     assert not any(line.startswith("| hover") for line in lines)  # not evaluated: no row
-    assert "CPU: test" in lines[0]
+    assert "CPU: test" in lines[0] and "(eval.terminations): physical" in lines[0]
+
+
+def test_older_rows_with_an_alive_window_rmse_are_not_pooled(tmp_path):
+    """Rows written before the rule (a crashed repetition with an RMSE, no crash time)."""
+    policy = tmp_path / "policy"
+    (policy / "failure").mkdir(parents=True)
+    pd.DataFrame([{m.POS_RMSE: 0.03, m.ATT_RMSE: 8.7, m.CRASHED: 1.0}]).to_csv(
+        policy / "failure" / "metrics.csv", index=False)
+    (policy / "failure" / "summary.json").write_text(json.dumps(
+        {"repetitions": 1, "eval/crashed": 1.0, "crash_causes": ["termination/load_cable_angle"]}))
+    lines = main(["--out", str(tmp_path / "t.md"), "--policy", str(policy)]).read_text()
+    failure = _line(lines.splitlines(), "failure")
+    assert "crashed (time not recorded)" in failure and "0.03" not in failure
+    assert "(eval.terminations): training" in lines
 
 
 def test_bad_baseline_argument_is_refused(tmp_path):

@@ -1,0 +1,77 @@
+"""The evaluation's crash definition (`eval.terminations`) on the in-flight failure scenario."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from multilift.envs import env_config
+from multilift.envs.config import Perturbations
+from multilift.eval import metrics as m
+from multilift.eval.__main__ import configure
+from multilift.eval.harness import Scenario, evaluate_scenario, scenario_env_config
+from tests.conftest import fast_compile
+
+SCENARIO_CONF = Path(__file__).resolve().parents[2] / "conf" / "scenario"
+
+
+def test_eval_terminations_default_physical_and_bad_value_refused():
+    _, _, _, _, physical, sc = configure(["controller=geometric", "scenario=failure"])
+    assert physical.terminations == "physical" and env_config().terminations == "training"
+    assert physical.team.layout == "hardware" and physical.team.floor_contact_mav == 0
+    assert physical.sampling.spawn_z_m == (2.0, 2.0) and sc.failed_mav == 0
+    _, _, _, _, training, _ = configure(["controller=geometric", "scenario=failure",
+                                         "eval.terminations=training"])
+    assert training.terminations == "training"
+    with pytest.raises(ValueError, match=r"eval.terminations='gazebo' is not one of"):
+        configure(["controller=geometric", "eval.terminations=gazebo"])
+    with pytest.raises(ValueError, match=r"terminations='gazebo' is not one of"):
+        env_config(terminations="gazebo")
+
+
+def test_hardware_layout_only_where_a_3_mav_basket_exists():
+    sc = Scenario(**OmegaConf.to_container(OmegaConf.load(SCENARIO_CONF / "setpoint.yaml")))
+    assert scenario_env_config(env_config(team=3), sc, Perturbations()).team.layout == "hardware"
+    assert scenario_env_config(env_config(team=4), sc, Perturbations()).team.layout == "default"
+
+
+@pytest.fixture(scope="module")
+def failure_rollouts():  # two compiled rollouts: ~1 min each on a shared 2-core CPU
+    """The shipped failure scenario, shortened: the MAV fails at 0.2 s, 1.5 s in all, a
+    zero-action controller, under both definitions."""
+    import jax.numpy as jnp
+
+    from multilift.envs.env import MultiLiftEnv
+
+    sc = Scenario(**{**OmegaConf.to_container(OmegaConf.load(SCENARIO_CONF / "failure.yaml")),
+                     "duration_s": 1.5, "failure_time_s": 0.2})
+    out = {}
+    with fast_compile():
+        for name in ("physical", "training"):
+            env = MultiLiftEnv(scenario_env_config(env_config(team=3, history=1), sc,
+                                                   Perturbations(), name))
+            zero = jnp.zeros((3, env.action_size))
+            out[name] = evaluate_scenario(env, lambda obs, zero=zero: zero, sc, 1, 0)
+    return sc, out
+
+
+@pytest.mark.slow
+def test_failed_mav_hanging_below_the_load_is_no_crash(failure_rollouts):
+    sc, out = failure_rollouts
+    series, rows = out["physical"]
+    assert rows[0][m.CRASHED] == 0.0 and rows[0]["crash_cause"] == ""
+    assert np.isfinite(rows[0][m.POS_RMSE]) and np.isnan(rows[0][m.CRASH_TIME])
+    # The failed MAV fell: it hangs below the load's attachments, powered ones stay above.
+    mav_z, load_z = series["mav_pos"][0, -1, :, 2], series["load_pos"][0, -1, 2]
+    assert mav_z[0] < load_z - 0.5 < mav_z[1:].min()
+    assert rows[0][m.GROUND_CONTACTS] == 0.0  # started 2 m up: it never reaches the floor
+
+
+@pytest.mark.slow
+def test_training_definition_ends_it_on_the_hanging_cable(failure_rollouts):
+    sc, out = failure_rollouts
+    _, rows = out["training"]
+    assert rows[0][m.CRASHED] == 1.0 and rows[0]["crash_cause"] == "load_cable_angle"
+    assert sc.failure_time_s < rows[0][m.CRASH_TIME] < sc.failure_time_s + 1.0
+    assert np.isnan(rows[0][m.POS_RMSE])  # a crashed repetition has no whole-flight RMSE
