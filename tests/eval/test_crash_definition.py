@@ -17,8 +17,9 @@ SCENARIO_CONF = Path(__file__).resolve().parents[2] / "conf" / "scenario"
 
 
 def test_eval_terminations_default_physical_and_bad_value_refused():
-    _, _, _, _, physical, sc = configure(["controller=geometric", "scenario=failure"])
+    _, _, _, nominal, physical, sc = configure(["controller=geometric", "scenario=failure"])
     assert physical.terminations == "physical" and env_config().terminations == "training"
+    assert nominal.team.layout == "hardware"  # the baseline's model knows the basket
     assert physical.team.layout == "hardware" and physical.team.floor_contact_mav == 0
     assert physical.sampling.spawn_z_m == (2.0, 2.0) and sc.failed_mav == 0
     _, _, _, _, training, _ = configure(["controller=geometric", "scenario=failure",
