@@ -10,7 +10,7 @@ from multilift.envs import env_config
 from multilift.envs.config import Perturbations
 from multilift.eval import metrics as m
 from multilift.eval.__main__ import configure
-from multilift.eval.harness import Scenario, evaluate_scenario, scenario_env_config
+from multilift.eval.harness import Scenario, evaluate_scenario, goal_reference, scenario_env_config
 from tests.conftest import fast_compile
 
 SCENARIO_CONF = Path(__file__).resolve().parents[2] / "conf" / "scenario"
@@ -76,3 +76,16 @@ def test_training_definition_ends_it_on_the_hanging_cable(failure_rollouts):
     assert rows[0][m.CRASHED] == 1.0 and rows[0]["crash_cause"] == "load_cable_angle"
     assert sc.failure_time_s < rows[0][m.CRASH_TIME] < sc.failure_time_s + 1.0
     assert np.isnan(rows[0][m.POS_RMSE])  # a crashed repetition has no whole-flight RMSE
+
+
+def test_failure_commands_scenario_follows_the_papers_times_from_2_m():
+    sc = Scenario(**OmegaConf.to_container(OmegaConf.load(SCENARIO_CONF /
+                                                          "failure_commands.yaml")))
+    ref = goal_reference(sc)
+    t = np.arange(sc.steps) * 0.01
+    start = np.array([0.0, 0.0, 2.0])
+    np.testing.assert_allclose(ref["pos"][t < 25.0 - 1e-6], np.broadcast_to(start, (2500, 3)))
+    np.testing.assert_allclose(ref["pos"][-1], start + [0.0, 1.0, -0.5], atol=1e-6)
+    yaw = m.attitude_error_deg(ref["quat"], np.broadcast_to([1.0, 0, 0, 0], ref["quat"].shape))
+    assert yaw[t < 15.0 - 1e-6].max() < 1e-3 and yaw[t > 15.0 + 1e-6].min() > 179.9
+    assert sc.failed_mav == 0 and sc.failure_time_s < 15.0 and sc.team["layout"] == "hardware"
