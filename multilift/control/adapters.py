@@ -104,6 +104,11 @@ class ActionSpace(abc.ABC):
     ) -> tuple[jnp.ndarray, jnp.ndarray]:
         """Collective thrust [...] (N) and body-rate reference [..., 3] (rad/s)."""
 
+    @abc.abstractmethod
+    def commanded_rates(self, action: jnp.ndarray) -> jnp.ndarray:
+        """The body-rate part [..., 3] (rad/s) of the policy's command (the r_br penalty's
+        omega); zero for spaces whose command has none."""
+
 
 @dataclasses.dataclass(frozen=True)
 class CtbrSpace(ActionSpace):
@@ -120,7 +125,11 @@ class CtbrSpace(ActionSpace):
     def references(self, action, meas, state):
         """Thrust and body rates read straight off the action."""
         thrust = 2.0 * self.params.thrust_max_n * (action[..., 0] + 1.0)
-        return thrust, self.rate_scale_rad_s * action[..., 1:]
+        return thrust, self.commanded_rates(action)
+
+    def commanded_rates(self, action):
+        """p, q, r scaled to rad/s."""
+        return self.rate_scale_rad_s * jnp.clip(action[..., 1:], -1.0, 1.0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -131,6 +140,10 @@ class AccelerationChain(ActionSpace):
     """
 
     compensate_disturbance: bool = True
+
+    def commanded_rates(self, action):
+        """None in an acceleration or velocity command: zero (ACCBR adds its feed-forward)."""
+        return jnp.zeros((*action.shape[:-1], 3), action.dtype)
 
     def references(self, action, meas, state):
         """Shared path: f_ext estimate + acceleration controller."""
@@ -161,9 +174,12 @@ class AccbrSpace(AccelerationChain):
 
     def acceleration_reference(self, action, meas):
         """Scaled acceleration and roll/pitch feed-forward."""
-        rate_xy = self.rate_scale_rad_s * action[..., 3:5]
-        rate_ff = jnp.concatenate([rate_xy, jnp.zeros_like(rate_xy[..., :1])], axis=-1)
-        return self.acc_scale_m_s2 * action[..., :3], rate_ff
+        return self.acc_scale_m_s2 * action[..., :3], self.commanded_rates(action)
+
+    def commanded_rates(self, action):
+        """The roll/pitch feed-forward p, q scaled to rad/s, yaw rate 0."""
+        rate_xy = self.rate_scale_rad_s * jnp.clip(action[..., 3:5], -1.0, 1.0)
+        return jnp.concatenate([rate_xy, jnp.zeros_like(rate_xy[..., :1])], axis=-1)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -17,6 +17,7 @@ REWARD_TERMS = ("pos", "ori", "down", "act", "br", "thrust")
 # which the paper gives no threshold for, keeps that fraction (6 MAVs: 1.35 N of 2.94 N).
 SLACK_TENSION_N = {4: 2.0, 5: 1.6}
 SLACK_FRACTION_OF_HOVER = 0.46
+MAX_SPAWN_PERTURBATION_DEG = 45.0
 
 
 def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
@@ -75,8 +76,14 @@ class SamplingRanges:
     goal_yaw_deg: float = 180.0
     spawn_yaw_deg: float = 180.0
     load_mass_kg: tuple[float, float] | None = None  # None: U(1.0, 1.8) above 3 MAVs, fixed else
+    # Perturbed starts: every cable hinge and each MAV's roll and pitch drawn in +- this angle
+    # around the hover spawn (rotor speeds and filters keep their hover values); 0: the hover.
+    spawn_perturbation_deg: float = 0.0
 
     def __post_init__(self):
+        if not 0 <= self.spawn_perturbation_deg <= MAX_SPAWN_PERTURBATION_DEG:
+            raise ValueError(f"sampling.spawn_perturbation_deg={self.spawn_perturbation_deg!r} "
+                             f"must be in [0, {MAX_SPAWN_PERTURBATION_DEG}]")
         for key in ("spawn_z_m", "goal_z_m"):
             lo, hi = getattr(self, key)
             if not 0 <= lo <= hi:

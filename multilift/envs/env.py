@@ -16,6 +16,7 @@ late — a fixed, realistic sensing delay shared by training and evaluation.
 """
 
 import dataclasses
+import math
 
 import jax
 import jax.numpy as jnp
@@ -47,6 +48,7 @@ from multilift.envs.rewards import reward_terms, weight_vector
 from multilift.envs.sampling import sample_goal, sample_spawn
 from multilift.envs.terminations import TERMINATION_CAUSES, termination_causes
 from multilift.sim.physics import build_team_model, mav_wrench_xfrc, spawn_qpos
+from multilift.sim.rotations import quat_from_euler, quat_from_z, quat_mul
 from multilift.sim.statics import hover_mav_forces_n
 
 _GRAVITY = jnp.array([0.0, 0.0, -c.GRAVITY_M_S2])
@@ -77,11 +79,6 @@ class MultiLiftEnv(PipelineEnv):
         self._obs_fn = OBSERVATIONS[cfg.observation]
         self._critic_fn = CRITICS[cfg.critic]
         self._obs_dim = observation_size(cfg.observation, self.num_agents)
-        hover_thrust = np.linalg.norm(hover_mav_forces_n(team), axis=-1)
-        self._hover_speed = jnp.asarray(
-            np.sqrt(hover_thrust / (4 * self.plant.thrust_coeff_n_s2))[:, None].repeat(4, 1),
-            dtype=jnp.float32,
-        )
         self._mass_range = cfg.load_mass_range_kg
         self._slack_n = cfg.slack_tension_n
 
@@ -120,13 +117,16 @@ class MultiLiftEnv(PipelineEnv):
             body_inertia=self.sys.body_inertia.at[b].multiply(scale),
         )
 
-    def _measure(self, k: Kinematics, prev_vel, rotor_speed, key) -> Measurement:
+    def _measure(self, k: Kinematics, prev_vel, rotor_speed, key=None) -> Measurement:
+        """What each MAV's sensors report; noise-free without a key."""
         rot_t = jnp.swapaxes(k.mav_rot, -1, -2)
         accel_world = (k.mav_vel - prev_vel) / self.mav.dt_s
-        k_acc, k_rotor = jax.random.split(key)
-        accel_noise = self.pert.accel_noise_m_s2 * jax.random.normal(k_acc, accel_world.shape)
-        speed_noise = self.pert.rotor_speed_noise_rad_s * jax.random.normal(k_rotor,
-                                                                            rotor_speed.shape)
+        accel_noise, speed_noise = 0.0, 0.0
+        if key is not None:
+            k_acc, k_rotor = jax.random.split(key)
+            accel_noise = self.pert.accel_noise_m_s2 * jax.random.normal(k_acc, accel_world.shape)
+            speed_noise = self.pert.rotor_speed_noise_rad_s * jax.random.normal(
+                k_rotor, rotor_speed.shape)
         return Measurement(
             rot=k.mav_rot,
             vel_world=k.mav_vel,
@@ -153,22 +153,50 @@ class MultiLiftEnv(PipelineEnv):
         return {"actor": actor, "critic": self._critic_fn(actor, k, goal)}, history, obs_queue
 
     # ---- Env API -----------------------------------------------------------------------------
+    def _hover_spawn(self, load_mass_kg: jax.Array, key: jax.Array):
+        """MAV attitudes [N, 4] (ball joints, load frame) and rotor speeds [N, 4] of the hover.
+
+        Each MAV's thrust axis lies along its quasi-static hover force for this load mass; its
+        heading is the load's (the shortest rotation takes body z onto the force). With
+        `sampling.spawn_perturbation_deg` > 0 roll and pitch are perturbed around that attitude.
+        """
+        force = jnp.asarray(hover_mav_forces_n(self.cfg.team, load_mass_kg), jnp.float32)
+        thrust = jnp.linalg.norm(force, axis=-1)
+        quat = quat_from_z(force / thrust[:, None])
+        tilt = math.radians(self.cfg.sampling.spawn_perturbation_deg)
+        if tilt > 0:
+            roll, pitch = jax.random.uniform(key, (2, self.num_agents), minval=-tilt, maxval=tilt)
+            quat = quat_mul(quat, quat_from_euler(roll, pitch, jnp.zeros_like(roll)))
+        speed = jnp.sqrt(thrust / (4 * self.plant.thrust_coeff_n_s2))
+        return quat, jnp.broadcast_to(speed[:, None], (self.num_agents, 4))
+
+    def _perturbed_cables(self, q: jax.Array, key: jax.Array) -> jax.Array:
+        """qpos with every cable hinge moved by U(+-spawn_perturbation_deg) (none when 0)."""
+        tilt = math.radians(self.cfg.sampling.spawn_perturbation_deg)
+        if tilt == 0:
+            return q
+        hinges = self.idx.cable_qpos.ravel()
+        return q.at[hinges].add(jax.random.uniform(key, hinges.shape, minval=-tilt, maxval=tilt))
+
     def reset(self, rng: jax.Array) -> State:
-        """Fresh spawn and goal; MAVs at the nominal pose, rotors at hover speed."""
+        """Fresh spawn and goal, the team hovering: MAVs along their hover forces, rotors, filters
+        and the external-force estimate at that equilibrium (perturbed only on request)."""
         k_spawn, k_goal, k_mass = jax.random.split(rng, 3)
         load_pos, load_quat = sample_spawn(k_spawn, self.cfg.sampling)
         goal = sample_goal(k_goal, self.cfg.sampling)
         lo, hi = self._mass_range or (self.cfg.team.load_mass_kg,) * 2
         load_mass = jax.random.uniform(k_mass, (), minval=lo, maxval=hi)
-        q = spawn_qpos(self.team_model, load_pos, load_quat)
+        k_mav, k_cable = jax.random.split(jax.random.fold_in(rng, 11))
+        mav_quat, rotor_speed = self._hover_spawn(load_mass, k_mav)
+        q = self._perturbed_cables(spawn_qpos(self.team_model, load_pos, load_quat, mav_quat),
+                                   k_cable)
         data = self._pipeline.init(self._system(load_mass), q, jnp.zeros(self.sys.nv))
         k = read_kinematics(data, self.idx)
         n = self.num_agents
-        rotor_speed = self._hover_speed
         thrust, _ = body_wrench(rotor_speed, self.plant)
+        thrust_world = k.mav_rot[:, :, 2] * thrust[:, None]
         pert_key = jax.random.fold_in(rng, 7)  # keeps the spawn/goal draws of unperturbed envs
-        meas = self._measure(k, k.mav_vel, rotor_speed, pert_key)
-        ctrl = init_controller_state(self.mav, (n,), meas)
+        ctrl = init_controller_state(self.mav, (n,), self._measure(k, k.mav_vel, rotor_speed))
         first = self._obs_fn(k, goal)
         history = jnp.broadcast_to(first, (self.cfg.history, n, self._obs_dim))
         obs_queue = jnp.broadcast_to(first, (self.pert.obs_latency_steps, n, self._obs_dim))
@@ -179,8 +207,8 @@ class MultiLiftEnv(PipelineEnv):
             "rotor_speed": rotor_speed,
             "ctrl": ctrl,
             "prev_mav_vel": k.mav_vel,
-            "prev_thrust_world": k.mav_rot[:, :, 2] * thrust[:, None],
-            "tension_n": jnp.zeros(n),
+            "prev_thrust_world": thrust_world,
+            "tension_n": self._cable_tension(k, k.mav_vel, thrust_world),
             "body_rate_cmd": jnp.zeros((n, 3)),
             "prev_action": jnp.zeros((n, self.action_size)),
             "history": history,
@@ -262,7 +290,8 @@ class MultiLiftEnv(PipelineEnv):
             load_pos=k.load_pos, load_quat=k.load_quat, load_normal=k.load_rot[:, 2],
             goal_pos=goal["pos"], goal_quat=goal["quat"], mav_pos=k.mav_pos,
             thrust_axis=k.mav_rot[:, :, 2], action=action, prev_action=info["prev_action"],
-            body_rate_cmd=rate_cmds[-1], rotor_thrust=rotor_thrusts(rotor_speed, self.plant),
+            body_rate_cmd=self.adapter.commanded_rates(action),
+            rotor_thrust=rotor_thrusts(rotor_speed, self.plant),
             thrust_max_n=self.mav.thrust_max_n, weights=info["reward_weights"], dt=self.dt,
         )
         causes = termination_causes(k, tension, self.cfg.termination, self._slack_n)

@@ -65,7 +65,8 @@ def reward_terms(
     Args:
       load_pos [3], load_quat [4], load_normal [3] (load z axis), goal_pos [3], goal_quat [4],
       mav_pos [N, 3], thrust_axis [N, 3], action / prev_action [N, A], body_rate_cmd [N, 3]
-      (rad/s), rotor_thrust [N, 4] (N), weights [9] (`weight_vector`).
+      (rad/s; the body-rate part of the policy's command, `ActionSpace.commanded_rates`),
+      rotor_thrust [N, 4] (N), weights [9] (`weight_vector`).
     """
     w = dict(zip(WEIGHT_NAMES, jnp.unstack(jnp.asarray(weights)), strict=True))
     n = mav_pos.shape[0]

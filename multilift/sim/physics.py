@@ -37,6 +37,7 @@ class TeamIndices:
     cable_bodies: np.ndarray  # [N, S], segment 0 at the load
     load_qpos: int  # address of the load free joint (pos 3, quat 4)
     mav_qpos: np.ndarray  # [N] addresses of the MAV ball joints (quat 4)
+    cable_qpos: np.ndarray  # [N, S, 2] addresses of the segment hinges (x, y), segment 0 first
     cable_length_m: float
     segment_length_m: float
 
@@ -56,6 +57,8 @@ class TeamIndices:
             cable_bodies=np.array([[bid(n) for n in cable] for cable in names["cables"]]),
             load_qpos=qadr("load"),
             mav_qpos=np.array([qadr(n) for n in names["mavs"]]),
+            cable_qpos=np.array([[[qadr(f"{seg}_{a}") for a in "xy"] for seg in cable]
+                                 for cable in names["cables"]]),
             cable_length_m=team.cable_length_m,
             segment_length_m=team.cable_length_m / team.segments,
         )
@@ -87,11 +90,20 @@ def build_team_model(team: TeamConfig) -> TeamModel:
     return TeamModel(team, mj_model, sys, TeamIndices.from_model(mj_model, team))
 
 
-def spawn_qpos(tm: TeamModel, load_pos: jax.Array, load_quat: jax.Array) -> jax.Array:
-    """Nominal-shape qpos with the load at `load_pos` [3] and orientation `load_quat` [4]."""
+def spawn_qpos(tm: TeamModel, load_pos: jax.Array, load_quat: jax.Array,
+               mav_quat: jax.Array | None = None) -> jax.Array:
+    """Nominal-shape qpos with the load at `load_pos` [3] and orientation `load_quat` [4].
+
+    `mav_quat` [N, 4] sets each MAV's ball joint: its attitude in the load frame (the joint's
+    zero is the load's attitude), so a tilt given there turns with the load's heading. None:
+    every MAV has the load's attitude.
+    """
     q = jnp.asarray(tm.mj_model.qpos0, dtype=jnp.float32)
     a = tm.idx.load_qpos
-    return q.at[a : a + 3].set(load_pos).at[a + 3 : a + 7].set(load_quat)
+    q = q.at[a : a + 3].set(load_pos).at[a + 3 : a + 7].set(load_quat)
+    if mav_quat is not None:
+        q = q.at[tm.idx.mav_qpos[:, None] + np.arange(4)].set(mav_quat)
+    return q
 
 
 def mav_wrench_xfrc(tm: TeamModel, force_world: jax.Array, torque_world: jax.Array) -> jax.Array:

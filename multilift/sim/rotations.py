@@ -52,6 +52,13 @@ def quat_from_euler(roll, pitch, yaw):
     )
 
 
+def quat_from_z(u):
+    """Unit quaternion [..., 4] of the shortest rotation taking +z onto the unit vector u [..., 3]
+    (the half-way form [1 + u_z, z x u], normalised; undefined for u = -z)."""
+    q = jnp.stack([1.0 + u[..., 2], -u[..., 1], u[..., 0], jnp.zeros_like(u[..., 0])], -1)
+    return q / jnp.linalg.norm(q, axis=-1, keepdims=True)
+
+
 def quat_angle(q_a, q_b):
     """Axis-angle norm (rad, in [0, pi]) of q_a * conj(q_b); [...]."""
     d = quat_mul(q_a, quat_conj(q_b))

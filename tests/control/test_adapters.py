@@ -129,3 +129,17 @@ def test_invalid_params_raise_naming_field():
         MavParams(mass_kg=-1)
     with pytest.raises(ValueError, match="rate_gain"):
         MavParams(rate_gain=(16.0, 0.0, 8.0))
+
+
+def test_commanded_rates_are_the_rate_part_of_the_action(params):
+    """r_br's omega: ACCBR's p, q (yaw 0) and CTBR's p, q, r at 3 rad/s full scale, clipped;
+    nothing for ACC and VEL, whatever their acceleration or velocity command."""
+    expected = {
+        "accbr": ([0.1, -0.4, 0.9, 0.5, -2.0], [1.5, -3.0, 0.0]),
+        "ctbr": ([0.2, 0.5, -0.25, 1.0], [1.5, -0.75, 3.0]),
+        "acc": ([0.3, -0.6, 0.9], [0.0, 0.0, 0.0]),
+        "vel": ([1.0, 1.0, -1.0], [0.0, 0.0, 0.0]),
+    }
+    for name, (action, rates) in expected.items():
+        got = make_action_space(name, params).commanded_rates(jnp.array([action, action]))
+        np.testing.assert_allclose(got, [rates, rates], rtol=1e-6, err_msg=name)

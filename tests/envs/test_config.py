@@ -19,6 +19,8 @@ from multilift.envs.observations import flatten_history, stack_history
         ({"team": {"num_mavs": 3, "load_mass_kg": -1.4}}, "team.load_mass_kg"),
         ({"reward": {"pos_scael": 1.0}}, "unknown reward key"),
         ({"sampling": {"goal_z_m": (2.0, 1.0)}}, "sampling.goal_z_m"),
+        ({"sampling": {"spawn_perturbation_deg": -1.0}}, "sampling.spawn_perturbation_deg=-1.0"),
+        ({"sampling": {"spawn_perturbation_deg": 60.0}}, "spawn_perturbation_deg=60.0 must be in"),
     ],
 )
 def test_bad_config_raises_early(kwargs, message):

@@ -20,6 +20,16 @@ OBS_SIZES = {  # per step, per agent (DESIGN.md)
 }
 
 
+def _policy_rates(action_space: str, action: np.ndarray) -> np.ndarray:
+    """[N, 3] body-rate part of an action at the default 3 rad/s scale (zero for ACC, VEL)."""
+    rates = np.zeros((action.shape[0], 3))
+    if action_space == "accbr":
+        rates[:, :2] = 3.0 * action[:, 3:5]
+    elif action_space == "ctbr":
+        rates[:] = 3.0 * action[:, 1:]
+    return rates
+
+
 def _variants():
     """Every variant with 3 MAVs (rigid cables); with 4 (segmented cables) the paper's variant
     runs by default and the other eleven are `slow` (CI time: each is a fresh compile)."""
@@ -45,6 +55,9 @@ def test_variant_contract(action_space, observation, n, key):
         return first, env.step(state, action)
 
     first, state = quick_jit(rollout, key)(key)
+    action = 0.3 * np.sin(np.arange(n * env.action_size)).reshape(n, env.action_size)
+    r_br = 0.5 * np.exp(-np.linalg.norm(_policy_rates(action_space, action) / n)) * env.dt
+    assert float(state.metrics["reward/br"]) == pytest.approx(r_br, rel=1e-5)
     for s in (first, state):
         assert s.obs["actor"].shape == (n, history * obs_dim)
         assert s.obs["critic"].shape == (n, 30 + 18 * n)
