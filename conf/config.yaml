@@ -12,7 +12,7 @@ defaults:
   - sampling: default
   - _self_
 
-history: 3
+history: ${default_history:${observation.name}}  # stacked observations; full 1, else 3
 seed: 0
 resume: null          # a run folder to continue from its last checkpoint
 episode_s: 20.0

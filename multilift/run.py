@@ -19,7 +19,13 @@ from omegaconf import DictConfig, OmegaConf
 
 from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains, NmpcConfig
-from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
+from multilift.envs.config import (
+    DEFAULT_HISTORY,
+    Perturbations,
+    RewardWeights,
+    SamplingRanges,
+    TerminationLimits,
+)
 from multilift.sim.team import TeamConfig
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.tune import register_sweeper_plugin
@@ -50,6 +56,9 @@ def register_schemas() -> None:
 
 
 register_schemas()
+# `history: ${default_history:${observation.name}}`: the observation set's default, resolved in
+# the composed (and saved) config; an unknown set gives null and is refused by name later.
+OmegaConf.register_new_resolver("default_history", DEFAULT_HISTORY.get, replace=True)
 register_sweeper_plugin()  # `-m +tune=<study>`: Optuna (conf/hydra/sweeper/optuna.yaml)
 
 

@@ -24,11 +24,14 @@ def env_config(
     team: int | TeamConfig | dict = 3,
     action_space: str = "accbr",
     observation: str = "partial",
-    history: int = 3,
+    history: int | None = None,
     critic: str = "centralized",
     **overrides,
 ) -> EnvConfig:
-    """Typed, validated EnvConfig; `overrides` may hold nested dicts for team/reward/... ."""
+    """Typed, validated EnvConfig; `overrides` may hold nested dicts for team/reward/... .
+
+    `history=None` takes the observation set's default (`DEFAULT_HISTORY`: full 1, else 3).
+    """
     groups = {}
     team_kwargs = {"num_mavs": team} if isinstance(team, int) else team
     for name, cls in _GROUPS.items():
@@ -55,7 +58,7 @@ def make_env(
     team: int | TeamConfig | dict = 3,
     action_space: str = "accbr",
     observation: str = "partial",
-    history: int = 3,
+    history: int | None = None,
     critic: str = "centralized",
     **overrides,
 ):

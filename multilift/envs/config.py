@@ -9,6 +9,9 @@ from multilift.sim.team import TeamConfig
 
 ACTION_SPACE_NAMES = ("accbr", "acc", "ctbr", "vel")
 OBSERVATION_NAMES = ("full", "augmented", "partial")
+# Stacked observations per set when `history` is not given: the paper stacks H = 3 "for
+# partially observable cases" and none (H = 1) for the fully observable global state.
+DEFAULT_HISTORY = {"full": 1, "augmented": 3, "partial": 3}
 CRITIC_NAMES = ("centralized", "local")
 REWARD_TERMS = ("pos", "ori", "down", "act", "br", "thrust")
 
@@ -162,7 +165,7 @@ class EnvConfig:
     team: TeamConfig = TeamConfig()
     action_space: str = "accbr"
     observation: str = "partial"
-    history: int = 3
+    history: int | None = None  # None: DEFAULT_HISTORY of the observation set
     critic: str = "centralized"
     reward: RewardWeights = RewardWeights()
     termination: TerminationLimits = TerminationLimits()
@@ -175,6 +178,8 @@ class EnvConfig:
         _choice("action_space", self.action_space, ACTION_SPACE_NAMES)
         _choice("observation", self.observation, OBSERVATION_NAMES)
         _choice("critic", self.critic, CRITIC_NAMES)
+        if self.history is None:
+            object.__setattr__(self, "history", DEFAULT_HISTORY[self.observation])
         if not isinstance(self.history, int) or self.history < 1:
             raise ValueError(f"history={self.history!r} must be an integer >= 1")
         if not -1 <= self.perturbations.failed_mav < self.team.num_mavs:

@@ -103,3 +103,15 @@ def test_ablation_defaults_match_the_dataclass():
     cfg = compose_config(["+ablation=history"])
     assert cfg.ablation.repetitions == AblationConfig.repetitions == 10
     assert cfg.ablation.cell == 3 and list(cfg.ablation.scenarios) == ["random_goals"]
+
+
+def test_full_observation_defaults_to_no_history(tmp_path):
+    """The paper stacks H = 3 only "for partially observable cases": the observation
+    ablation's full cell has H = 1, the others 3, and an explicit `history=` still wins."""
+    for observation, history in (("full", 1), ("augmented", 3), ("partial", 3)):
+        cfg = compose_config(["+ablation=observation", f"observation={observation}", *SHRINK])
+        assert cfg.history == history  # resolved in the composed (and saved) config
+        assert configure(cfg, tmp_path)[2].history == history
+    explicit = compose_config(["+ablation=observation", "observation=full", "history=5", *SHRINK])
+    assert configure(explicit, tmp_path)[2].history == 5
+    assert configure(compose_config(["observation=full", *SHRINK]), tmp_path)[2].history == 1

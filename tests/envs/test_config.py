@@ -37,6 +37,13 @@ def test_overrides_reach_the_config():
     assert cfg.load_mass_range_kg == (1.0, 1.8) and cfg.episode_steps == 2000
 
 
+def test_history_defaults_to_the_observation_sets():
+    assert env_config(observation="full").history == 1
+    assert env_config(observation="partial").history == 3
+    assert env_config(observation="augmented").history == 3
+    assert env_config(observation="full", history=4).history == 4
+
+
 def test_slack_threshold_is_the_papers_fraction_of_hover_tension():
     """The paper's 2.0 N (4 MAVs) and 1.6 N (5) are one fraction of the nominal hover tension;
     6 MAVs, which the paper gives no threshold for, get that fraction of theirs."""
