@@ -9,6 +9,9 @@ from multilift.sim.team import TeamConfig
 
 ACTION_SPACE_NAMES = ("accbr", "acc", "ctbr", "vel")
 OBSERVATION_NAMES = ("full", "augmented", "partial")
+# Stacked observations per set when `history` is not given: the paper stacks H = 3 "for
+# partially observable cases" and none (H = 1) for the fully observable global state.
+DEFAULT_HISTORY = {"full": 1, "augmented": 3, "partial": 3}
 CRITIC_NAMES = ("centralized", "local")
 TERMINATION_NAMES = ("training", "physical")  # envs/terminations.py TERMINATION_SETS
 EVAL_TERMINATIONS = "physical"  # default of `eval.terminations`: a scenario ends on a crash only
@@ -22,6 +25,7 @@ SLACK_FRACTION_OF_HOVER = 0.46
 # MAV-MAV separation limit (the authors' code: 0.6 m for 3 MAVs, 0.7 m for 4 and 5); larger
 # teams keep 0.7 m, two MAVs 0.6 m.
 MAV_DISTANCE_M = {3: 0.6, 4: 0.7, 5: 0.7}
+MAX_SPAWN_PERTURBATION_DEG = 45.0
 
 
 def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
@@ -82,8 +86,14 @@ class SamplingRanges:
     goal_yaw_deg: float = 180.0
     spawn_yaw_deg: float = 180.0
     load_mass_kg: tuple[float, float] | None = None  # None: U(1.0, 1.8) above 3 MAVs, fixed else
+    # Perturbed starts: every cable hinge and each MAV's roll and pitch drawn in +- this angle
+    # around the hover spawn (rotor speeds and filters keep their hover values); 0: the hover.
+    spawn_perturbation_deg: float = 0.0
 
     def __post_init__(self):
+        if not 0 <= self.spawn_perturbation_deg <= MAX_SPAWN_PERTURBATION_DEG:
+            raise ValueError(f"sampling.spawn_perturbation_deg={self.spawn_perturbation_deg!r} "
+                             f"must be in [0, {MAX_SPAWN_PERTURBATION_DEG}]")
         for key in ("spawn_z_m", "goal_z_m"):
             lo, hi = getattr(self, key)
             if not 0 <= lo <= hi:
@@ -162,7 +172,7 @@ class EnvConfig:
     team: TeamConfig = TeamConfig()
     action_space: str = "accbr"
     observation: str = "partial"
-    history: int = 3
+    history: int | None = None  # None: DEFAULT_HISTORY of the observation set
     critic: str = "centralized"
     reward: RewardWeights = RewardWeights()
     termination: TerminationLimits = TerminationLimits()
@@ -178,6 +188,8 @@ class EnvConfig:
         _choice("observation", self.observation, OBSERVATION_NAMES)
         _choice("critic", self.critic, CRITIC_NAMES)
         _choice("terminations", self.terminations, TERMINATION_NAMES)
+        if self.history is None:
+            object.__setattr__(self, "history", DEFAULT_HISTORY[self.observation])
         if not isinstance(self.history, int) or self.history < 1:
             raise ValueError(f"history={self.history!r} must be an integer >= 1")
         if not -1 <= self.perturbations.failed_mav < self.team.num_mavs:

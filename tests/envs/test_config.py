@@ -19,6 +19,8 @@ from multilift.envs.observations import flatten_history, stack_history
         ({"team": {"num_mavs": 3, "load_mass_kg": -1.4}}, "team.load_mass_kg"),
         ({"reward": {"pos_scael": 1.0}}, "unknown reward key"),
         ({"sampling": {"goal_z_m": (2.0, 1.0)}}, "sampling.goal_z_m"),
+        ({"sampling": {"spawn_perturbation_deg": -1.0}}, "sampling.spawn_perturbation_deg=-1.0"),
+        ({"sampling": {"spawn_perturbation_deg": 60.0}}, "spawn_perturbation_deg=60.0 must be in"),
     ],
 )
 def test_bad_config_raises_early(kwargs, message):
@@ -33,6 +35,13 @@ def test_overrides_reach_the_config():
     assert cfg.reward.pos_scale == 2.0 and cfg.termination.min_mav_distance_m == 0.5
     assert cfg.team.segments == 3 and cfg.slack_tension_n == 2.0
     assert cfg.load_mass_range_kg == (1.0, 1.8) and cfg.episode_steps == 2000
+
+
+def test_history_defaults_to_the_observation_sets():
+    assert env_config(observation="full").history == 1
+    assert env_config(observation="partial").history == 3
+    assert env_config(observation="augmented").history == 3
+    assert env_config(observation="full", history=4).history == 4
 
 
 def test_slack_threshold_is_the_papers_fraction_of_hover_tension():
