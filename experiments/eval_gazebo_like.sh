@@ -5,8 +5,8 @@
 #   policy     10 repetitions -> reports/policies/paper_accbr_partial_h3/eval/gazebo_like/, with
 #              rep0.mp4 of repetition 0 (320x240, 30 fps; README "Videos")
 #   geometric  3 repetitions  -> reports/baselines/geometric/gazebo_like/
-#   nmpc       3 repetitions (hover 1) -> reports/baselines/nmpc/gazebo_like/; IPOPT runs on the
-#              host (~0.05-0.3 s a 10 ms step on 2 cores), pinned to core CORE (1), niced
+#   nmpc       NMPC_REPETITIONS (3; hover 1) -> reports/baselines/nmpc/gazebo_like/; IPOPT runs
+#              on the host (~0.05-0.3 s a 10 ms step on 2 cores), pinned to core CORE (1), niced
 # Resumable: a scenario whose summary.json exists is skipped; FORCE=true scores it again (after
 # a change of the task or of the crash definition, docs/metrics.md). Settings: CONTROLLERS
 # ("policy geometric nmpc"), SCENARIOS (every conf/scenario/*.yaml), RUN (the policy folder),
@@ -16,7 +16,9 @@ RUN=${RUN:-reports/policies/paper_accbr_partial_h3}
 ALL=$(for f in "$(dirname "$0")"/../conf/scenario/*.yaml; do basename "$f" .yaml; done)
 CONTROLLERS=${CONTROLLERS:-"policy geometric nmpc"} SCENARIOS=${SCENARIOS:-$ALL}
 FORCE=${FORCE:-false} CORE=${CORE:-1} DRY_RUN=${DRY_RUN:-false}
+NMPC_REPETITIONS=${NMPC_REPETITIONS:-3}
 source "$(dirname "$0")/check_env.sh"
+require_int NMPC_REPETITIONS
 require_among CONTROLLERS "$CONTROLLERS" policy geometric nmpc
 require_among SCENARIOS "$SCENARIOS" $ALL
 require_bool FORCE DRY_RUN
@@ -34,6 +36,7 @@ eval_command() {  # eval_command <controller> <scenario>: sets out and cmd
     cmd=(python3 -m multilift.eval controller=geometric run="$RUN" scenario="$2"
       eval=gazebo_like repetitions=$reps seed=0 mcap=false out="$out") ;;
   nmpc)
+    reps=$NMPC_REPETITIONS
     [ "$2" = hover ] && reps=1
     out=reports/baselines/nmpc/gazebo_like/$2
     cmd=(taskset -c "$CORE" nice -n 10 python3 -m multilift.eval controller=nmpc run="$RUN"
