@@ -21,6 +21,7 @@ from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
+from multilift.train import run_folder
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.tune import register_sweeper_plugin
 
@@ -153,7 +154,9 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     """Resolve resume, build and validate the typed configs: (cfg, run_dir, env_cfg, train_cfg).
 
     On resume the saved config.yaml is used; `overrides` (the command line's) may extend the
-    budget or change bookkeeping keys (RESUME_OVERRIDABLE), nothing that changes the run.
+    budget or change bookkeeping keys (RESUME_OVERRIDABLE), nothing that changes the run, and
+    the budget may not end before the newest checkpoint. A fresh run refuses a folder that
+    already holds a run (multilift.train.run_folder): nothing is written until all checks pass.
     """
     import jax
 
@@ -178,6 +181,10 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
                          "0 scores the final policy only)")
     num_agents = env_cfg.team.num_mavs
     train_cfg.check_layout(num_agents, train_cfg.num_devices or jax.local_device_count())
+    if resume:
+        run_folder.check_budget(run_dir, train_cfg)
+    else:
+        run_folder.check_fresh(run_dir)
     return cfg, run_dir, env_cfg, train_cfg
 
 

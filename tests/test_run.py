@@ -12,6 +12,7 @@ from omegaconf import OmegaConf
 
 from multilift.eval import episodes
 from multilift.run import CONF_DIR, configure, run
+from multilift.train.run_folder import RunFolderError
 
 TINY = ["train=tiny", "evaluation.episodes=2", "episode_s=0.2"]
 
@@ -92,6 +93,30 @@ def test_default_entry_point_end_to_end(tmp_path):
     assert saved["eval/return"] == summary["eval/return"]
 
     _resume_with_a_larger_budget(run_dir, train_cfg.steps_per_iteration)
+    _fresh_run_into_it_is_refused(run_dir)
+    _resume_below_the_budget_done_is_refused(run_dir, train_cfg.steps_per_iteration)
+
+
+def _records(run_dir):
+    return {p.relative_to(run_dir): p.read_bytes() for p in sorted(run_dir.rglob("*"))
+            if p.is_file()}
+
+
+def _fresh_run_into_it_is_refused(run_dir):
+    """A fresh run into a run folder is refused by name before it writes anything."""
+    before = _records(run_dir)
+    with pytest.raises(RunFolderError, match=f"{run_dir} already holds a run.*config.yaml"):
+        configure(_compose(TINY + ["team=n4"]), run_dir)
+    assert _records(run_dir) == before
+
+
+def _resume_below_the_budget_done_is_refused(run_dir, steps_per_iteration):
+    """A resume whose budget ends before its newest checkpoint (iteration 3) is refused."""
+    before = _records(run_dir)
+    shrink = [f"resume={run_dir}", f"train.total_env_steps={steps_per_iteration}"]
+    with pytest.raises(RunFolderError, match="total_env_steps=32 .*iteration 3, 96 env steps"):
+        configure(_compose(shrink), Path("unused"), shrink)
+    assert _records(run_dir) == before
 
 
 def _resume_with_a_larger_budget(run_dir, steps_per_iteration):

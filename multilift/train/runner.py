@@ -14,6 +14,7 @@ from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.train.logger import MetricsLogger
 from multilift.train.mappo import MAPPO
 from multilift.train.networks import make_policy_fn
+from multilift.train.run_folder import CHECKPOINT_DIR, RunFolderError
 
 if TYPE_CHECKING:
     from multilift.envs.wrappers import TrainingEnv
@@ -21,7 +22,6 @@ if TYPE_CHECKING:
 CONFIG_FILE = "train_config.json"
 SUMMARY_FILE = "summary.json"
 POLICY_DIR = "policy"
-CHECKPOINT_DIR = "checkpoints"
 
 # Averages over ended episodes: undefined in an iteration where none ended.
 _PER_EPISODE_PREFIXES = ("episode/return", "episode/length", "termination/")
@@ -84,6 +84,11 @@ class Runner:
         else:
             self.state = self.algo.init_state(cfg.seed)
         self.start = int(jax.device_get(self.state.iteration))
+        if self.start > cfg.num_iterations:
+            self.checkpoints.close()
+            raise RunFolderError(
+                f"{self.run_dir}: train.total_env_steps={cfg.total_env_steps:,} is below the "
+                f"{self.start * cfg.steps_per_iteration:,} env steps its checkpoint has done")
         (self.run_dir / CONFIG_FILE).write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
 
     def policy(self):
