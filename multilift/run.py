@@ -22,7 +22,7 @@ from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
 from multilift.train import run_folder
-from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
+from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig, check_seed
 from multilift.tune import register_sweeper_plugin
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
@@ -71,7 +71,7 @@ def env_config_from(cfg: DictConfig):
         reward=_plain(cfg.reward),
         termination=_plain(cfg.termination),
         sampling=_plain(cfg.sampling),
-        episode_s=float(cfg.episode_s),
+        episode_s=cfg.episode_s,
         action_scales=_plain(cfg.action_space.get("scales")),
     )
 
@@ -87,7 +87,7 @@ def train_config_from(cfg: DictConfig, on_gpu: bool):
     unknown = sorted(set(values) - allowed)
     if unknown:
         raise ValueError(f"unknown train key(s) {unknown}; allowed: {sorted(allowed)}")
-    values["seed"] = int(cfg.seed)
+    values["seed"] = cfg.seed  # TrainConfig checks it (an integer in the uint32 range)
     return TrainConfig(**values)
 
 
@@ -176,6 +176,7 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     train_cfg = train_config_from(cfg, jax.devices()[0].platform != "cpu")
     if int(cfg.evaluation.episodes) < 1:
         raise ValueError(f"evaluation.episodes={cfg.evaluation.episodes} must be >= 1")
+    check_seed("evaluation.seed", cfg.evaluation.seed)
     if int(cfg.evaluation.get("every", 0)) < 0:
         raise ValueError(f"evaluation.every={cfg.evaluation.every} must be >= 0 (iterations; "
                          "0 scores the final policy only)")

@@ -35,6 +35,14 @@ def _compose(overrides):
         (["evaluation.episodes=0"], "evaluation.episodes=0"),
         (["evaluation.every=-1"], "evaluation.every=-1"),
         (["history=0"], "history=0"),
+        (["reward.pos_scale=nan"], "reward.pos_scale=nan must be a finite number"),
+        (["reward.ori_scale=abc"], "reward.ori_scale='abc' must be a finite number"),
+        (["seed=1e20"], r"seed=1e\+20 must be an integer in \[0, 4294967295\]"),
+        (["seed=4294967296"], "seed=4294967296 must be an integer"),
+        (["seed=-1"], "seed=-1 must be an integer"),
+        (["evaluation.seed=4294967296"], "evaluation.seed=4294967296 must be an integer"),
+        (["episode_s=0.004"], "episode_s=0.004 must be .* at least one policy step"),
+        (["termination.bounds_m=-1"], "termination.bounds_m=-1"),
     ],
 )
 def test_config_errors_name_the_key(overrides, message, tmp_path):

@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+import numbers
 
 from multilift import constants as c
 from multilift.sim.statics import hover_tensions_n
@@ -24,11 +25,26 @@ def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
         raise ValueError(f"{key}={value!r} is not one of {sorted(allowed)}")
 
 
-def _non_negative(obj, group: str, skip: tuple[str, ...] = ()) -> None:
-    """Raise naming `group.field` for the first negative numeric field of a dataclass."""
+def _finite(obj, group: str, skip: tuple[str, ...] = ()) -> None:
+    """Raise naming `group.field` for the first field (or tuple element) of a dataclass that is
+    not a finite number (NaN, inf, a string, a bool); None stays allowed where a field has it."""
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
-        if f.name not in skip and value < 0:
+        if f.name in skip or value is None:
+            continue
+        for item in value if isinstance(value, tuple) else (value,):
+            if isinstance(item, bool) or not isinstance(item, numbers.Real) \
+                    or not math.isfinite(item):
+                raise ValueError(f"{group}.{f.name}={value!r} must be a finite number")
+
+
+def _non_negative(obj, group: str, skip: tuple[str, ...] = ()) -> None:
+    """Raise naming `group.field` for the first field of a dataclass that is not a finite
+    number >= 0 (None stays allowed where a field has it)."""
+    _finite(obj, group, skip)
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if f.name not in skip and value is not None and value < 0:
             raise ValueError(f"{group}.{f.name}={value!r} must be >= 0")
 
 
@@ -62,6 +78,16 @@ class TerminationLimits:
     bounds_m: float = 5.0
     slack_tension_n: float | None = None  # None: per-team default (SLACK_TENSION_N), off for <= 3
 
+    def __post_init__(self):
+        _non_negative(self, "termination")
+        for key in ("max_load_cable_angle_deg", "max_cable_mav_angle_deg"):
+            if not 0 < getattr(self, key) <= 180:
+                raise ValueError(f"termination.{key}={getattr(self, key)!r} must be in (0, 180]")
+        if not self.bounds_m > self.min_height_m:
+            raise ValueError(f"termination.bounds_m={self.bounds_m!r} must be > "
+                             f"termination.min_height_m={self.min_height_m!r} (every step "
+                             "would end the episode)")
+
 
 @dataclasses.dataclass(frozen=True)
 class SamplingRanges:
@@ -77,6 +103,7 @@ class SamplingRanges:
     load_mass_kg: tuple[float, float] | None = None  # None: U(1.0, 1.8) above 3 MAVs, fixed else
 
     def __post_init__(self):
+        _finite(self, "sampling")
         for key in ("spawn_z_m", "goal_z_m"):
             lo, hi = getattr(self, key)
             if not 0 <= lo <= hi:
@@ -121,7 +148,11 @@ class Perturbations:
     failure_time_s: float = math.inf
 
     def __post_init__(self):
+        _finite(self, "perturbations", skip=("failure_time_s",))  # inf: no failure
         _non_negative(self, "perturbations", skip=("wind_mean_m_s", "failed_mav", "failure_time_s"))
+        if not self.failure_time_s >= 0:
+            raise ValueError(
+                f"perturbations.failure_time_s={self.failure_time_s!r} must be >= 0 (inf: none)")
         if not (isinstance(self.physics_substeps, int) and self.physics_substeps >= 1):
             raise ValueError(
                 f"perturbations.physics_substeps={self.physics_substeps!r} must be an integer >= 1"
@@ -175,8 +206,11 @@ class EnvConfig:
                 f"perturbations.failed_mav={self.perturbations.failed_mav} must be -1 or a MAV "
                 f"index below team.num_mavs={self.team.num_mavs}"
             )
-        if not self.episode_s > 0:
-            raise ValueError(f"episode_s={self.episode_s!r} must be > 0")
+        policy_step_s = c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
+        if isinstance(self.episode_s, bool) or not isinstance(self.episode_s, numbers.Real) \
+                or not math.isfinite(self.episode_s) or self.episode_steps < 1:
+            raise ValueError(f"episode_s={self.episode_s!r} must be a finite number of seconds "
+                             f"of at least one policy step ({policy_step_s:g} s)")
 
     @property
     def episode_steps(self) -> int:

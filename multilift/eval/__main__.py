@@ -37,6 +37,7 @@ def configure(overrides: list[str]):
     from multilift.eval.controllers import make_controller
     from multilift.eval.harness import Scenario, scenario_env_config
     from multilift.run import env_config_from
+    from multilift.train.config import check_seed
 
     cfg = _compose(overrides)
     folder = None if OmegaConf.is_missing(cfg, "run") else Path(cfg.run)
@@ -48,6 +49,7 @@ def configure(overrides: list[str]):
     if folder is not None and (not (folder / "config.yaml").exists() or (
             controller.needs_run and not (policy_dir / "network.json").exists())):
         raise ValueError(f"run={str(folder)!r} holds no config.yaml and policy/network.json")
+    check_seed("seed", cfg.seed)
     if int(cfg.repetitions) < 1:
         raise ValueError(f"repetitions={cfg.repetitions} must be >= 1")
     for key in ("video_width", "video_height", "video_fps"):

@@ -1,6 +1,7 @@
 """Every knob of the MAPPO trainer, as one frozen dataclass (defaults: DESIGN.md "MAPPO")."""
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 ACTIVATIONS = ("elu", "relu", "tanh", "silu", "gelu")
@@ -9,6 +10,17 @@ NETWORK_DTYPES = ("float32", "bfloat16")
 _INT_FIELDS = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatches",
                "num_devices", "total_env_steps", "seed", "checkpoint_every", "checkpoint_keep",
                "log_every")
+
+SEED_LIMIT = 2**32  # jax.random.PRNGKey takes a uint32: a larger seed wraps or overflows
+
+
+def check_seed(key: str, value) -> int:
+    """`value` as an integer seed in [0, 2**32), else ValueError naming `key` (no wrapping)."""
+    if isinstance(value, bool) or not isinstance(value, int | float) \
+            or float(value) != int(value) or not 0 <= int(value) < SEED_LIMIT:
+        raise ValueError(f"{key}={value!r} must be an integer in [0, {SEED_LIMIT - 1}]")
+    return int(value)
+
 
 # Fields that change neither the update nor the trajectory (microbatches: beyond rounding): a
 # resumed run may change them, and they do not name a sweep's cell.
@@ -65,11 +77,13 @@ class TrainConfig:
         object.__setattr__(self, "actor_hidden", tuple(int(h) for h in self.actor_hidden))
         object.__setattr__(self, "critic_hidden", tuple(int(h) for h in self.critic_hidden))
         # YAML writes budgets as 1e9 (a float): accept integral floats, refuse 2.5 envs.
+        object.__setattr__(self, "seed", check_seed("seed", self.seed))
         for name in _INT_FIELDS:
             value = getattr(self, name)
             if value is None and name in ("num_devices", "checkpoint_keep"):
                 continue
-            if isinstance(value, bool) or float(value) != int(value):
+            if isinstance(value, bool) or not isinstance(value, int | float) \
+                    or not math.isfinite(value) or float(value) != int(value):
                 raise ValueError(f"train.{name}={value!r} must be an integer")
             object.__setattr__(self, name, int(value))
         positive = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatches",

@@ -1,10 +1,13 @@
 """Invalid configurations fail before any model is built or compiled, naming the key."""
 
+import dataclasses
+import math
 import time
 
 import pytest
 
 from multilift.envs import env_config, make_env
+from multilift.envs.config import Perturbations
 from multilift.envs.observations import flatten_history, stack_history
 
 
@@ -19,6 +22,17 @@ from multilift.envs.observations import flatten_history, stack_history
         ({"team": {"num_mavs": 3, "load_mass_kg": -1.4}}, "team.load_mass_kg"),
         ({"reward": {"pos_scael": 1.0}}, "unknown reward key"),
         ({"sampling": {"goal_z_m": (2.0, 1.0)}}, "sampling.goal_z_m"),
+        ({"reward": {"pos_scale": math.nan}}, "reward.pos_scale=nan must be a finite number"),
+        ({"reward": {"act_scale": math.inf}}, "reward.act_scale=inf must be a finite number"),
+        ({"reward": {"br_scale": "0.5"}}, "reward.br_scale='0.5' must be a finite number"),
+        ({"sampling": {"goal_xy_m": math.nan}}, "sampling.goal_xy_m=nan"),
+        ({"termination": {"bounds_m": -1.0}}, "termination.bounds_m=-1.0 must be >= 0"),
+        ({"termination": {"bounds_m": 0.05}}, "termination.bounds_m=0.05 must be > "),
+        ({"termination": {"min_height_m": math.nan}}, "termination.min_height_m=nan"),
+        ({"termination": {"max_load_cable_angle_deg": 0.0}}, "max_load_cable_angle_deg=0.0"),
+        ({"termination": {"slack_tension_n": -2.0}}, "termination.slack_tension_n=-2.0"),
+        ({"episode_s": 0.001}, "episode_s=0.001 must be .* at least one policy step"),
+        ({"episode_s": math.inf}, "episode_s=inf"),
     ],
 )
 def test_bad_config_raises_early(kwargs, message):
@@ -26,6 +40,16 @@ def test_bad_config_raises_early(kwargs, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
         make_env(**kwargs)
     assert time.perf_counter() - start < 1.0  # nothing was compiled
+
+
+@pytest.mark.parametrize("field", [f.name for f in dataclasses.fields(Perturbations)
+                                   if f.name not in ("failed_mav", "wind_mean_m_s")])
+def test_nan_perturbation_is_refused_by_name(field):
+    """eval.<key>=nan would silently turn a perturbation off (NaN > 0 is false)."""
+    with pytest.raises(ValueError, match=f"perturbations.{field}=nan"):
+        Perturbations(**{field: math.nan})
+    with pytest.raises(ValueError, match="perturbations.wind_mean_m_s"):
+        Perturbations(wind_mean_m_s=(0.0, math.nan, 0.0))
 
 
 def test_overrides_reach_the_config():
