@@ -1,10 +1,12 @@
 """Orbax checkpoints of the full training state, and the exported policy folder.
 
 run_dir/checkpoints/<iteration>/  full TrainState (+ JSON metadata) for resuming
+run_dir/unreadable_checkpoints/<iteration>/  a checkpoint that failed to restore, moved aside
 run_dir/policy/                   network.json + weights.npz: the actor, rebuildable from disk alone
 """
 
 import json
+import shutil
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -33,6 +35,29 @@ def _with_empty(abstract: Any, saved: dict[str, Any]) -> Any:
             else jax.device_put(np.zeros(leaf.shape, leaf.dtype), leaf.sharding)
             for i, leaf in enumerate(leaves)]
     return jax.tree_util.tree_unflatten(treedef, full)
+
+
+UNREADABLE_DIR = "unreadable_checkpoints"  # beside the checkpoints folder
+_JSON_FILES = ("_CHECKPOINT_METADATA", "_METADATA", "metadata")  # orbax's JSON files
+
+
+class UnreadableCheckpoints(RuntimeError):
+    """No checkpoint of a run folder could be restored (each one's error is in the message)."""
+
+
+def _unreadable_json(step_dir: Path) -> list[str]:
+    """The JSON files of a checkpoint folder that do not parse (orbax does not name them)."""
+    bad = []
+    for path in sorted(p for p in step_dir.rglob("*") if p.name in _JSON_FILES):
+        try:
+            json.loads(path.read_text())
+        except (ValueError, UnicodeDecodeError) as err:
+            bad.append(f"{path}: {type(err).__name__}: {err}")
+    return bad
+
+
+def _listed(errors: list[tuple[int, str]]) -> str:
+    return " | ".join(f"{step}: {error.splitlines()[0]}" for step, error in errors)
 
 
 class Checkpointer:
@@ -65,6 +90,43 @@ class Checkpointer:
                                     meta=ocp.args.JsonRestore()),
         )
         return _with_empty(abstract_state, restored["state"]), restored["meta"]
+
+    def restore_newest(self, abstract_state: Any) -> tuple[int, Any, dict]:
+        """(iteration, state, meta) of the newest checkpoint that restores.
+
+        Newer checkpoints that fail (a truncated file, a cut JSON) are moved to
+        ../unreadable_checkpoints/<iteration> (so the run can save that iteration again) and
+        named in a printed line; UnreadableCheckpoints names every error when none restores.
+        """
+        directory = Path(self.manager.directory)
+        errors = []
+        for step in sorted(self.manager.all_steps(), reverse=True):
+            try:
+                state, meta = self.restore(step, abstract_state)
+            except Exception as err:  # any corruption: orbax, tensorstore and json all differ
+                files = _unreadable_json(directory / str(step))
+                errors.append((step, "; ".join(files) if files
+                               else f"{directory / str(step)}: {type(err).__name__}: {err}"))
+                continue
+            if errors:
+                self._move_aside([bad for bad, _ in errors])
+                print(f"[multilift] resuming from checkpoint {step} ({directory / str(step)}): "
+                      f"newer checkpoint(s) could not be read and were moved to "
+                      f"{directory.parent / UNREADABLE_DIR}: " + _listed(errors), flush=True)
+            return step, state, meta
+        raise UnreadableCheckpoints(f"no checkpoint in {directory} could be restored: "
+                                    + _listed(errors))
+
+    def _move_aside(self, steps: list[int]) -> None:
+        directory = Path(self.manager.directory)
+        aside = directory.parent / UNREADABLE_DIR
+        aside.mkdir(exist_ok=True)
+        for step in steps:
+            target = aside / str(step)
+            if target.exists():
+                shutil.rmtree(target)
+            shutil.move(directory / str(step), target)
+        self.manager.reload()
 
     def close(self) -> None:
         """Release the manager's resources."""

@@ -78,7 +78,7 @@ class Runner:
             raise FileExistsError(f"{self.run_dir} already holds checkpoints; pass resume=True "
                                   "or use a new run_dir")
         if self.resumed:
-            self.state, meta = self.checkpoints.restore(latest, self.algo.abstract_state())
+            _, self.state, meta = self.checkpoints.restore_newest(self.algo.abstract_state())
             _check_resumable(meta["config"], cfg)
             self.wall_before = float(meta["wall_time_s"])
         else:

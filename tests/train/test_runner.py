@@ -1,6 +1,7 @@
 """The run loop: learning, outputs, policy export, exact resume, divergence handling."""
 
 import csv
+import dataclasses
 import json
 import shutil
 
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 
 from multilift.train import MAPPO, TrainingDiverged, load_policy, train
-from multilift.train.checkpoint import Checkpointer
+from multilift.train.checkpoint import Checkpointer, UnreadableCheckpoints
 from multilift.train.logger import FIXED_METRICS, TIMING_METRICS
 from tests.train.conftest import rollout_return, tiny
 from tests.train.toy_env import NaNRewardAfter
@@ -117,3 +118,35 @@ def test_divergence_stops_with_a_clean_checkpoint(tmp_path, toy_env):
                if jnp.issubdtype(x.dtype, jnp.inexact))
     assert len(_rows(tmp_path / "metrics.csv")) == 2
     assert not (tmp_path / "summary.json").exists()
+
+
+def _cut(path):
+    """Truncate a file to half its size (a copy interrupted mid-write)."""
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+def test_resume_falls_back_past_unreadable_checkpoints(tmp_path, toy_env, capsys):
+    steps = tiny().steps_per_iteration
+    cfg = tiny(total_env_steps=3 * steps, checkpoint_every=1)
+    train(toy_env, cfg, tmp_path, progress=False)
+    state_files = (tmp_path / "checkpoints" / "3" / "state").rglob("*")
+    _cut(max((p for p in state_files if p.is_file()), key=lambda p: p.stat().st_size))
+    meta_json = tmp_path / "checkpoints" / "2" / "meta" / "metadata"
+    _cut(meta_json)
+    capsys.readouterr()
+
+    more = dataclasses.replace(cfg, total_env_steps=4 * steps)
+    train(toy_env, more, tmp_path, resume=True, progress=False)
+    said = capsys.readouterr().out
+    assert "resuming from checkpoint 1" in said
+    assert f"2: {meta_json}: JSONDecodeError" in said and "3: " in said
+    assert sorted(p.name for p in (tmp_path / "unreadable_checkpoints").iterdir()) == ["2", "3"]
+    assert [int(r["charts/iteration"]) for r in _rows(tmp_path / "metrics.csv")] == [1, 2, 3, 4]
+    assert Checkpointer(tmp_path / "checkpoints").latest() == 4
+
+    for step in (1, 2, 3, 4):
+        _cut(tmp_path / "checkpoints" / str(step) / "meta" / "metadata")
+    with pytest.raises(UnreadableCheckpoints, match=r"4: .*4/meta/metadata.* \| 1: .*1/meta"):
+        train(toy_env, dataclasses.replace(cfg, total_env_steps=5 * steps), tmp_path,
+              resume=True, progress=False)
