@@ -25,7 +25,7 @@ def _policy(options: dict, policy_dir: Path | None) -> Controller:
     def build(env, nominal):
         from multilift.train.checkpoint import load_policy
 
-        return load_policy(policy_dir)
+        return load_policy(policy_dir, env)
 
     return Controller("policy", lambda cfg: cfg, build, needs_run=True)
 

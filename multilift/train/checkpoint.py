@@ -146,12 +146,61 @@ def save_policy(path: Path, spec: ActorSpec, params: Any, obs_mean: np.ndarray,
     (path / NETWORK_FILE).write_text(json.dumps(spec.to_dict(), indent=2) + "\n")
 
 
-def load_policy(path: Path) -> Callable[[jax.Array], jax.Array]:
-    """Rebuild the deterministic policy obs_actor [..., N, Da] -> action [..., N, A] from disk."""
+def _expected_shapes(spec: ActorSpec) -> dict[str, tuple[int, ...]]:
+    """The weights.npz array shapes network.json implies (Dense kernels [in, out])."""
+    sizes = (spec.obs_size, *spec.hidden, spec.action_size)
+    shapes = {_OBS_MEAN: (spec.obs_size,), _OBS_STD: (spec.obs_size,),
+              "actor/log_std": (spec.action_size,)}
+    for i, (n_in, n_out) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+        shapes[f"actor/mlp/params/hidden_{i}/kernel"] = (n_in, n_out)
+        shapes[f"actor/mlp/params/hidden_{i}/bias"] = (n_out,)
+    return shapes
+
+
+def _check_weights(path: Path, spec: ActorSpec, arrays: dict[str, np.ndarray]) -> None:
+    """Raise ValueError naming each array of weights.npz that network.json does not imply."""
+    expected = _expected_shapes(spec)
+    found = {k: tuple(v.shape) for k, v in arrays.items()}
+    wrong = [f"{k}: {found.get(k, 'missing')} (expected {shape})"
+             for k, shape in expected.items() if found.get(k) != shape]
+    wrong += [f"{k}: {found[k]} (not in the network)" for k in sorted(set(found) - set(expected))]
+    if wrong:
+        raise ValueError(f"{path / WEIGHTS_FILE} does not match {path / NETWORK_FILE} "
+                         f"(obs_size={spec.obs_size}, hidden={list(spec.hidden)}, "
+                         f"action_size={spec.action_size}): " + "; ".join(wrong))
+
+
+def check_policy_fits(path: Path, spec: ActorSpec, env: Any) -> None:
+    """Raise ValueError naming both sides where the policy's sizes differ from the env's.
+
+    env: anything with `num_agents`, `action_size` and `observation_size["actor"]`
+    (a MultiLiftEnv; its `cfg` is described when present)."""
+    mine = {"num_agents": spec.num_agents, "obs_size": spec.obs_size,
+            "action_size": spec.action_size}
+    theirs = {"num_agents": env.num_agents, "obs_size": env.observation_size["actor"],
+              "action_size": env.action_size}
+    differ = [f"{k}: policy {mine[k]}, env {theirs[k]}" for k in mine if mine[k] != theirs[k]]
+    if differ:
+        cfg = getattr(env, "cfg", None)
+        task = (f" (team.num_mavs={cfg.team.num_mavs}, action_space={cfg.action_space}, "
+                f"observation={cfg.observation}, history={cfg.history})" if cfg else "")
+        raise ValueError(f"the policy in {path} does not fit the env{task}: "
+                         + "; ".join(differ))
+
+
+def load_policy(path: Path, env: Any = None) -> Callable[[jax.Array], jax.Array]:
+    """Rebuild the deterministic policy obs_actor [..., N, Da] -> action [..., N, A] from disk.
+
+    The weights are checked against network.json, and (env given) network.json against the
+    env the policy will run in; a mismatch raises ValueError naming both, before any jax work.
+    """
     path = Path(path)
     spec = ActorSpec.from_dict(json.loads((path / NETWORK_FILE).read_text()))
+    if env is not None:
+        check_policy_fits(path, spec, env)
     with np.load(path / WEIGHTS_FILE) as weights:
         arrays = {k: weights[k] for k in weights.files}
+    _check_weights(path, spec, arrays)
     params = traverse_util.unflatten_dict(
         {k.removeprefix("actor/"): v for k, v in arrays.items() if k.startswith("actor/")},
         sep="/",
