@@ -25,7 +25,7 @@ baselines=(--baseline geometric=reports/baselines/geometric/gazebo_like
 "$PY" -m multilift.report --compare reports/policies/advantage_filter_0_vs_0.5.png \
   reports/policies/paper_filter0_78M reports/policies/paper_accbr_partial_h3
 for study in reports/tune/*/; do  # Optuna studies: report/ and conf/experiment/tuned_<study>.yaml
-  if [ -f "$study/study.json" ]; then "$PY" -m multilift.report "$study"; fi
+  if [ -f "$study/study.json" ]; then "$PY" -m multilift.report --write-experiment "$study"; fi
 done
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md \
   --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like "${baselines[@]}"

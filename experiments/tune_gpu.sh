@@ -48,7 +48,7 @@ timeout "$TUNE_LIMIT_S" python3 -m multilift.run -m +tune=reward_weights train=p
   evaluation.episodes=32 hydra.sweeper.objective.repetitions=8 \
   hydra.sweeper.n_trials="$N_TRIALS" hydra.sweeper.timeout_s="$TUNE_SWEEP_S" \
   2>&1 | grep -E "\[HYDRA\]|Trial [0-9]+|\[multilift" | cut -c1-400
-python3 -m multilift.report "$STUDY"
+python3 -m multilift.report --write-experiment "$STUDY"  # and conf/experiment/tuned_*.yaml
 tar cf "$OUT/tune.tar" --exclude=checkpoints --exclude=policy --exclude=tb --exclude=jax_cache \
   -C multirun/tune reward_weights -C "$PWD/conf/experiment" tuned_reward_weights.yaml
 tar tf "$OUT/tune.tar" | grep -c . ; ls -la "$OUT"

@@ -53,7 +53,8 @@ def status_lines(sweep_dir: Path) -> list[str]:
 
 
 class SweepStatus(Callback):
-    """Print (and write to <sweep>/status.txt) the status of every cell when the sweep ends."""
+    """Print (and write to <sweep>/status.txt) the status of every cell when the sweep ends;
+    then exit non-zero naming the failed cells, if any (a job script or Slurm notices)."""
 
     def on_multirun_end(self, config, **kwargs) -> None:
         sweep_dir = Path(config.hydra.sweep.dir)
@@ -61,3 +62,9 @@ class SweepStatus(Callback):
         if sweep_dir.is_dir():
             (sweep_dir / STATUS_FILE).write_text("\n".join(lines) + "\n")
         print("[multilift.ablation] sweep status\n" + "\n".join(lines), flush=True)
+        cells = layout.find_cells(sweep_dir)
+        failed = [c.name for c in cells if cell_line(c)[0] == layout.FAILED]
+        if failed:
+            raise SystemExit(f"[multilift.ablation] {len(failed)} of {len(cells)} cells in "
+                             f"{sweep_dir} failed (the others ran): {', '.join(failed)}; see "
+                             f"{sweep_dir / STATUS_FILE}")

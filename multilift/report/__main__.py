@@ -4,7 +4,10 @@ A folder of ablation cells (or one cell) becomes `<out>/<ablation>/` (multilift/
 cells of one ablation from several folders are merged); each `--baseline` (an evaluation folder
 of `<scenario>/summary.json`, `python -m multilift.eval controller=...`) adds a row to every
 table with a scenario it ran. A plain run folder gets its learning curve (PNG + CSV) beside its
-metrics.csv. Reads files only: importing this never imports jax.
+metrics.csv. A study folder gets its report/; `--write-experiment` also writes its best trial as
+`conf/experiment/tuned_<study>.yaml` (or into the given folder), never without the flag. Exits
+non-zero, after building every other report, when a folder holds nothing to report or a file is
+malformed (both named). Reads files only: importing this never imports jax.
 """
 
 import argparse
@@ -16,9 +19,10 @@ import pandas as pd
 from multilift.ablation.layout import find_cells
 from multilift.report.ablation import write_report
 from multilift.report.baselines import parse_baselines
+from multilift.report.csv_files import MalformedFile
 from multilift.report.curves import compare_curves, learning_curve
 from multilift.report.results import cell_rows
-from multilift.report.study import study_report
+from multilift.report.study import EXPERIMENT_DIR, study_report
 from multilift.tune.study import STUDY_FILE
 
 
@@ -33,28 +37,40 @@ def main(argv: list[str] | None = None) -> list[Path]:
     parser.add_argument("--baseline", action="append", default=[], metavar="NAME=FOLDER",
                         help="a baseline's folder of <scenario>/summary.json, a row in every "
                              "ablation table (repeatable)")
+    parser.add_argument("--write-experiment", nargs="?", type=Path, const=EXPERIMENT_DIR,
+                        metavar="DIR", help="also write each study's best trial as "
+                        "tuned_<study>.yaml into DIR (default: the package's conf/experiment)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     baselines = parse_baselines(args.baseline)
-    written, sweeps, runs = [], [], []
+    written, sweeps, runs, problems = [], [], [], []
     for folder in args.folders:
-        if (folder / STUDY_FILE).exists():
-            written += study_report(folder)
-        elif cells := find_cells(folder):
-            sweeps.append(cell_rows(cells))
-        elif (folder / "metrics.csv").exists():
-            written += learning_curve(folder)
-            runs.append(folder)
-        else:
-            print(f"[multilift.report] skipped {folder}: no study, no ablation cells and no "
-                  "metrics.csv")
-    if args.compare is not None and runs:
-        written += compare_curves(runs, args.compare)
-    if sweeps:
-        rows = pd.concat(sweeps, ignore_index=True)
-        for name, group in rows.groupby("ablation", sort=False):
-            written += write_report(name, group.reset_index(drop=True), args.out, baselines)
+        try:
+            if (folder / STUDY_FILE).exists():
+                written += study_report(folder, args.write_experiment)
+            elif cells := find_cells(folder):
+                sweeps.append(cell_rows(cells))
+            elif (folder / "metrics.csv").exists():
+                written += learning_curve(folder)
+                runs.append(folder)
+            else:
+                why = ("no study, no ablation cells and no metrics.csv" if folder.is_dir()
+                       else "no such folder")
+                problems.append(f"{folder}: {why}")
+        except MalformedFile as err:
+            problems.append(str(err))
+    try:
+        if args.compare is not None and runs:
+            written += compare_curves(runs, args.compare)
+        if sweeps:
+            rows = pd.concat(sweeps, ignore_index=True)
+            for name, group in rows.groupby("ablation", sort=False):
+                written += write_report(name, group.reset_index(drop=True), args.out, baselines)
+    except MalformedFile as err:
+        problems.append(str(err))
     for path in written:
         print(f"[multilift.report] wrote {path}")
+    if problems:
+        raise SystemExit("[multilift.report] not reported:\n  " + "\n  ".join(problems))
     return written
 
 

@@ -9,6 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from multilift.report.csv_files import read_csv  # noqa: E402
+
 CURVE_COLUMNS = ("charts/env_steps", "episode/return", "episode/length", "reward/pos",
                  "reward/ori", "charts/sps")
 
@@ -22,7 +24,7 @@ def hardware_of(run_dir: Path) -> str:
 def learning_curve(run_dir: Path) -> tuple[Path, Path]:
     """Write learning_curve.csv and learning_curve.png into run_dir; return their paths."""
     run_dir = Path(run_dir)
-    metrics = pd.read_csv(run_dir / "metrics.csv")
+    metrics = read_csv(run_dir / "metrics.csv")
     curve = metrics[[c for c in CURVE_COLUMNS if c in metrics]]
     csv_path, png_path = run_dir / "learning_curve.csv", run_dir / "learning_curve.png"
     curve.to_csv(csv_path, index=False)
@@ -56,7 +58,7 @@ def compare_curves(run_dirs: list[Path], out_png: Path) -> tuple[Path, Path]:
     out_png = Path(out_png)
     frames = []
     for run_dir in map(Path, run_dirs):
-        metrics = pd.read_csv(run_dir / "metrics.csv")
+        metrics = read_csv(run_dir / "metrics.csv")
         summary = run_dir / "summary.json"
         if summary.exists():  # the final policy's evaluation is in the summary, not the rows
             final = json.loads(summary.read_text())

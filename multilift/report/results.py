@@ -10,6 +10,7 @@ import pandas as pd
 from multilift.ablation import layout
 from multilift.eval import metrics as m
 from multilift.eval.timeseries import TIMESERIES_FILE
+from multilift.report.csv_files import read_csv
 from multilift.report.curves import hardware_of
 
 HELD_OUT = (m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN)  # summary.json, noise-free
@@ -54,7 +55,7 @@ def _concat(rows: pd.DataFrame, path_of, columns=None) -> pd.DataFrame:
     for row in rows.itertuples():
         path = path_of(row)
         if path.exists():
-            frame = pd.read_csv(path)
+            frame = read_csv(path)
             frame = frame[[c for c in columns if c in frame]] if columns else frame
             frames.append(frame.assign(cell=row.cell, seed=row.seed))
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()

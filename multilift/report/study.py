@@ -162,8 +162,9 @@ def write_experiment(study: optuna.Study, info: dict, experiment_dir: Path) -> P
     return path
 
 
-def study_report(study_dir: Path, experiment_dir: Path = EXPERIMENT_DIR) -> list[Path]:
-    """Write <study>/report/ (tables and plots) and the best trial's experiment config."""
+def study_report(study_dir: Path, experiment_dir: Path | None = None) -> list[Path]:
+    """Write <study>/report/ (tables and plots); with experiment_dir, also the best trial's
+    experiment config there (e.g. EXPERIMENT_DIR, the package's tracked configs)."""
     study_dir = Path(study_dir)
     info = read_study_file(study_dir)
     study = optuna.load_study(study_name=info["study_name"], storage=info["storage"])
@@ -187,6 +188,6 @@ def study_report(study_dir: Path, experiment_dir: Path = EXPERIMENT_DIR) -> list
     if imp is not None:
         imp.to_csv(out / "importance.csv")
         paths += [out / "importance.csv", importance_plot(imp, out / "importance.png", title)]
-    if not best.empty:
+    if experiment_dir is not None and not best.empty:
         paths.append(write_experiment(study, info, experiment_dir))
     return paths

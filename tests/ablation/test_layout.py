@@ -1,7 +1,12 @@
 """Cell states from the files a cell leaves, and the status line of each (synthetic folders)."""
 
+import shutil
+
+import pytest
+from omegaconf import OmegaConf
+
 from multilift.ablation import layout
-from multilift.ablation.status import status_lines
+from multilift.ablation.status import SweepStatus, status_lines
 from tests.report.synthetic import PRESET, make_cell, run
 
 
@@ -47,3 +52,14 @@ def test_status_has_one_line_per_cell_and_a_count(tmp_path):
     assert "failed" in by_name["critic=centralized,seed=0"]
     assert "ValueError: history=0 bad" in by_name["critic=centralized,seed=0"]
     assert lines[-1].startswith("3 cells in") and "1 done" in lines[-1]
+
+
+def test_a_sweep_with_failed_cells_ends_non_zero_naming_them(tmp_path):
+    make_cell(tmp_path, "critic", "local", 0, {"setpoint": [run(0.1, 1.0)]})
+    make_cell(tmp_path, "critic", "centralized", 0, {"setpoint": []}, error="history=0 bad")
+    end = OmegaConf.create({"hydra": {"sweep": {"dir": str(tmp_path)}}})
+    with pytest.raises(SystemExit, match=r"1 of 2 cells .* failed .*: critic=centralized,seed=0"):
+        SweepStatus().on_multirun_end(end)
+    assert (tmp_path / "status.txt").exists()
+    shutil.rmtree(tmp_path / "critic=centralized,seed=0")
+    SweepStatus().on_multirun_end(end)  # all cells fine: returns

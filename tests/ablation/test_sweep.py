@@ -1,5 +1,6 @@
 """A tiny ablation sweep through the real entry point: one cell trains and is evaluated, one is
-forced to fail (an invalid override) and is recorded; the report builds; a rerun skips both."""
+forced to fail (an invalid override) and is recorded, so the sweep exits non-zero; the report
+builds; a rerun skips both."""
 
 import json
 import os
@@ -27,7 +28,9 @@ def _sweep(sweep_dir: Path) -> str:
     proc = subprocess.run([sys.executable, "-m", "multilift.run", *TINY_SWEEP,
                            f"hydra.sweep.dir={sweep_dir}"], capture_output=True, text=True,
                           timeout=900, cwd=ROOT, env=env)
-    assert proc.returncode == 0, proc.stderr[-4000:]
+    # The H = 0 cell fails, the other runs, and the sweep then exits non-zero naming it.
+    assert proc.returncode == 1, proc.stderr[-4000:]
+    assert "1 of 2 cells" in proc.stderr and "history=0" in proc.stderr, proc.stderr[-4000:]
     return proc.stdout
 
 

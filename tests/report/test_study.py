@@ -82,3 +82,15 @@ def test_overrides_become_group_selections_and_nested_values():
                               "hydra.sweeper.n_trials=4"], {"train", "team"})
     assert body == {"defaults": [{"override /train": "paper"}, "_self_"], "seed": 3,
                     "train": {"lr_actor": 0.0001}}
+
+
+def test_the_report_writes_the_tracked_experiment_config_only_when_asked(study_dir, tmp_path):
+    """Without --write-experiment the package's conf/experiment/ is left alone."""
+    from multilift.report.__main__ import main
+
+    tracked = CONF_DIR / "experiment" / "tuned_rw.yaml"
+    assert not tracked.exists()
+    main([str(study_dir)])
+    assert (study_dir / "report" / "best_trials.md").exists() and not tracked.exists()
+    main([str(study_dir), "--write-experiment", str(tmp_path / "experiment")])
+    assert (tmp_path / "experiment" / "tuned_rw.yaml").exists() and not tracked.exists()
