@@ -12,7 +12,28 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from multilift.ablation import layout
-from multilift.ablation.config import AblationConfig, ablation_config
+from multilift.ablation.config import RESULT_KEYS, AblationConfig, ablation_config
+
+
+class SweepSettingsChanged(SystemExit):
+    """A rerun into a sweep folder made under other `ablation.*` settings (nothing written)."""
+
+
+def check_sweep_settings(sweep_dir: Path, spec: AblationConfig) -> None:
+    """Raise SweepSettingsChanged when a cell of sweep_dir was made with other RESULT_KEYS
+    (read from its config.yaml) than spec: its numbers would be reported as the new ones'."""
+    new = {k: getattr(spec, k) for k in RESULT_KEYS}
+    for cell in layout.find_cells(sweep_dir):
+        if not (cell / layout.CONFIG_FILE).exists():
+            continue
+        saved = OmegaConf.load(cell / layout.CONFIG_FILE).get("ablation")
+        old = {k: saved.get(k) for k in RESULT_KEYS} if saved is not None else new
+        if old != new:
+            changed = ", ".join(f"ablation.{k}" for k in RESULT_KEYS if old[k] != new[k])
+            raise SweepSettingsChanged(
+                f"[multilift.ablation] {sweep_dir} holds cells made with other settings "
+                f"({changed}): the folder's {old} (e.g. {cell.name}), this run's {new}. Use "
+                "another hydra.sweep.dir, or the folder's settings")
 
 
 def _identity(cfg: DictConfig, spec_node: dict) -> dict:
@@ -69,14 +90,16 @@ def run_cell(cfg: DictConfig, cell_dir: Path) -> dict:
     from multilift.run import CONF_DIR
 
     cell_dir = Path(cell_dir)
-    cell_dir.mkdir(parents=True, exist_ok=True)
     node = OmegaConf.to_container(cfg.ablation, resolve=True)
     identity = _identity(cfg, node)
     try:
         spec = ablation_config(node, Path(CONF_DIR))
     except ValueError as err:
+        cell_dir.mkdir(parents=True, exist_ok=True)
         _record_failure(cell_dir, "configure", err)
         return _record_outcome(cell_dir, identity, "failed")
+    check_sweep_settings(cell_dir.parent, spec)
+    cell_dir.mkdir(parents=True, exist_ok=True)
     state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
     if state == layout.DONE:
         return _record_outcome(cell_dir, identity, "skipped (done)")

@@ -14,6 +14,9 @@ from multilift.train.config import RUN_ONLY_FIELDS
 # like the train keys that change neither the update nor the trajectory (checkpoint_every...).
 SWEEP_KEYS = ("seeds", "budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s",
               "retry_failed")
+# The sweep keys that change a finished cell's numbers: one sweep folder holds one setting of
+# them (seeds and scenarios may grow, retry_failed is bookkeeping, each preset has its folder).
+RESULT_KEYS = ("budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,0 +1,39 @@
+"""A rerun into a sweep folder under other result-changing `ablation.*` settings is refused."""
+
+import pytest
+from omegaconf import OmegaConf
+
+from multilift.ablation import layout
+from multilift.ablation.cell import SweepSettingsChanged, check_sweep_settings, run_cell
+from multilift.ablation.config import ablation_config
+from multilift.run import CONF_DIR
+from tests.ablation.test_config import compose_config
+
+SWEEP = ["+ablation=history", "history=1", "train=tiny", "ablation.repetitions=1",
+         "evaluation.episodes=1", "episode_s=0.1"]
+
+
+def _cell_made_with(sweep_dir, *overrides):
+    """A cell folder whose config.yaml is the resolved config of the given settings."""
+    cfg = compose_config([*SWEEP, *overrides])
+    cell = sweep_dir / "history=1,seed=0"
+    cell.mkdir(parents=True)
+    layout.write_json(cell / layout.CELL_FILE, {"ablation": "history", "cell": "1"})
+    (cell / layout.CONFIG_FILE).write_text(OmegaConf.to_yaml(OmegaConf.to_container(
+        cfg, resolve=True)))
+    return cfg
+
+
+def test_other_budget_in_the_same_sweep_folder_is_refused_by_name(tmp_path):
+    made = _cell_made_with(tmp_path, "ablation.budget_env_steps=64")
+    check_sweep_settings(tmp_path, ablation_config(
+        OmegaConf.to_container(made.ablation, resolve=True), CONF_DIR))  # same: accepted
+    rerun = compose_config([*SWEEP, "ablation.budget_env_steps=128", "seed=1"])
+    with pytest.raises(SweepSettingsChanged, match=(
+            r"holds cells made with other settings \(ablation.budget_env_steps\): the "
+            r"folder's \{'budget_env_steps': 64.*this run's \{'budget_env_steps': 128")):
+        run_cell(rerun, tmp_path / "history=1,seed=1")
+    assert not (tmp_path / "history=1,seed=1").exists()  # nothing written
+    other_eval = compose_config([*SWEEP, "ablation.budget_env_steps=64", "ablation.eval_seed=7"])
+    with pytest.raises(SweepSettingsChanged, match=r"\(ablation.eval_seed\)"):
+        run_cell(other_eval, tmp_path / "history=1,seed=0")
