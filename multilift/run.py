@@ -189,6 +189,7 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     return cfg, run_dir, env_cfg, train_cfg
 
 
+@run_folder.holding_lock  # a second process on run_dir is refused, naming this one
 def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict:
     """Train and evaluate one validated configuration into run_dir; return the summary.
 

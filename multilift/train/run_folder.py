@@ -3,9 +3,19 @@
 A fresh run refuses a folder that already holds a run's records (its config, command, revision,
 untrained score, metrics, checkpoints or policy would be overwritten and no longer match each
 other); a resume refuses a budget below the iterations its checkpoints already hold. Both
-checks read file names only, so they run before anything compiles.
+checks read file names only, so they run before anything compiles. While a process trains into
+a run folder it holds `run.lock` there (pid, host, start time): a second process refuses the
+folder naming the holder; a lock left by a dead process on this host is taken over.
 """
 
+import contextlib
+import datetime
+import functools
+import inspect
+import json
+import os
+import socket
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from multilift.train.config import TrainConfig
@@ -15,6 +25,7 @@ from multilift.train.config import TrainConfig
 RECORD_FILES = ("config.yaml", "command.txt", "git_revision.txt", "hardware.txt",
                 "untrained_eval.json", "train_config.json", "metrics.csv", "summary.json",
                 "checkpoints", "policy")
+LOCK_FILE = "run.lock"
 CHECKPOINT_DIR = "checkpoints"  # orbax checkpoints, one folder per iteration
 
 
@@ -47,3 +58,67 @@ def check_budget(run_dir: Path, cfg: TrainConfig) -> None:
             f"({cfg.num_iterations} iterations) is below what the run has done (iteration "
             f"{done[0]}, {done[0] * cfg.steps_per_iteration:,} env steps); give at least "
             f"train.total_env_steps={done[0] * cfg.steps_per_iteration}")
+
+
+def _holder(path: Path) -> dict | None:
+    """The lock file's {pid, host, started}, or None when it cannot be read."""
+    try:
+        holder = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return holder if isinstance(holder, dict) and {"pid", "host"} <= set(holder) else None
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's live process
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def locked(run_dir: Path) -> Iterator[None]:
+    """Hold run_dir/run.lock for the block; RunFolderError naming the holder when another live
+    process (or one on another host, which cannot be checked) holds it."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    path, host = run_dir / LOCK_FILE, socket.gethostname()
+    me = {"pid": os.getpid(), "host": host,
+          "started": datetime.datetime.now().isoformat(timespec="seconds")}
+    while True:
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            break
+        except FileExistsError:
+            holder = _holder(path)
+            if holder is not None and (holder["host"] != host or _alive(int(holder["pid"]))):
+                raise RunFolderError(
+                    f"{run_dir} is in use by pid {holder['pid']} on {holder['host']} since "
+                    f"{holder.get('started', '?')} ({path}); wait for it to end, or delete "
+                    "the lock file if that process is gone") from None
+            print(f"[multilift] {path}: taking over a stale lock ("
+                  + (f"pid {holder['pid']} on {host} is gone" if holder else "unreadable")
+                  + ")", flush=True)
+            path.unlink(missing_ok=True)
+    with os.fdopen(fd, "w") as f:
+        json.dump(me, f)
+    try:
+        yield
+    finally:
+        if _holder(path) == me:
+            path.unlink()
+
+
+def holding_lock(fn: Callable) -> Callable:
+    """Decorate a function with a `run_dir` argument to run it under `locked(run_dir)`."""
+    signature = inspect.signature(fn)
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with locked(signature.bind(*args, **kwargs).arguments["run_dir"]):
+            return fn(*args, **kwargs)
+
+    return wrapper
