@@ -95,9 +95,15 @@ def _video(out: Path, series: dict, env, cfg) -> None:
 
 def main(argv: list[str] | None = None) -> dict:
     """Evaluate a saved policy on one scenario; returns the summary dict."""
+    from multilift.train.run_folder import check_writable
+
     try:
         cfg, folder, controller, base, env_cfg, scenario = configure(
             sys.argv[1:] if argv is None else argv)
+        default_out = (folder / "eval" if controller.name == "policy"
+                       else Path("runs") / controller.name)
+        out = Path(cfg.out) if cfg.out else default_out / scenario.name
+        check_writable(out)  # before the rollouts, not after them
     except (ValueError, HydraException) as err:
         raise SystemExit(f"[multilift.eval] configuration error: {err}") from None
     import jax
@@ -109,9 +115,6 @@ def main(argv: list[str] | None = None) -> dict:
     env = MultiLiftEnv(env_cfg)
     policy = controller.build(env, base)
     series, rows = evaluate_scenario(env, policy, scenario, int(cfg.repetitions), int(cfg.seed))
-    default_out = (folder / "eval" if controller.name == "policy"
-                   else Path("runs") / controller.name)
-    out = Path(cfg.out) if cfg.out else default_out / scenario.name
     preset = OmegaConf.to_container(cfg.eval, resolve=True)
     meta = {"run": str(folder), "repetitions": int(cfg.repetitions), "seed": int(cfg.seed),
             "controller": OmegaConf.to_container(cfg.controller, resolve=True),

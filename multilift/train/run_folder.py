@@ -15,6 +15,7 @@ import inspect
 import json
 import os
 import socket
+import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -41,6 +42,19 @@ def check_fresh(run_dir: Path) -> None:
         raise RunFolderError(
             f"{run_dir} already holds a run ({', '.join(found)}); a fresh run would overwrite "
             f"its records. Continue it with resume={run_dir}, or choose a new hydra.run.dir")
+
+
+def check_writable(folder: Path) -> None:
+    """Create folder and write a file in it, or raise RunFolderError naming it (before the work
+    whose results would go there starts)."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as err:
+        raise RunFolderError(f"{folder} cannot be written ({type(err).__name__}: "
+                             f"{err.strerror or err}); choose another output folder") from None
 
 
 def checkpoint_iterations(run_dir: Path) -> list[int]:
