@@ -24,6 +24,7 @@ from multilift.sim.team import TeamConfig
 from multilift.train import run_folder
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig, check_seed
 from multilift.tune import register_sweeper_plugin
+from multilift.tune.secrets import mask
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 
@@ -106,7 +107,7 @@ def _record_run(run_dir: Path, cfg: DictConfig, resumed: bool = False) -> None:
     saved.pop("resume", None)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(saved)))
     mode = "a" if resumed else "w"
-    command = " ".join(["python -m multilift.run", *sys.argv[1:]])
+    command = mask(" ".join(["python -m multilift.run", *sys.argv[1:]]))  # storage passwords
     with (run_dir / "command.txt").open(mode) as f:
         f.write(command + "\n")
     with (run_dir / "git_revision.txt").open(mode) as f:

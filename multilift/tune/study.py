@@ -11,6 +11,8 @@ from pathlib import Path
 
 import optuna
 
+from multilift.tune.secrets import mask, unmask
+
 STUDY_DB = "study.db"
 STUDY_FILE = "study.json"
 
@@ -54,10 +56,13 @@ def open_study(name: str, storage, directions: list[str], sampler=None,
 
 def write_study_file(study_dir: Path, name: str, storage: str | None, objective: list[str],
                      directions: list[str], overrides: list[str]) -> Path:
-    """study.json: what `multilift.report` needs to reopen the study (None: study.db here)."""
+    """study.json: what `multilift.report` needs to reopen the study (None: study.db here).
+
+    A password in the storage URL is recorded masked (multilift.tune.secrets)."""
     path = Path(study_dir) / STUDY_FILE
     path.write_text(json.dumps({
-        "study_name": name, "storage": storage, "objective": objective,
+        "study_name": name, "storage": mask(storage) if storage else storage,
+        "objective": objective,
         "directions": directions, "overrides": overrides,
     }, indent=2) + "\n")
     return path
@@ -69,5 +74,5 @@ def read_study_file(study_dir: Path) -> dict:
     if not path.exists():
         raise FileNotFoundError(f"{study_dir} is not a study folder (no {STUDY_FILE})")
     info = json.loads(path.read_text())
-    info["storage"] = storage_url(info["storage"], study_dir)
+    info["storage"] = storage_url(unmask(info["storage"], path), study_dir)
     return info

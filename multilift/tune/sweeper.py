@@ -21,6 +21,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from multilift.tune.objective import Objective
+from multilift.tune.secrets import mask, mask_files
 from multilift.tune.space import SearchSpace
 from multilift.tune.study import open_storage, open_study, storage_url, write_study_file
 
@@ -101,7 +102,7 @@ class OptunaSweeper(Sweeper):
         self.arguments = self._fixed_arguments(arguments)
         study_dir = Path(self.config.hydra.sweep.dir)
         study_dir.mkdir(parents=True, exist_ok=True)
-        OmegaConf.save(self.config, study_dir / "multirun.yaml")
+        (study_dir / "multirun.yaml").write_text(mask(OmegaConf.to_yaml(self.config)))
         # Fail before the first trial if a sampled key does not exist in the config.
         self.validate_batch_is_legal([[*self.arguments,
                                        *SearchSpace.overrides(self.space.first())]])
@@ -116,7 +117,7 @@ class OptunaSweeper(Sweeper):
                 study.enqueue_trial(point)
         write_study_file(study_dir, self.study_name, self.storage, self.objective.names,
                          self.objective.directions, self.arguments)
-        log.info(f"Optuna study {self.study_name!r} at {url}: "
+        log.info(f"Optuna study {self.study_name!r} at {mask(url)}: "
                  f"{self.n_trials - remaining} trial(s) so far, {max(remaining, 0)} to go "
                  f"(n_trials={self.n_trials})")
         if remaining > 0:
@@ -131,7 +132,10 @@ class OptunaSweeper(Sweeper):
         overrides = [*self.arguments, *SearchSpace.overrides(values)]
         trial.set_user_attr("overrides", overrides)
         [job] = self.launcher.launch([overrides], initial_job_idx=trial.number)
-        trial.set_user_attr("run_dir", str(job.hydra_cfg.hydra.runtime.output_dir))
+        run_dir = Path(job.hydra_cfg.hydra.runtime.output_dir)
+        trial.set_user_attr("run_dir", str(run_dir))
+        if job.hydra_cfg.hydra.output_subdir is not None:  # Hydra's records of the job
+            mask_files(run_dir / job.hydra_cfg.hydra.output_subdir)
         try:
             metrics = job.return_value  # re-raises the job's exception (diverged, pruned, ...)
             trial.set_user_attr("metrics", {k: float(v) for k, v in metrics.items()

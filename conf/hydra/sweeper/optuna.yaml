@@ -3,7 +3,9 @@
 _target_: hydra_plugins.multilift_optuna_sweeper.OptunaSweeper
 _recursive_: false    # the sweeper instantiates sampler and pruner itself (reseeding on resume)
 study_name: ???
-storage: null         # null: sqlite:///<study folder>/study.db; any SQLAlchemy URL (workers share it)
+# null: sqlite:///<study folder>/study.db; any SQLAlchemy URL (workers share it), by default from
+# $MULTILIFT_STUDY_STORAGE so a password need not be typed (it is recorded masked either way)
+storage: ${oc.env:MULTILIFT_STUDY_STORAGE,null}
 n_trials: 20          # total over all sessions and workers: rerunning continues the study up to it
 timeout_s: null       # start no new trial after this many seconds (the running one finishes)
 heartbeat_s: 60       # a trial whose process died is marked FAILED after 2 missed heartbeats
