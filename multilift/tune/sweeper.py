@@ -24,6 +24,7 @@ from multilift.tune.objective import Objective
 from multilift.tune.secrets import mask, mask_files
 from multilift.tune.space import SearchSpace
 from multilift.tune.study import open_storage, open_study, storage_url, write_study_file
+from multilift.tune.workers import TrialSeededSampler, enqueue_once
 
 log = logging.getLogger(__name__)
 
@@ -88,14 +89,14 @@ class OptunaSweeper(Sweeper):
                              f"sweeps are not supported: {sweeps}")
         return list(arguments)
 
-    def _sampler(self, trials_so_far: int):
+    def _sampler(self):
         if self.sampler_cfg is None:
             return None
         cfg = _plain(self.sampler_cfg)
-        # Reseed by the trial count: a resumed study must not replay its first random points.
-        if cfg.get("seed") is not None:
-            cfg["seed"] = int(cfg["seed"]) + trials_so_far
-        return instantiate(cfg)
+        if cfg.get("seed") is None:
+            return instantiate(cfg)
+        # Seeded by trial number: concurrent workers and a resumed study draw new points.
+        return TrialSeededSampler(lambda seed: instantiate({**cfg, "seed": seed}), cfg["seed"])
 
     def sweep(self, arguments: list[str]) -> optuna.Study:
         """Run (or continue) the study until it holds n_trials trials; returns the study."""
@@ -110,11 +111,9 @@ class OptunaSweeper(Sweeper):
         storage = open_storage(url, self.heartbeat_s)
         pruner = instantiate(self.pruner_cfg) if self.pruner_cfg is not None else None
         study = open_study(self.study_name, storage, self.objective.directions, pruner=pruner)
-        study.sampler = self._sampler(len(study.trials)) or study.sampler
+        study.sampler = self._sampler() or study.sampler
         remaining = self.n_trials - len(study.trials)
-        if not study.trials:
-            for point in self.enqueue:  # e.g. the paper's values as the study's first trial
-                study.enqueue_trial(point)
+        enqueue_once(study, storage, self.enqueue)  # e.g. the paper's values: trial 0
         write_study_file(study_dir, self.study_name, self.storage, self.objective.names,
                          self.objective.directions, self.arguments)
         log.info(f"Optuna study {self.study_name!r} at {mask(url)}: "

@@ -1,7 +1,7 @@
 # multilift's Optuna sweeper (multilift/tune/sweeper.py); a study in conf/tune/ selects it and
 # sets study_name and params. Every key can be overridden: hydra.sweeper.n_trials=50 ...
 _target_: hydra_plugins.multilift_optuna_sweeper.OptunaSweeper
-_recursive_: false    # the sweeper instantiates sampler and pruner itself (reseeding on resume)
+_recursive_: false    # the sweeper instantiates sampler and pruner itself (seeding per trial)
 study_name: ???
 # null: sqlite:///<study folder>/study.db; any SQLAlchemy URL (workers share it), by default from
 # $MULTILIFT_STUDY_STORAGE so a password need not be typed (it is recorded masked either way)
@@ -11,7 +11,7 @@ timeout_s: null       # start no new trial after this many seconds (the running 
 heartbeat_s: 60       # a trial whose process died is marked FAILED after 2 missed heartbeats
 sampler:
   _target_: optuna.samplers.TPESampler
-  seed: 0             # offset by the study's trial count, so a resumed study draws new points
+  seed: 0             # trial k draws with seed + k: concurrent workers and a resume draw anew
   multivariate: true
 pruner: null          # e.g. {_target_: optuna.pruners.MedianPruner, n_startup_trials: 5, n_warmup_steps: 20}
 pruning:              # the intermediate value a pruner sees: a metrics.csv column each iteration
