@@ -24,6 +24,9 @@ evaluation:
 hydra:
   run:
     dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  callbacks:
+    fresh_run_folder:  # refuses hydra.run.dir=<existing run> before Hydra writes into it
+      _target_: multilift.run_guard.FreshRunFolder
   sweep:
     dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.override_dirname},seed=${seed}

@@ -149,3 +149,18 @@ def test_cli_rejects_bad_key_without_traceback(tmp_path):
     assert proc.returncode != 0
     assert "configuration error: critic='oracle'" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_cli_refuses_an_existing_run_folder_before_hydra_writes(tmp_path):
+    """Neither the run's records nor Hydra's (.hydra/, run.log) are touched."""
+    (tmp_path / "config.yaml").write_text("seed: 0\n")
+    (tmp_path / "run.log").write_text("the original run's log\n")
+    before = _records(tmp_path)
+    proc = subprocess.run(
+        [sys.executable, "-m", "multilift.run", "train=tiny", f"hydra.run.dir={tmp_path}"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode != 0
+    assert f"configuration error: {tmp_path} already holds a run (config.yaml)" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert _records(tmp_path) == before and not (tmp_path / ".hydra").exists()
