@@ -5,7 +5,7 @@ cells of one ablation from several folders are merged); each `--baseline` (an ev
 of `<scenario>/summary.json`, `python -m multilift.eval controller=...`) adds a row to every
 table with a scenario it ran. A plain run folder gets its learning curve (PNG + CSV) beside its
 metrics.csv. A study folder gets its report/; `--write-experiment` also writes its best trial as
-`conf/experiment/tuned_<study>.yaml` (or into the given folder), never without the flag. Exits
+`conf/experiment/tuned_<study>.yaml` (or `--experiment-dir`), never without the flag. Exits
 non-zero, after building every other report, when a folder holds nothing to report or a file is
 malformed (both named). Reads files only: importing this never imports jax.
 """
@@ -37,16 +37,20 @@ def main(argv: list[str] | None = None) -> list[Path]:
     parser.add_argument("--baseline", action="append", default=[], metavar="NAME=FOLDER",
                         help="a baseline's folder of <scenario>/summary.json, a row in every "
                              "ablation table (repeatable)")
-    parser.add_argument("--write-experiment", nargs="?", type=Path, const=EXPERIMENT_DIR,
-                        metavar="DIR", help="also write each study's best trial as "
-                        "tuned_<study>.yaml into DIR (default: the package's conf/experiment)")
+    parser.add_argument("--write-experiment", action="store_true",
+                        help="also write each study's best trial as tuned_<study>.yaml into "
+                             "--experiment-dir")
+    parser.add_argument("--experiment-dir", type=Path, default=EXPERIMENT_DIR, metavar="DIR",
+                        help="where --write-experiment writes (default: the package's "
+                             "conf/experiment)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     baselines = parse_baselines(args.baseline)
     written, sweeps, runs, problems = [], [], [], []
     for folder in args.folders:
         try:
             if (folder / STUDY_FILE).exists():
-                written += study_report(folder, args.write_experiment)
+                written += study_report(
+                    folder, args.experiment_dir if args.write_experiment else None)
             elif cells := find_cells(folder):
                 sweeps.append(cell_rows(cells))
             elif (folder / "metrics.csv").exists():

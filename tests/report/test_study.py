@@ -92,5 +92,5 @@ def test_the_report_writes_the_tracked_experiment_config_only_when_asked(study_d
     assert not tracked.exists()
     main([str(study_dir)])
     assert (study_dir / "report" / "best_trials.md").exists() and not tracked.exists()
-    main([str(study_dir), "--write-experiment", str(tmp_path / "experiment")])
+    main(["--write-experiment", str(study_dir), "--experiment-dir", str(tmp_path / "experiment")])
     assert (tmp_path / "experiment" / "tuned_rw.yaml").exists() and not tracked.exists()
