@@ -36,7 +36,7 @@ fi
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader > "$OUT/hardware.txt"
 python3 -c "import jax; print('jax', jax.__version__, jax.devices())" >> "$OUT/hardware.txt"
 timeout "$TUNE_LIMIT_S" "${cmd[@]}" 2>&1 | grep -E "\[HYDRA\]|Trial [0-9]+|\[multilift" | cut -c1-400
-python3 -m multilift.report "$STUDY"
+python3 -m multilift.report --write-experiment "$STUDY"  # and conf/experiment/tuned_*.yaml
 tar cf "$OUT/tune.tar" --exclude=checkpoints --exclude=policy --exclude=tb --exclude=jax_cache \
   -C multirun/tune reward_weights -C "$PWD/conf/experiment" tuned_reward_weights.yaml
 tar tf "$OUT/tune.tar" | grep -c . ; ls -la "$OUT"

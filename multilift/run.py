@@ -29,8 +29,10 @@ from multilift.envs.config import (
 )
 from multilift.envs.revision import REVISION_FILE, check_resumable, record_revision
 from multilift.sim.team import TeamConfig
-from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
+from multilift.train import run_folder
+from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig, check_seed
 from multilift.tune import register_sweeper_plugin
+from multilift.tune.secrets import mask
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 
@@ -81,7 +83,7 @@ def env_config_from(cfg: DictConfig):
         reward=_plain(cfg.reward),
         termination=_plain(cfg.termination),
         sampling=_plain(cfg.sampling),
-        episode_s=float(cfg.episode_s),
+        episode_s=cfg.episode_s,
         action_scales=_plain(cfg.action_space.get("scales")),
     )
 
@@ -97,7 +99,7 @@ def train_config_from(cfg: DictConfig, on_gpu: bool):
     unknown = sorted(set(values) - allowed)
     if unknown:
         raise ValueError(f"unknown train key(s) {unknown}; allowed: {sorted(allowed)}")
-    values["seed"] = int(cfg.seed)
+    values["seed"] = cfg.seed  # TrainConfig checks it (an integer in the uint32 range)
     return TrainConfig(**values)
 
 
@@ -116,7 +118,7 @@ def _record_run(run_dir: Path, cfg: DictConfig, resumed: bool = False) -> None:
     saved.pop("resume", None)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.create(saved)))
     mode = "a" if resumed else "w"
-    command = " ".join(["python -m multilift.run", *sys.argv[1:]])
+    command = mask(" ".join(["python -m multilift.run", *sys.argv[1:]]))  # storage passwords
     with (run_dir / "command.txt").open(mode) as f:
         f.write(command + "\n")
     with (run_dir / "git_revision.txt").open(mode) as f:
@@ -167,7 +169,9 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     """Resolve resume, build and validate the typed configs: (cfg, run_dir, env_cfg, train_cfg).
 
     On resume the saved config.yaml is used; `overrides` (the command line's) may extend the
-    budget or change bookkeeping keys (RESUME_OVERRIDABLE), nothing that changes the run.
+    budget or change bookkeeping keys (RESUME_OVERRIDABLE), nothing that changes the run, and
+    the budget may not end before the newest checkpoint. A fresh run refuses a folder that
+    already holds a run (multilift.train.run_folder): nothing is written until all checks pass.
     """
     import jax
 
@@ -188,14 +192,20 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     train_cfg = train_config_from(cfg, jax.devices()[0].platform != "cpu")
     if int(cfg.evaluation.episodes) < 1:
         raise ValueError(f"evaluation.episodes={cfg.evaluation.episodes} must be >= 1")
+    check_seed("evaluation.seed", cfg.evaluation.seed)
     if int(cfg.evaluation.get("every", 0)) < 0:
         raise ValueError(f"evaluation.every={cfg.evaluation.every} must be >= 0 (iterations; "
                          "0 scores the final policy only)")
     num_agents = env_cfg.team.num_mavs
     train_cfg.check_layout(num_agents, train_cfg.num_devices or jax.local_device_count())
+    if resume:
+        run_folder.check_budget(run_dir, train_cfg)
+    else:
+        run_folder.check_fresh(run_dir)
     return cfg, run_dir, env_cfg, train_cfg
 
 
+@run_folder.holding_lock  # a second process on run_dir is refused, naming this one
 def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict:
     """Train and evaluate one validated configuration into run_dir; return the summary.
 

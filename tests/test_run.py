@@ -13,6 +13,7 @@ from omegaconf import OmegaConf
 from multilift.envs.revision import REVISION_FILE, TASK_REVISION
 from multilift.eval import episodes
 from multilift.run import CONF_DIR, configure, run
+from multilift.train.run_folder import RunFolderError
 
 TINY = ["train=tiny", "evaluation.episodes=2", "episode_s=0.2"]
 
@@ -35,6 +36,14 @@ def _compose(overrides):
         (["evaluation.episodes=0"], "evaluation.episodes=0"),
         (["evaluation.every=-1"], "evaluation.every=-1"),
         (["history=0"], "history=0"),
+        (["reward.pos_scale=nan"], "reward.pos_scale=nan must be a finite number"),
+        (["reward.ori_scale=abc"], "reward.ori_scale='abc' must be a finite number"),
+        (["seed=1e20"], r"seed=1e\+20 must be an integer in \[0, 4294967295\]"),
+        (["seed=4294967296"], "seed=4294967296 must be an integer"),
+        (["seed=-1"], "seed=-1 must be an integer"),
+        (["evaluation.seed=4294967296"], "evaluation.seed=4294967296 must be an integer"),
+        (["episode_s=0.004"], "episode_s=0.004 must be .* at least one policy step"),
+        (["termination.bounds_m=-1"], "termination.bounds_m=-1"),
     ],
 )
 def test_config_errors_name_the_key(overrides, message, tmp_path):
@@ -93,6 +102,30 @@ def test_default_entry_point_end_to_end(tmp_path):
     assert saved["eval/return"] == summary["eval/return"]
 
     _resume_with_a_larger_budget(run_dir, train_cfg.steps_per_iteration)
+    _fresh_run_into_it_is_refused(run_dir)
+    _resume_below_the_budget_done_is_refused(run_dir, train_cfg.steps_per_iteration)
+
+
+def _records(run_dir):
+    return {p.relative_to(run_dir): p.read_bytes() for p in sorted(run_dir.rglob("*"))
+            if p.is_file()}
+
+
+def _fresh_run_into_it_is_refused(run_dir):
+    """A fresh run into a run folder is refused by name before it writes anything."""
+    before = _records(run_dir)
+    with pytest.raises(RunFolderError, match=f"{run_dir} already holds a run.*config.yaml"):
+        configure(_compose(TINY + ["team=n4"]), run_dir)
+    assert _records(run_dir) == before
+
+
+def _resume_below_the_budget_done_is_refused(run_dir, steps_per_iteration):
+    """A resume whose budget ends before its newest checkpoint (iteration 3) is refused."""
+    before = _records(run_dir)
+    shrink = [f"resume={run_dir}", f"train.total_env_steps={steps_per_iteration}"]
+    with pytest.raises(RunFolderError, match="total_env_steps=32 .*iteration 3, 96 env steps"):
+        configure(_compose(shrink), Path("unused"), shrink)
+    assert _records(run_dir) == before
 
 
 def _resume_with_a_larger_budget(run_dir, steps_per_iteration):
@@ -122,3 +155,18 @@ def test_cli_rejects_bad_key_without_traceback(tmp_path):
     assert proc.returncode != 0
     assert "configuration error: critic='oracle'" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_cli_refuses_an_existing_run_folder_before_hydra_writes(tmp_path):
+    """Neither the run's records nor Hydra's (.hydra/, run.log) are touched."""
+    (tmp_path / "config.yaml").write_text("seed: 0\n")
+    (tmp_path / "run.log").write_text("the original run's log\n")
+    before = _records(tmp_path)
+    proc = subprocess.run(
+        [sys.executable, "-m", "multilift.run", "train=tiny", f"hydra.run.dir={tmp_path}"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode != 0
+    assert f"configuration error: {tmp_path} already holds a run (config.yaml)" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert _records(tmp_path) == before and not (tmp_path / ".hydra").exists()

@@ -37,6 +37,7 @@ def configure(overrides: list[str]):
     from multilift.eval.controllers import make_controller
     from multilift.eval.harness import Scenario, scenario_env_config, scenario_nominal_config
     from multilift.run import env_config_from
+    from multilift.train.config import check_seed
 
     cfg = _compose(overrides)
     folder = None if OmegaConf.is_missing(cfg, "run") else Path(cfg.run)
@@ -48,6 +49,7 @@ def configure(overrides: list[str]):
     if folder is not None and (not (folder / "config.yaml").exists() or (
             controller.needs_run and not (policy_dir / "network.json").exists())):
         raise ValueError(f"run={str(folder)!r} holds no config.yaml and policy/network.json")
+    check_seed("seed", cfg.seed)
     if int(cfg.repetitions) < 1:
         raise ValueError(f"repetitions={cfg.repetitions} must be >= 1")
     for key in ("video_width", "video_height", "video_fps"):
@@ -99,9 +101,15 @@ def _video(out: Path, series: dict, env, cfg) -> None:
 
 def main(argv: list[str] | None = None) -> dict:
     """Evaluate a saved policy on one scenario; returns the summary dict."""
+    from multilift.train.run_folder import check_writable
+
     try:
         cfg, folder, controller, base, env_cfg, scenario = configure(
             sys.argv[1:] if argv is None else argv)
+        default_out = (folder / "eval" if controller.name == "policy"
+                       else Path("runs") / controller.name)
+        out = Path(cfg.out) if cfg.out else default_out / scenario.name
+        check_writable(out)  # before the rollouts, not after them
     except (ValueError, HydraException) as err:
         raise SystemExit(f"[multilift.eval] configuration error: {err}") from None
     import jax
@@ -113,9 +121,6 @@ def main(argv: list[str] | None = None) -> dict:
     env = MultiLiftEnv(env_cfg)
     policy = controller.build(env, base)
     series, rows = evaluate_scenario(env, policy, scenario, int(cfg.repetitions), int(cfg.seed))
-    default_out = (folder / "eval" if controller.name == "policy"
-                   else Path("runs") / controller.name)
-    out = Path(cfg.out) if cfg.out else default_out / scenario.name
     preset = OmegaConf.to_container(cfg.eval, resolve=True)
     meta = {"run": str(folder), "repetitions": int(cfg.repetitions), "seed": int(cfg.seed),
             "controller": OmegaConf.to_container(cfg.controller, resolve=True),
