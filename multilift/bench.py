@@ -7,6 +7,7 @@ runs after a warm-up that includes compilation.
 """
 
 import argparse
+import functools
 import itertools
 import json
 import os
@@ -115,6 +116,56 @@ def train_benchmark(envs, dtypes, filters, repeats, microbatches=(1,)) -> list[d
     return rows
 
 
+def _tiny_train() -> dict:
+    """conf/train/tiny.yaml's layout and network (CPU dry runs of the training rows)."""
+    from omegaconf import OmegaConf
+
+    from multilift.run import CONF_DIR
+
+    tiny = OmegaConf.to_container(OmegaConf.load(Path(CONF_DIR) / "train" / "tiny.yaml"))
+    keys = ("rollout_steps", "epochs", "minibatches", "actor_hidden", "critic_hidden")
+    return {k: tiny[k] for k in keys}
+
+
+def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool) -> float:
+    """Aggregate env steps/s of `seeds` seeds of the paper cell trained as one program
+    (multilift.train.seeds), num_envs each; 0 seeds: the plain single-seed MAPPO."""
+    from multilift.train.seeds import SeedsMAPPO
+
+    algo = _paper_algo(3, num_envs=num_envs, **(_tiny_train() if tiny else {}))
+    if not seeds:
+        state, step = algo.init_state(0), algo.training_step
+    else:
+        program = SeedsMAPPO(algo.env, algo.cfg, seeds)
+        state, active = program.init_state(list(range(seeds))), jax.numpy.ones(seeds, bool)
+        step = functools.partial(program.training_step, active=active)
+
+    def iteration():
+        nonlocal state
+        state, metrics, *_ = step(state)
+        return metrics
+
+    return _median_rate(iteration, max(seeds, 1) * algo.cfg.steps_per_iteration, repeats)
+
+
+def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny) -> list[dict]:
+    """Rows of the seeds-in-one-program table: S seeds at envs_per_seed each, then one seed
+    (plain MAPPO) at each of single_envs, all in this process."""
+    from multilift.train import determinism
+
+    rows = [(s, envs_per_seed) for s in seeds] + [(0, e) for e in single_envs]
+    out = []
+    for count, envs in rows:
+        rate = seeds_steps_per_s(count, envs, repeats, tiny)
+        out.append({"program": f"{count} seeds" if count else "single seed",
+                    "envs_per_seed": envs, "train": "tiny" if tiny else "paper",
+                    "deterministic": determinism.flag_set(), "env_steps_per_s": rate,
+                    "per_seed_env_steps_per_s": rate / max(count, 1)})
+        print(f"seeds {out[-1]['program']} envs/seed={envs}: {rate:,.0f} env steps/s "
+              "aggregate", flush=True)
+    return out
+
+
 def train_memory(team: int, num_envs: int, microbatches: int) -> dict:
     """The compiled paper `training_step`'s memory (GiB; XLA's buffer assignment, nothing
     run): temporaries (activations, rollout, mini-batches) and the state it takes."""
@@ -154,8 +205,15 @@ def write_report(kind: str, rows: list[dict], out: Path, command: str) -> None:
 
 def main(argv=None) -> None:
     """CLI: python -m multilift.bench [--teams 3 4 6] [--batches ...] [--out reports/bench]."""
+    from multilift.train import determinism
+
+    raw = sys.argv[1:] if argv is None else argv
+    try:  # XLA reads its flags when the backend starts: before the first device call
+        determinism.apply("--deterministic" in raw)
+    except RuntimeError as err:
+        sys.exit(f"multilift.bench: {err}")
     gpu = jax.devices()[0].platform != "cpu"
-    p = argparse.ArgumentParser(description=__doc__)
+    p = argparse.ArgumentParser(description=__doc__, allow_abbrev=False)  # see --deterministic
     p.add_argument("--teams", type=int, nargs="*", default=[3, 4, 6])
     p.add_argument("--batches", type=int, nargs="+",
                    default=[1024, 4096, 16384] if gpu else [16, 64])
@@ -172,6 +230,18 @@ def main(argv=None) -> None:
     p.add_argument("--memory-envs", type=int, default=4096)
     p.add_argument("--memory-microbatches", type=int, nargs="+", default=[1, 2, 4],
                    help="train.microbatches values to compile")
+    p.add_argument("--seeds", type=int, nargs="*", default=[],
+                   help="seed counts trained as one program (paper cell, 3 MAVs) to time, "
+                        "e.g. 1 2 3 4; adds the single-seed rows of --seeds-single-envs")
+    p.add_argument("--seeds-envs", type=int, default=4096, help="envs per seed of --seeds")
+    p.add_argument("--seeds-single-envs", type=int, nargs="*", default=[4096, 16384],
+                   help="num_envs of the one-seed (plain MAPPO) rows beside --seeds")
+    p.add_argument("--seeds-tiny", action="store_true",
+                   help="conf/train/tiny.yaml's layout and network instead of the paper's "
+                        "(CPU dry run)")
+    p.add_argument("--deterministic", action="store_true",
+                   help="XLA's deterministic GPU ops (train.deterministic) for every row; the "
+                        "rows say so (time it with and without for its cost)")
     p.add_argument("--out", type=Path, default=Path("reports/bench"))
     args = p.parse_args(argv)
     from multilift.train import TrainConfig
@@ -193,6 +263,14 @@ def main(argv=None) -> None:
                 TrainConfig(num_envs=args.memory_envs, microbatches=count).check_layout(team, 1)
     except ValueError as err:
         p.error(f"{err} (--memory-teams / --memory-envs / --memory-microbatches)")
+    try:
+        for envs in [args.seeds_envs, *args.seeds_single_envs] if args.seeds else []:
+            layout = _tiny_train() if args.seeds_tiny else {}
+            TrainConfig(num_envs=envs, **layout).check_layout(3, 1)
+        if any(count < 1 for count in args.seeds):
+            raise ValueError(f"--seeds {args.seeds}: seed counts must be >= 1")
+    except ValueError as err:
+        p.error(f"{err} (--seeds / --seeds-envs / --seeds-single-envs)")
     if not os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
     tag = "gpu" if gpu else "cpu"
@@ -204,6 +282,11 @@ def main(argv=None) -> None:
         rows = train_benchmark(args.train_envs, args.train_dtypes, args.train_filters,
                                args.repeats, args.train_microbatches)
         write_report(f"train_{tag}", rows, args.out, command)
+    if args.seeds:
+        rows = seeds_benchmark(args.seeds, args.seeds_envs, args.seeds_single_envs,
+                               args.repeats, args.seeds_tiny)
+        suffix = "_deterministic" if args.deterministic else ""
+        write_report(f"seeds_{tag}{suffix}", rows, args.out, command)
     if args.memory_teams:
         rows = memory_benchmark(args.memory_teams, args.memory_envs, args.memory_microbatches)
         write_report(f"memory_{tag}", rows, args.out, command)

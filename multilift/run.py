@@ -17,10 +17,12 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from multilift import seed_set
 from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
 from multilift.sim.team import TeamConfig
+from multilift.train import determinism
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.tune import register_sweeper_plugin
 
@@ -170,6 +172,10 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
         print(f"[multilift] resuming {run_dir} with its saved config"
               + (f", changing {changes}" if changes else ""), flush=True)
     env_cfg = env_config_from(cfg)
+    try:  # before the first device call below: XLA reads its flags when the backend starts
+        determinism.apply(bool(cfg.train.get("deterministic", False)))
+    except RuntimeError as err:
+        raise ValueError(str(err)) from None
     train_cfg = train_config_from(cfg, jax.devices()[0].platform != "cpu")
     if int(cfg.evaluation.episodes) < 1:
         raise ValueError(f"evaluation.episodes={cfg.evaluation.episodes} must be >= 1")
@@ -181,32 +187,40 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     return cfg, run_dir, env_cfg, train_cfg
 
 
+def prepare_folder(cfg: DictConfig, run_dir: Path, env, algo, seed: int) -> dict:
+    """Record the run folder (config, command, revision, hardware) and score the untrained
+    policy of `seed` on the held-out goals (untrained_eval.json); returns that score."""
+    import jax
+
+    from multilift.eval.episodes import evaluate_policy
+    from multilift.train.networks import make_policy_fn
+
+    _record_run(run_dir, cfg, resumed=bool(cfg.get("resume")))
+    _note_hardware(run_dir)
+    ev = cfg.evaluation
+    blank = make_policy_fn(algo.actor_spec, algo.actor.init(jax.random.PRNGKey(seed)), 0.0, 1.0)
+    untrained = evaluate_policy(env, blank, ev.episodes, ev.seed)
+    (run_dir / "untrained_eval.json").write_text(json.dumps(untrained, indent=2) + "\n")
+    return untrained
+
+
 def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict:
     """Train and evaluate one validated configuration into run_dir; return the summary.
 
     `on_log(row)` sees every logged metrics row (multilift.train.runner.train).
     """
-    import jax
-
     from multilift.envs.env import MultiLiftEnv
     from multilift.envs.wrappers import TrainingEnv
     from multilift.eval.episodes import evaluate_policy
     from multilift.train.mappo import MAPPO
-    from multilift.train.networks import make_policy_fn
     from multilift.train.runner import train
 
-    resume = cfg.get("resume")
     env = MultiLiftEnv(env_cfg)
-    _record_run(run_dir, cfg, resumed=bool(resume))
-    _note_hardware(run_dir)
-    ev = cfg.evaluation
     algo = MAPPO(TrainingEnv(env, env_cfg.episode_steps), train_cfg)
-    blank = make_policy_fn(algo.actor_spec, algo.actor.init(jax.random.PRNGKey(train_cfg.seed)),
-                           0.0, 1.0)
-    untrained = evaluate_policy(env, blank, ev.episodes, ev.seed)
-    (run_dir / "untrained_eval.json").write_text(json.dumps(untrained, indent=2) + "\n")
+    untrained = prepare_folder(cfg, run_dir, env, algo, train_cfg.seed)
+    ev = cfg.evaluation
     summary = train(
-        TrainingEnv(env, env_cfg.episode_steps), train_cfg, run_dir, resume=bool(resume),
+        TrainingEnv(env, env_cfg.episode_steps), train_cfg, run_dir, resume=bool(cfg.get("resume")),
         eval_fn=lambda policy: evaluate_policy(env, policy, ev.episodes, ev.seed),
         eval_every=int(ev.get("every", 0)),
         on_log=on_log,
@@ -233,6 +247,8 @@ def main(cfg: DictConfig) -> dict | None:
         from multilift.ablation.cell import run_cell
 
         return run_cell(cfg, output_dir)
+    if seed_set.seeds_of(cfg) is not None:  # `seed=[0,1,2]`: one program, a folder per seed
+        return seed_set.main(cfg, output_dir, list(hydra_cfg.overrides.task))
     trial = tuning_trial()
     try:
         configured = configure(cfg, output_dir, list(hydra_cfg.overrides.task))

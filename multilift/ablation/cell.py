@@ -5,7 +5,6 @@ Like `multilift.run`, this sits at the entry point: it gets the composed DictCon
 """
 
 import datetime
-import traceback
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
@@ -30,10 +29,7 @@ def _record_outcome(cell_dir: Path, identity: dict, outcome: str) -> dict:
 
 
 def _record_failure(cell_dir: Path, stage: str, err: BaseException) -> None:
-    tb = traceback.format_exception(type(err), err, err.__traceback__)
-    layout.write_json(cell_dir / layout.FAILED_FILE, {
-        "stage": stage, "type": type(err).__name__, "error": str(err),
-        "traceback": "".join(tb[-8:])})
+    layout.write_failure(cell_dir, stage, err)
     print(f"[multilift.ablation] {cell_dir.name} failed at {stage}: "
           f"{type(err).__name__}: {err}", flush=True)
 

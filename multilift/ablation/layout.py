@@ -9,6 +9,7 @@
 """
 
 import json
+import traceback
 from pathlib import Path
 
 CELL_FILE = "cell.json"
@@ -31,6 +32,15 @@ def read_json(path: Path) -> dict | None:
 def write_json(path: Path, obj: dict) -> None:
     """Write obj as indented JSON (NaN allowed, as in the run summaries)."""
     Path(path).write_text(json.dumps(obj, indent=2, default=str) + "\n")
+
+
+def write_failure(folder: Path, stage: str, err: BaseException) -> None:
+    """Record err as the failure of `folder` at `stage` (FAILED_FILE: stage, type, error, the
+    traceback's last lines)."""
+    tb = traceback.format_exception(type(err), err, err.__traceback__)
+    write_json(Path(folder) / FAILED_FILE, {
+        "stage": stage, "type": type(err).__name__, "error": str(err),
+        "traceback": "".join(tb[-8:])})
 
 
 def eval_dir(cell_dir: Path, preset: str, scenario: str) -> Path:

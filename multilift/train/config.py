@@ -60,6 +60,9 @@ class TrainConfig:
     checkpoint_every: int = 50  # iterations
     checkpoint_keep: int | None = 3  # newest checkpoints kept on disk; None keeps all
     log_every: int = 1  # iterations between metrics rows
+    # XLA's deterministic GPU ops (multilift.train.determinism): same seed, same GPU model,
+    # same metrics; set before JAX starts (the entry point does).
+    deterministic: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "actor_hidden", tuple(int(h) for h in self.actor_hidden))
@@ -97,6 +100,8 @@ class TrainConfig:
                 f"train.advantage_filter={self.advantage_filter} must be in [0, 1) "
                 "(fraction of samples dropped)"
             )
+        if not isinstance(self.deterministic, bool):
+            raise ValueError(f"train.deterministic={self.deterministic!r} must be true or false")
         if self.activation not in ACTIVATIONS:
             raise ValueError(
                 f"train.activation={self.activation!r} is unknown; allowed: {ACTIVATIONS}"

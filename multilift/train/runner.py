@@ -31,17 +31,21 @@ class TrainingDiverged(RuntimeError):
     """A loss, parameter, normaliser or reward became NaN/inf; the run was stopped."""
 
 
-def _check_resumable(saved: dict, cfg: TrainConfig) -> None:
-    current = cfg.to_dict()
+def check_resumable(saved: dict, cfg: TrainConfig) -> None:
+    """Raise ValueError naming the train keys (not RUN_ONLY_FIELDS) that differ from `saved`.
+
+    A key a checkpoint predates (added to TrainConfig since) counts as its default."""
+    current, defaults = cfg.to_dict(), TrainConfig().to_dict()
     changed = sorted(k for k in current
-                     if k not in RUN_ONLY_FIELDS and saved.get(k) != current[k])
+                     if k not in RUN_ONLY_FIELDS and saved.get(k, defaults[k]) != current[k])
     if changed:
         detail = ", ".join(f"train.{k}: {saved.get(k)!r} -> {current[k]!r}" for k in changed)
         raise ValueError(f"cannot resume: config differs from the checkpoint's ({detail})")
 
 
-def _host_metrics(metrics: dict, iteration: int, env_steps: int, sps: float,
-                  wall_s: float) -> dict[str, float | None]:
+def host_metrics(metrics: dict, iteration: int, env_steps: int, sps: float,
+                 wall_s: float) -> dict[str, float | None]:
+    """The metrics.csv row of one iteration (per-episode averages None where none ended)."""
     row: dict[str, float | None] = {
         names.ITERATION: iteration, names.ENV_STEPS: env_steps, names.SPS: sps,
         names.WALL_TIME: wall_s,
@@ -53,7 +57,8 @@ def _host_metrics(metrics: dict, iteration: int, env_steps: int, sps: float,
     return row
 
 
-def _divergence(health: dict, iteration: int, last_good: int | None) -> TrainingDiverged:
+def divergence(health: dict, iteration: int, last_good: int | None) -> TrainingDiverged:
+    """The error of a run whose health flags (name -> finite?) failed at `iteration`."""
     bad = ", ".join(k for k, ok in health.items() if not ok)
     kept = (f"last good checkpoint: iteration {last_good}" if last_good is not None
             else "no checkpoint was written")
@@ -79,7 +84,7 @@ class Runner:
                                   "or use a new run_dir")
         if self.resumed:
             self.state, meta = self.checkpoints.restore(latest, self.algo.abstract_state())
-            _check_resumable(meta["config"], cfg)
+            check_resumable(meta["config"], cfg)
             self.wall_before = float(meta["wall_time_s"])
         else:
             self.state = self.algo.init_state(cfg.seed)
@@ -113,7 +118,7 @@ class Runner:
                 env_steps = iteration * cfg.steps_per_iteration
                 sps = cfg.steps_per_iteration / (now - tick)
                 wall = self.wall_before + now - begin
-                row = _host_metrics(metrics, iteration, env_steps, sps, wall)
+                row = host_metrics(metrics, iteration, env_steps, sps, wall)
                 if eval_fn is not None and eval_every and iteration % eval_every == 0 \
                         and iteration != last:
                     paused = time.perf_counter()
@@ -138,29 +143,42 @@ class Runner:
         state, metrics, health = self.algo.training_step(self.state)
         metrics, health = jax.device_get((metrics, health))
         if not all(health.values()):
-            raise _divergence(health, iteration, self.checkpoints.latest())
+            raise divergence(health, iteration, self.checkpoints.latest())
         self.state = state
         return metrics
 
     def export(self, session_s: float, eval_fn: Callable | None) -> dict:
         """Write policy/ and summary.json; returns the summary."""
-        cfg, last = self.cfg, self.cfg.num_iterations
-        params, obs_mean, obs_std = self.algo.policy_arrays(self.state)
-        save_policy(self.run_dir / POLICY_DIR, self.algo.actor_spec, params, obs_mean, obs_std)
-        trained = (last - self.start) * cfg.steps_per_iteration
-        summary = {
-            **self.log.last,
-            "env_steps": last * cfg.steps_per_iteration,
-            "iterations": last,
-            "wall_time_s": self.wall_before + session_s,
-            "sps": trained / session_s if trained else None,
-        }
-        if eval_fn is not None:
-            summary.update(eval_fn(make_policy_fn(self.algo.actor_spec, params, obs_mean,
-                                                  obs_std)))
-        text = json.dumps(summary, indent=2, default=float) + "\n"
-        (self.run_dir / SUMMARY_FILE).write_text(text)
-        return summary
+        return export_run(self.run_dir, self.cfg, self.algo.actor_spec,
+                          self.algo.policy_arrays(self.state), self.log.last, self.start,
+                          self.wall_before + session_s, session_s, eval_fn)
+
+
+def export_run(run_dir: Path, cfg: TrainConfig, spec, arrays: tuple, last_row: dict,
+               start: int, wall_s: float, session_s: float, eval_fn: Callable | None) -> dict:
+    """Write run_dir/policy/ and run_dir/summary.json of a finished run; returns the summary.
+
+    Args:
+      arrays: (actor params, actor obs mean [Da], actor obs std [Da]) (`MAPPO.policy_arrays`).
+      last_row: the last logged metrics row; start: the iteration this session started from;
+      wall_s: the run's training wall time over all sessions; session_s: this session's.
+    """
+    last = cfg.num_iterations
+    params, obs_mean, obs_std = arrays
+    save_policy(Path(run_dir) / POLICY_DIR, spec, params, obs_mean, obs_std)
+    trained = (last - start) * cfg.steps_per_iteration
+    summary = {
+        **last_row,
+        "env_steps": last * cfg.steps_per_iteration,
+        "iterations": last,
+        "wall_time_s": wall_s,
+        "sps": trained / session_s if trained else None,
+    }
+    if eval_fn is not None:
+        summary.update(eval_fn(make_policy_fn(spec, params, obs_mean, obs_std)))
+    text = json.dumps(summary, indent=2, default=float) + "\n"
+    (Path(run_dir) / SUMMARY_FILE).write_text(text)
+    return summary
 
 
 def train(env: "TrainingEnv", cfg: TrainConfig, run_dir: Path, resume: bool = False,

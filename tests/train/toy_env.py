@@ -76,22 +76,32 @@ def make_toy_env(episode_steps: int = 16, num_agents: int = 2) -> TrainingEnv:
 
 
 class NaNRewardAfter:
-    """Wrap a TrainingEnv so its reward turns NaN after `steps` batched steps (divergence tests)."""
+    """Wrap a TrainingEnv so its reward turns NaN after `steps` batched steps (divergence tests).
 
-    def __init__(self, env: TrainingEnv, steps: int):
+    With `chance` < 1 only some runs diverge: those whose first reset key draws
+    bernoulli(chance) true (a property of the training seed).
+    """
+
+    def __init__(self, env: TrainingEnv, steps: int, chance: float = 1.0):
         self.env = env
         self.steps = steps
+        self.chance = chance
 
     def __getattr__(self, name):
         return getattr(self.env, name)
 
     def reset(self, keys: jax.Array) -> State:
         state = self.env.reset(keys)
-        return state.replace(info={**state.info, "clock": jnp.zeros(keys.shape[0])})
+        doomed = jax.random.bernoulli(keys[0], self.chance) if self.chance < 1.0 else True
+        clock = jnp.zeros(keys.shape[0])
+        return state.replace(info={**state.info, "clock": clock,
+                                   "doomed": jnp.broadcast_to(doomed, clock.shape)})
 
     def step(self, state: State, action: jax.Array) -> State:
         info = dict(state.info)
         clock = info.pop("clock") + 1.0
+        doomed = info.pop("doomed")
         nstate = self.env.step(state.replace(info=info), action)
-        reward = jnp.where(clock > self.steps, jnp.nan, nstate.reward)
-        return nstate.replace(reward=reward, info={**nstate.info, "clock": clock})
+        reward = jnp.where((clock > self.steps) & doomed, jnp.nan, nstate.reward)
+        return nstate.replace(reward=reward,
+                              info={**nstate.info, "clock": clock, "doomed": doomed})

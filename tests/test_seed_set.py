@@ -1,0 +1,59 @@
+"""`python -m multilift.run seed=[...]`: one program, an ordinary run folder per seed."""
+
+import csv
+import shutil
+
+import pytest
+from omegaconf import OmegaConf
+
+from multilift import seed_set
+from multilift.train.logger import TIMING_METRICS
+from tests.test_run import TINY, _compose
+
+
+@pytest.mark.parametrize("seeds", ["[]", "[0,0]", "[0,1.5]", "[true]"])
+def test_bad_seed_lists_are_refused_by_name(seeds, tmp_path):
+    with pytest.raises(ValueError, match=r"seed=.* must be an integer or a non-empty list"):
+        seed_set.seeds_of(_compose(TINY + [f"seed={seeds}"]))
+
+
+def test_a_single_seed_is_a_single_run():
+    assert seed_set.seeds_of(_compose(TINY + ["seed=3"])) is None
+    assert seed_set.seeds_of(_compose(TINY + ["seed=[3,1]"])) == [3, 1]
+
+
+def _metrics(folder):
+    with (folder / "metrics.csv").open(newline="") as f:
+        return [{k: float(v) for k, v in r.items() if k not in TIMING_METRICS and v}
+                for r in csv.DictReader(f)]
+
+
+@pytest.mark.slow
+def test_seed_set_fans_out_and_resumes_a_partly_finished_set(tmp_path):
+    out = tmp_path / "run"
+    results = seed_set.main(_compose(TINY + ["seed=[0,1]"]), out, ["seed=[0,1]"])
+    assert sorted(results) == [0, 1]
+    for seed in (0, 1):
+        folder = out / f"seed={seed}"
+        assert OmegaConf.load(folder / "config.yaml").seed == seed
+        for name in ("command.txt", "git_revision.txt", "hardware.txt", "untrained_eval.json",
+                     "metrics.csv", "summary.json", "policy/network.json", "checkpoints"):
+            assert (folder / name).exists(), name
+    assert seed_set.seed_folders(out) == [out / "seed=0", out / "seed=1"]
+    # Seed 1 interrupted after its first iteration; seed 0 finished.
+    before = _metrics(out / "seed=1")
+    (out / "seed=1" / "summary.json").unlink()
+    shutil.rmtree(out / "seed=1" / "checkpoints" / "2")
+    resume = [f"resume={out}"]
+    cfg = _compose(TINY + resume)
+    assert seed_set.seeds_of(cfg) == [0, 1]
+    finished = (out / "seed=0" / "metrics.csv").read_text()
+    results = seed_set.main(cfg, tmp_path / "unused", resume)
+    assert list(results) == [1]  # seed 0 left as it was
+    assert (out / "seed=0" / "metrics.csv").read_text() == finished
+    after = _metrics(out / "seed=1")
+    assert len(after) == len(before) == 2
+    for a, b in zip(after, before, strict=True):
+        assert a.keys() == b.keys()
+        assert all(abs(a[k] - b[k]) <= 1e-4 * (1 + abs(b[k])) for k in a), (a, b)
+    assert len((out / "seed=1" / "command.txt").read_text().splitlines()) == 2

@@ -1,0 +1,132 @@
+"""Seeds in one program: each seed's update is its single-seed update, a diverged seed stops
+alone, every seed writes (and resumes from) its own run folder."""
+
+import csv
+import json
+import shutil
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from multilift.train import MAPPO, TrainingDiverged, train
+from multilift.train.checkpoint import Checkpointer
+from multilift.train.logger import TIMING_METRICS
+from multilift.train.seeds import SeedsMAPPO, seed_slice, train_seeds
+from tests.train.conftest import tiny
+from tests.train.toy_env import NaNRewardAfter
+
+SEEDS = (0, 1)
+
+
+def _close(a, b, rtol=1e-4, atol=1e-6):
+    for x, y in zip(jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b), strict=True):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=rtol, atol=atol)
+
+
+def test_seed_axis_step_is_each_seeds_own_step(toy_env):
+    """Two steps of the seeded program equal two single-seed steps per seed; a seed whose
+    state is not finite (or that is inactive) keeps its state and the other advances."""
+    cfg = tiny()
+    single, seeded = MAPPO(toy_env, cfg), SeedsMAPPO(toy_env, cfg, len(SEEDS))
+    state = seeded.init_state(list(SEEDS))
+    alone = [single.init_state(s) for s in SEEDS]
+    _close(seed_slice(state, 1), alone[1], rtol=0, atol=0)
+    active = jnp.ones(len(SEEDS), bool)
+    for _ in range(2):
+        state, metrics, health, advanced = seeded.training_step(state, active)
+        assert np.asarray(advanced).tolist() == [True, True]
+        for i in range(len(SEEDS)):
+            alone[i], own, _ = single.training_step(alone[i])
+            _close({k: v[i] for k, v in metrics.items()}, own)
+    for i in range(len(SEEDS)):
+        _close(seed_slice(state, i), alone[i])
+    assert np.asarray(state.iteration).tolist() == [2, 2]
+
+    poisoned = state.replace(actor_params=jax.tree_util.tree_map(
+        lambda x: x.at[0].set(jnp.nan), state.actor_params))
+    after, _, health, advanced = seeded.training_step(poisoned, active)
+    assert np.asarray(advanced).tolist() == [False, True]
+    assert not health["params/actor"][0] and health["params/actor"][1]
+    assert int(after.iteration[0]) == 2 and int(after.iteration[1]) == 3
+    _close(seed_slice(after, 1), single.training_step(alone[1])[0])
+    frozen, *_ = seeded.training_step(state, jnp.array([True, False]))
+    assert np.asarray(frozen.iteration).tolist() == [3, 2]
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return [{k: v for k, v in r.items() if k not in TIMING_METRICS}
+                for r in csv.DictReader(f)]
+
+
+def _assert_rows_close(a, b):
+    assert len(a) == len(b) and list(a[0]) == list(b[0])
+    for ra, rb in zip(a, b, strict=True):
+        for key in ra:
+            x, y = (np.nan if v == "" else float(v) for v in (ra[key], rb[key]))
+            np.testing.assert_allclose(x, y, rtol=1e-4, atol=1e-6, err_msg=key)
+
+
+@pytest.mark.slow
+def test_seed_folders_match_sequential_runs_and_resume(tmp_path, toy_env):
+    """Each seed's folder holds what its own single-seed run writes (metrics, checkpoints,
+    policy); the set resumes from its folders (after losing its newest checkpoint)."""
+    steps = tiny().steps_per_iteration
+    cfgs = [tiny(seed=s, total_env_steps=3 * steps) for s in SEEDS]
+    dirs = [tmp_path / f"seed={s}" for s in SEEDS]
+    summaries = train_seeds(toy_env, cfgs, dirs, progress=False)
+    for cfg, folder, summary in zip(cfgs, dirs, summaries, strict=True):
+        alone = tmp_path / f"alone{cfg.seed}"
+        expected = train(toy_env, cfg, alone, progress=False)
+        _assert_rows_close(_rows(folder / "metrics.csv"), _rows(alone / "metrics.csv"))
+        assert summary["env_steps"] == expected["env_steps"] == 3 * steps
+        assert json.loads((folder / "train_config.json").read_text())["seed"] == cfg.seed
+        a, b = (np.load(d / "policy" / "weights.npz") for d in (folder, alone))
+        for name in a.files:
+            np.testing.assert_allclose(a[name], b[name], rtol=1e-4, atol=1e-6)
+        # A seed folder is an ordinary run folder: a single-seed run resumes it.
+        state, meta = Checkpointer(folder / "checkpoints").restore(
+            3, MAPPO(toy_env, cfg).abstract_state())
+        assert meta["config"] == cfg.to_dict() and int(state.iteration) == 3
+
+    finished = [_rows(d / "metrics.csv") for d in dirs]
+    for folder in dirs:
+        shutil.rmtree(folder / "checkpoints" / "3")
+    with pytest.raises(FileExistsError):
+        train_seeds(toy_env, cfgs, dirs, progress=False)
+    shutil.rmtree(dirs[0] / "checkpoints" / "2")
+    with pytest.raises(ValueError, match="same iteration"):
+        train_seeds(toy_env, cfgs, dirs, resume=True, progress=False)
+    shutil.rmtree(dirs[1] / "checkpoints" / "2")
+    train_seeds(toy_env, cfgs, dirs, resume=True, progress=False)
+    for folder, before in zip(dirs, finished, strict=True):
+        assert _rows(folder / "metrics.csv") == before  # bit for bit: same program, same state
+
+
+@pytest.mark.slow
+def test_a_diverged_seed_stops_alone(tmp_path, toy_env):
+    cfg = tiny(checkpoint_every=1, total_env_steps=4 * tiny().steps_per_iteration)
+    # Seed 0's first reset key dooms it, seed 1's does not: NaN rewards from iteration 3 on.
+    env = NaNRewardAfter(toy_env, steps=2 * cfg.rollout_steps, chance=0.5)
+    cfgs = [tiny(checkpoint_every=1, total_env_steps=cfg.total_env_steps, seed=s)
+            for s in (0, 1)]
+    dirs = [tmp_path / "doomed", tmp_path / "healthy"]
+    doomed, healthy = train_seeds(env, cfgs, dirs, progress=False)
+    assert isinstance(doomed, TrainingDiverged)
+    assert "iteration 3: non-finite env/reward" in str(doomed) and "iteration 2" in str(doomed)
+    assert Checkpointer(dirs[0] / "checkpoints").latest() == 2
+    assert len(_rows(dirs[0] / "metrics.csv")) == 2
+    assert not (dirs[0] / "summary.json").exists()
+    assert healthy["iterations"] == 4 and (dirs[1] / "policy" / "weights.npz").exists()
+    assert len(_rows(dirs[1] / "metrics.csv")) == 4
+
+
+def test_seeds_refuse_configs_that_differ_beyond_the_seed(tmp_path, toy_env):
+    with pytest.raises(ValueError, match=r"seed 1 differs in \['train.lr_actor'\]"):
+        train_seeds(toy_env, [tiny(seed=0), tiny(seed=1, lr_actor=1e-3)],
+                    [tmp_path / "a", tmp_path / "b"], progress=False)
+    with pytest.raises(ValueError, match="repeat a seed"):
+        train_seeds(toy_env, [tiny(seed=0), tiny(seed=0)], [tmp_path / "a", tmp_path / "b"],
+                    progress=False)
