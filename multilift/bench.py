@@ -7,7 +7,6 @@ runs after a warm-up that includes compilation.
 """
 
 import argparse
-import functools
 import itertools
 import json
 import os
@@ -127,18 +126,22 @@ def _tiny_train() -> dict:
     return {k: tiny[k] for k in keys}
 
 
-def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool) -> float:
+def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
+                      network_dtype: str = "float32", microbatches: int = 1) -> float:
     """Aggregate env steps/s of `seeds` seeds of the paper cell trained as one program
     (multilift.train.seeds), num_envs each; 0 seeds: the plain single-seed MAPPO."""
     from multilift.train.seeds import SeedsMAPPO
 
-    algo = _paper_algo(3, num_envs=num_envs, **(_tiny_train() if tiny else {}))
+    algo = _paper_algo(3, num_envs=num_envs, network_dtype=network_dtype,
+                       microbatches=microbatches, **(_tiny_train() if tiny else {}))
     if not seeds:
         state, step = algo.init_state(0), algo.training_step
     else:
         program = SeedsMAPPO(algo.env, algo.cfg, seeds)
         state, active = program.init_state(list(range(seeds))), jax.numpy.ones(seeds, bool)
-        step = functools.partial(program.training_step, active=active)
+
+        def step(s):
+            return program.training_step(s, active)
 
     def iteration():
         nonlocal state
@@ -148,7 +151,8 @@ def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool) -> fl
     return _median_rate(iteration, max(seeds, 1) * algo.cfg.steps_per_iteration, repeats)
 
 
-def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny) -> list[dict]:
+def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
+                    network_dtype="float32", microbatches=1) -> list[dict]:
     """Rows of the seeds-in-one-program table: S seeds at envs_per_seed each, then one seed
     (plain MAPPO) at each of single_envs, all in this process."""
     from multilift.train import determinism
@@ -156,9 +160,10 @@ def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny) -> list[di
     rows = [(s, envs_per_seed) for s in seeds] + [(0, e) for e in single_envs]
     out = []
     for count, envs in rows:
-        rate = seeds_steps_per_s(count, envs, repeats, tiny)
+        rate = seeds_steps_per_s(count, envs, repeats, tiny, network_dtype, microbatches)
         out.append({"program": f"{count} seeds" if count else "single seed",
                     "envs_per_seed": envs, "train": "tiny" if tiny else "paper",
+                    "network_dtype": network_dtype, "microbatches": microbatches,
                     "deterministic": determinism.flag_set(), "env_steps_per_s": rate,
                     "per_seed_env_steps_per_s": rate / max(count, 1)})
         print(f"seeds {out[-1]['program']} envs/seed={envs}: {rate:,.0f} env steps/s "
@@ -236,6 +241,10 @@ def main(argv=None) -> None:
     p.add_argument("--seeds-envs", type=int, default=4096, help="envs per seed of --seeds")
     p.add_argument("--seeds-single-envs", type=int, nargs="*", default=[4096, 16384],
                    help="num_envs of the one-seed (plain MAPPO) rows beside --seeds")
+    p.add_argument("--seeds-dtype", default="float32",
+                   help="train.network_dtype of the --seeds rows (float32, bfloat16)")
+    p.add_argument("--seeds-microbatches", type=int, default=1,
+                   help="train.microbatches of the --seeds rows (less GPU memory)")
     p.add_argument("--seeds-tiny", action="store_true",
                    help="conf/train/tiny.yaml's layout and network instead of the paper's "
                         "(CPU dry run)")
@@ -266,11 +275,13 @@ def main(argv=None) -> None:
     try:
         for envs in [args.seeds_envs, *args.seeds_single_envs] if args.seeds else []:
             layout = _tiny_train() if args.seeds_tiny else {}
-            TrainConfig(num_envs=envs, **layout).check_layout(3, 1)
+            TrainConfig(num_envs=envs, network_dtype=args.seeds_dtype,
+                        microbatches=args.seeds_microbatches, **layout).check_layout(3, 1)
         if any(count < 1 for count in args.seeds):
             raise ValueError(f"--seeds {args.seeds}: seed counts must be >= 1")
     except ValueError as err:
-        p.error(f"{err} (--seeds / --seeds-envs / --seeds-single-envs)")
+        p.error(f"{err} (--seeds / --seeds-envs / --seeds-single-envs / --seeds-dtype / "
+                "--seeds-microbatches)")
     if not os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
     tag = "gpu" if gpu else "cpu"
@@ -284,7 +295,8 @@ def main(argv=None) -> None:
         write_report(f"train_{tag}", rows, args.out, command)
     if args.seeds:
         rows = seeds_benchmark(args.seeds, args.seeds_envs, args.seeds_single_envs,
-                               args.repeats, args.seeds_tiny)
+                               args.repeats, args.seeds_tiny, args.seeds_dtype,
+                               args.seeds_microbatches)
         suffix = "_deterministic" if args.deterministic else ""
         write_report(f"seeds_{tag}{suffix}", rows, args.out, command)
     if args.memory_teams:

@@ -247,7 +247,7 @@ def main(cfg: DictConfig) -> dict | None:
         from multilift.ablation.cell import run_cell
 
         return run_cell(cfg, output_dir)
-    if seed_set.seeds_of(cfg) is not None:  # `seed=[0,1,2]`: one program, a folder per seed
+    if seed_set.wanted(cfg):  # `seed=[0,1,2]`: one program, a run folder per seed
         return seed_set.main(cfg, output_dir, list(hydra_cfg.overrides.task))
     trial = tuning_trial()
     try:

@@ -42,23 +42,28 @@ def seeds_of(cfg: DictConfig) -> list[int] | None:
     return seeds
 
 
-def _jobs(cfg: DictConfig, parent: Path, seeds: list[int], overrides: list[str]) -> list:
-    """configure() of every seed still to train: [(cfg, run_dir, env_cfg, train_cfg)]."""
+def wanted(cfg: DictConfig) -> bool:
+    """Whether the command asks for a seed set (a bad seed list too: `main` names it)."""
+    try:
+        return seeds_of(cfg) is not None
+    except ValueError:
+        return True
+
+
+def _jobs(cfg: DictConfig, folders: dict[int, Path], overrides: list[str]) -> list:
+    """configure() of every seed: [(cfg, run_dir, env_cfg, train_cfg)]; a folder that was
+    started (config.yaml) resumes from it."""
     from multilift.run import configure
 
     jobs = []
-    for seed in seeds:
-        folder = parent / SEED_FOLDER.format(seed)
-        if (folder / layout.SUMMARY_FILE).exists() or (folder / layout.FAILED_FILE).exists():
-            done = "finished" if (folder / layout.SUMMARY_FILE).exists() else "failed"
-            print(f"[multilift] {folder} {done} before: left as it is", flush=True)
-            continue
+    for seed, folder in folders.items():
         resume = str(folder) if (folder / layout.CONFIG_FILE).exists() else None
         job = configure(OmegaConf.merge(cfg, {"seed": seed, "resume": resume}), folder,
                         overrides)
         jobs.append(job)
     if len({repr(job[2]) for job in jobs}) > 1:
-        raise ValueError(f"the seed folders of {parent} hold different env configs")
+        raise ValueError(f"the seed folders {sorted(map(str, folders.values()))} hold "
+                         "different env configs")
     return jobs
 
 
@@ -92,22 +97,40 @@ def _train_group(group: list) -> list:
     return outcomes
 
 
-def train_seed_set(cfg: DictConfig, parent: Path, seeds: list[int],
-                   overrides: list[str] | None = None) -> dict[int, dict | None]:
-    """Train (or continue) `seeds` of cfg into parent/seed=<s>/; returns {seed: summary, or
-    None for a seed that failed (its failed.json says why)}. Seeds finished before are
-    left out."""
-    # A folder resumes whenever it was started; the command line's keys are checked only
-    # where the command asked to resume (a rerun of the starting command repeats them).
-    jobs = _jobs(cfg, Path(parent), seeds, list(overrides or []) if cfg.get("resume") else [])
+def train_folders(cfg: DictConfig, folders: dict[int, Path],
+                  overrides: list[str] | None = None) -> dict:
+    """Train (or continue) cfg at every seed of {seed: run folder} in one program per group of
+    equal checkpoint iteration; returns {seed: summary, or the error that stopped it (a
+    divergence, also written to its failed.json)}. ValueError: a bad configuration, before
+    anything compiles."""
+    jobs = _jobs(cfg, {s: Path(f) for s, f in folders.items()}, list(overrides or []))
     groups: dict = {}
     for job in jobs:
         groups.setdefault(layout.latest_checkpoint(job[1]), []).append(job)
-    results: dict[int, dict | None] = {}
+    outcomes: dict = {}
     for group in groups.values():
         for job, outcome in zip(group, _train_group(group), strict=True):
-            results[job[3].seed] = None if isinstance(outcome, Exception) else outcome
-    return results
+            outcomes[job[3].seed] = outcome
+    return outcomes
+
+
+def train_seed_set(cfg: DictConfig, parent: Path, seeds: list[int],
+                   overrides: list[str] | None = None) -> dict[int, dict | None]:
+    """Train (or continue) `seeds` of cfg into parent/seed=<s>/; returns {seed: summary, or
+    None for a seed that failed (its failed.json says why)}. Seeds finished or failed before
+    are left as they are (and out)."""
+    folders = {}
+    for seed in seeds:
+        folder = Path(parent) / SEED_FOLDER.format(seed)
+        if (folder / layout.SUMMARY_FILE).exists() or (folder / layout.FAILED_FILE).exists():
+            done = "finished" if (folder / layout.SUMMARY_FILE).exists() else "failed"
+            print(f"[multilift] {folder} {done} before: left as it is", flush=True)
+        else:
+            folders[seed] = folder
+    # A folder resumes whenever it was started; the command line's keys are checked only
+    # where the command asked to resume (a rerun of the starting command repeats them).
+    outcomes = train_folders(cfg, folders, overrides if cfg.get("resume") else [])
+    return {s: None if isinstance(o, Exception) else o for s, o in outcomes.items()}
 
 
 def main(cfg: DictConfig, output_dir: Path, overrides: list[str]) -> dict[int, dict | None]:

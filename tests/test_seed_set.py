@@ -2,6 +2,8 @@
 
 import csv
 import shutil
+import subprocess
+import sys
 
 import pytest
 from omegaconf import OmegaConf
@@ -15,6 +17,17 @@ from tests.test_run import TINY, _compose
 def test_bad_seed_lists_are_refused_by_name(seeds, tmp_path):
     with pytest.raises(ValueError, match=r"seed=.* must be an integer or a non-empty list"):
         seed_set.seeds_of(_compose(TINY + [f"seed={seeds}"]))
+
+
+def test_cli_rejects_a_bad_seed_list_without_traceback(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "multilift.run", "seed=[0,0]", f"hydra.run.dir={tmp_path}"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode != 0
+    assert "configuration error: seed=[0, 0] must be an integer or a non-empty list" \
+        in proc.stderr
+    assert "Traceback" not in proc.stderr
 
 
 def test_a_single_seed_is_a_single_run():

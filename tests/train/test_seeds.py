@@ -3,7 +3,12 @@ alone, every seed writes (and resumes from) its own run folder."""
 
 import csv
 import json
+import os
 import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -18,6 +23,7 @@ from tests.train.conftest import tiny
 from tests.train.toy_env import NaNRewardAfter
 
 SEEDS = (0, 1)
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _close(a, b, rtol=1e-4, atol=1e-6):
@@ -130,3 +136,42 @@ def test_seeds_refuse_configs_that_differ_beyond_the_seed(tmp_path, toy_env):
     with pytest.raises(ValueError, match="repeat a seed"):
         train_seeds(toy_env, [tiny(seed=0), tiny(seed=0)], [tmp_path / "a", tmp_path / "b"],
                     progress=False)
+
+
+_TWO_DEVICES = textwrap.dedent("""
+    import json, sys
+    import jax
+    import numpy as np
+    from multilift.train import MAPPO
+    from multilift.train.seeds import SeedsMAPPO, seed_slice
+    from tests.train.conftest import tiny
+    from tests.train.toy_env import make_toy_env
+
+    assert jax.local_device_count() == 2, jax.devices()
+    env, cfg = make_toy_env(16), tiny(num_devices=2, epochs=2)
+    single, seeded = MAPPO(env, cfg), SeedsMAPPO(env, cfg, 2)
+    state = seeded.init_state([0, 1])
+    obs = state.env_state.obs["actor"]
+    state, *_ = seeded.training_step(state, jax.numpy.ones(2, bool))
+    gaps = []
+    for i in (0, 1):
+        alone, *_ = single.training_step(single.init_state(i))
+        gaps += [float(np.max(np.abs(np.asarray(a) - np.asarray(b)) / (1 + np.abs(b))))
+                 for a, b in zip(
+            jax.tree_util.tree_leaves(seed_slice(state, i)), jax.tree_util.tree_leaves(alone))]
+    print("RESULT" + json.dumps({"gap": max(gaps), "devices": len(obs.sharding.device_set),
+                                 "rows": obs.addressable_shards[0].data.shape[:2]}))
+""")
+
+
+@pytest.mark.slow
+def test_seeds_split_their_envs_over_two_devices(tmp_path):
+    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2",
+           "JAX_PLATFORMS": "cpu", "PYTHONPATH": str(REPO)}
+    proc = subprocess.run([sys.executable, "-c", _TWO_DEVICES], env=env, cwd=REPO,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    line = next(x for x in proc.stdout.splitlines() if x.startswith("RESULT"))
+    result = json.loads(line.removeprefix("RESULT"))
+    assert result["devices"] == 2 and result["rows"] == [2, 16]  # [seeds, envs per device]
+    assert result["gap"] < 1e-5, result  # relative, as the other tests' 1e-4 / 1e-6
