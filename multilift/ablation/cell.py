@@ -1,5 +1,10 @@
-"""One ablation cell (one Hydra multirun job): skip it when finished, resume it when interrupted,
-record it when it fails, and evaluate it on the ablation's scenarios after training.
+"""The cells of one configuration (one Hydra multirun job), one per seed: skip those finished,
+train the others' seeds together as one program (`multilift.seed_set`), resuming the
+interrupted ones, record the failures, and evaluate each on the ablation's scenarios.
+
+The job's folder (`<overrides>,seed=<job seed>`, the default 0) is the first seed's cell; the
+other seeds' cells are its siblings `<overrides>,seed=<s>`, so every cell keeps the folder
+(and the files) it had when each seed was a job of its own.
 
 Like `multilift.run`, this sits at the entry point: it gets the composed DictConfig of the job.
 """
@@ -14,10 +19,10 @@ from multilift.ablation import layout
 from multilift.ablation.config import AblationConfig, ablation_config
 
 
-def _identity(cfg: DictConfig, spec_node: dict) -> dict:
+def _identity(spec_node: dict, seed: int) -> dict:
     overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
     return {"ablation": spec_node.get("name"), "cell": str(spec_node.get("cell")),
-            "seed": int(cfg.seed), "overrides": overrides,
+            "seed": seed, "overrides": overrides,
             "scenarios": list(spec_node.get("scenarios") or []), "eval": spec_node.get("eval")}
 
 
@@ -34,13 +39,15 @@ def _record_failure(cell_dir: Path, stage: str, err: BaseException) -> None:
           f"{type(err).__name__}: {err}", flush=True)
 
 
-def train_cell(cfg: DictConfig, cell_dir: Path, resume: bool) -> None:
-    """Train (or continue training) the cell's configuration into cell_dir."""
-    from multilift.run import configure, run
-
-    if resume:  # configure() then reloads the config the cell was started with
-        cfg = OmegaConf.merge(cfg, {"resume": str(cell_dir)})
-    run(*configure(cfg, cell_dir))
+def seed_cells(job_dir: Path, job_seed: int, seeds: int) -> dict[int, Path]:
+    """{seed: cell folder} of seeds 0 .. seeds-1, siblings of the job's folder (which ends in
+    `seed=<job_seed>`, hydra.sweep.subdir)."""
+    job_dir, suffix = Path(job_dir), f"seed={job_seed}"
+    if not job_dir.name.endswith(suffix):
+        raise ValueError(f"ablation job folder {job_dir.name!r} does not end in {suffix!r} "
+                         "(hydra.sweep.subdir must end in seed=${seed})")
+    prefix = job_dir.name[: -len(suffix)]
+    return {s: job_dir.parent / f"{prefix}seed={s}" for s in range(seeds)}
 
 
 def evaluate_cell(cell_dir: Path, spec: AblationConfig, scenario: str) -> dict:
@@ -60,43 +67,75 @@ def evaluate_cell(cell_dir: Path, spec: AblationConfig, scenario: str) -> dict:
         raise ValueError(str(err)) from None
 
 
-def run_cell(cfg: DictConfig, cell_dir: Path) -> dict:
-    """Bring one cell to DONE where it can; returns its cell.json record (with `outcome`)."""
+def run_cell(cfg: DictConfig, job_dir: Path) -> list[dict]:
+    """Bring the seed cells of this configuration to DONE where they can; returns their
+    cell.json records (with `outcome`), in seed order."""
     from multilift.run import CONF_DIR
 
-    cell_dir = Path(cell_dir)
-    cell_dir.mkdir(parents=True, exist_ok=True)
+    job_dir = Path(job_dir)
+    job_dir.mkdir(parents=True, exist_ok=True)
     node = OmegaConf.to_container(cfg.ablation, resolve=True)
-    identity = _identity(cfg, node)
     try:
         spec = ablation_config(node, Path(CONF_DIR))
+        cells = seed_cells(job_dir, int(cfg.seed), spec.seeds)
     except ValueError as err:
-        _record_failure(cell_dir, "configure", err)
-        return _record_outcome(cell_dir, identity, "failed")
-    state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
-    if state == layout.DONE:
-        return _record_outcome(cell_dir, identity, "skipped (done)")
-    if state == layout.FAILED:
-        if not spec.retry_failed:
-            return _record_outcome(cell_dir, identity,
-                                   "skipped (failed before; ablation.retry_failed=true retries)")
-        (cell_dir / layout.FAILED_FILE).unlink()
+        _record_failure(job_dir, "configure", err)
+        return [_record_outcome(job_dir, _identity(node, int(cfg.seed)), "failed")]
+    records, states = {}, {}
+    for seed, cell_dir in cells.items():
+        cell_dir.mkdir(parents=True, exist_ok=True)
+        identity = _identity(node, seed)
         state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
-    _record_outcome(cell_dir, identity, "running")  # stays so if the process is killed
-    return _record_outcome(cell_dir, identity, _advance(cfg, cell_dir, spec, state))
+        if state == layout.DONE:
+            records[seed] = _record_outcome(cell_dir, identity, "skipped (done)")
+            continue
+        if state == layout.FAILED:
+            if not spec.retry_failed:
+                records[seed] = _record_outcome(
+                    cell_dir, identity,
+                    "skipped (failed before; ablation.retry_failed=true retries)")
+                continue
+            (cell_dir / layout.FAILED_FILE).unlink()
+            state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
+        _record_outcome(cell_dir, identity, "running")  # stays so if the process is killed
+        states[seed] = state
+    trained = _train(cfg, {s: cells[s] for s, state in states.items()
+                           if state in (layout.NEW, layout.INTERRUPTED)})
+    for seed, state in states.items():
+        outcome = _evaluate(cells[seed], spec, state, trained.get(seed))
+        records[seed] = _record_outcome(cells[seed], _identity(node, seed), outcome)
+    return [records[s] for s in sorted(records)]
 
 
-def _advance(cfg: DictConfig, cell_dir: Path, spec: AblationConfig, state: str) -> str:
-    """Train or resume if needed, then evaluate what is missing; returns the outcome."""
-    stage = "train"
+def _train(cfg: DictConfig, cells: dict[int, Path]) -> dict:
+    """Train the cells' seeds as one program; {seed: summary or the error that stopped it}.
+    An error of the whole program (a bad configuration) is every seed's."""
+    from multilift.seed_set import train_folders
+
+    if not cells:
+        return {}
     try:
-        if state in (layout.NEW, layout.INTERRUPTED):
-            train_cell(cfg, cell_dir, resume=state == layout.INTERRUPTED)
+        outcomes = train_folders(cfg, cells)
+    except Exception as err:  # one failing configuration must not stop the sweep
+        outcomes = dict.fromkeys(cells, err)
+        for cell_dir in cells.values():
+            _record_failure(cell_dir, "train", err)
+    return outcomes
+
+
+def _evaluate(cell_dir: Path, spec: AblationConfig, state: str, trained) -> str:
+    """Evaluate what is missing of a cell (trained unless `trained` is an error, recorded
+    already); returns its outcome."""
+    if isinstance(trained, Exception):
+        if not (cell_dir / layout.FAILED_FILE).exists():
+            _record_failure(cell_dir, "train", trained)
+        return "failed"
+    scenario = None
+    try:
         for scenario in layout.missing_scenarios(cell_dir, spec.eval, spec.scenarios):
-            stage = f"evaluate {scenario}"
             evaluate_cell(cell_dir, spec, scenario)
     except Exception as err:  # one failing cell must not stop the sweep
-        _record_failure(cell_dir, stage, err)
+        _record_failure(cell_dir, f"evaluate {scenario}", err)
         return "failed"
     done = {layout.NEW: "trained", layout.INTERRUPTED: "resumed", layout.TRAINED: "evaluated"}
     return done[state]

@@ -22,7 +22,7 @@ class AblationConfig:
 
     name: str  # the report folder: reports/<name>/
     cell: str  # this cell's value of the swept axis (e.g. "vel", "5")
-    seeds: int = 3  # seeds 0 .. seeds-1 per cell
+    seeds: int = 3  # seeds 0 .. seeds-1 per configuration, trained as one program
     budget_env_steps: int = 1_000_000_000  # training budget of every cell (paper: 1e9)
     scenarios: tuple[str, ...] = ()  # conf/scenario options evaluated after training
     eval: str = "gazebo_like"  # conf/eval preset of those evaluations
@@ -80,7 +80,9 @@ def base_node() -> dict:
             "mode": "MULTIRUN",  # no `-m` needed
             # A fixed folder (no time stamp): rerunning the same command continues the sweep.
             "sweep": {"dir": "multirun/ablations/${ablation.name}"},
-            "sweeper": {"params": {"seed": "range(${ablation.seeds})"}},
+            # Not a seed sweep: each job trains seeds 0 .. ablation.seeds-1 as one program,
+            # into one cell folder per seed (multilift.ablation.cell).
+            "sweeper": {"params": {}},
             "callbacks": {"ablation_status": {
                 "_target_": "multilift.ablation.status.SweepStatus"}},
             "job": {"config": {"override_dirname": {"exclude_keys": [

@@ -54,7 +54,8 @@ def test_every_cell_composes_validates_and_names_itself(name, tmp_path):
         assert named == v and spec.cell in (v, v.lstrip("n"))
     assert tuple(cells) == REPORTS[name].order  # the report lists every cell of the sweep
     hydra = compose_config([f"+ablation={name}"], hydra_config=True).hydra
-    assert hydra.mode.name == "MULTIRUN" and hydra.sweeper.params.seed == "range(3)"
+    # Seeds are not swept: each job trains ablation.seeds seeds as one program.
+    assert hydra.mode.name == "MULTIRUN" and "seed" not in hydra.sweeper.params
     assert hydra.sweep.dir == f"multirun/ablations/{name}"  # fixed: a rerun continues it
 
 
@@ -64,7 +65,7 @@ def test_budget_is_one_key_and_defaults_to_the_paper():
     small = compose_config(["+ablation=critic", "ablation.budget_env_steps=1234", "train=tiny"])
     assert small.train.total_env_steps == 1234 and small.train.num_envs == 4
     seeds = compose_config(["+ablation=critic", "ablation.seeds=2"], hydra_config=True)
-    assert seeds.hydra.sweeper.params.seed == "range(2)"
+    assert seeds.ablation.seeds == 2 and "seed" not in seeds.hydra.sweeper.params
     excluded = seeds.hydra.job.config.override_dirname.exclude_keys
     assert {"seed", "ablation", "ablation.seeds", "ablation.budget_env_steps",
             "train.checkpoint_every"} <= set(excluded)

@@ -1,5 +1,6 @@
-"""A tiny ablation sweep through the real entry point: one cell trains and is evaluated, one is
-forced to fail (an invalid override) and is recorded; the report builds; a rerun skips both."""
+"""A tiny ablation sweep through the real entry point: one configuration's two seed cells train
+as one program and are evaluated, the other's are forced to fail (an invalid override) and are
+recorded; the report builds; a rerun skips them all."""
 
 import json
 import os
@@ -10,6 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from omegaconf import OmegaConf
 
 from multilift.ablation import layout
 from multilift.eval import metrics as m
@@ -17,7 +19,7 @@ from multilift.report.__main__ import main as report_main
 
 ROOT = Path(__file__).resolve().parents[2]
 # history=0 passes composition but not validation: that cell must fail and the other finish.
-TINY_SWEEP = ["+ablation=history", "history=1,0", "ablation.seeds=1", "train=tiny",
+TINY_SWEEP = ["+ablation=history", "history=1,0", "ablation.seeds=2", "train=tiny",
               "ablation.budget_env_steps=64", "ablation.repetitions=1",
               "ablation.scenario_duration_s=0.1", "evaluation.episodes=1", "episode_s=0.1"]
 
@@ -31,15 +33,17 @@ def _sweep(sweep_dir: Path) -> str:
     return proc.stdout
 
 
-def _cells(sweep_dir: Path) -> dict[str, Path]:
-    return {layout.read_json(c / layout.CELL_FILE)["cell"]: c for c in layout.find_cells(sweep_dir)}
+def _cells(sweep_dir: Path) -> dict[tuple[str, int], Path]:
+    """{(cell value, seed): cell folder}."""
+    records = {c: layout.read_json(c / layout.CELL_FILE) for c in layout.find_cells(sweep_dir)}
+    return {(r["cell"], r["seed"]): c for c, r in records.items()}
 
 
 def _copied_cell(sweep, tmp_path: Path) -> tuple[Path, Path]:
     """A copy of the fixture's sweep folder, and its finished cell (H = 1) in the copy."""
     sweep_dir = tmp_path / "history"
     shutil.copytree(sweep[0], sweep_dir)
-    return sweep_dir, _cells(sweep_dir)["1"]
+    return sweep_dir, _cells(sweep_dir)["1", 0]
 
 
 def _metrics(cell: Path) -> pd.DataFrame:
@@ -57,34 +61,43 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
                                                                                   tmp_path):
     sweep_dir, stdout = sweep
     cells = _cells(sweep_dir)
-    assert set(cells) == {"1", "0"}
-    done, failed = cells["1"], cells["0"]
-    evaluated = layout.eval_dir(done, "gazebo_like", "random_goals")
-    for name in ("summary.json", "hardware.txt", "metrics.csv", "policy/network.json"):
-        assert (done / name).exists(), name
-    for name in ("summary.json", "metrics.csv", "timeseries.csv"):
-        assert (evaluated / name).exists(), name
-    assert layout.read_json(done / layout.CELL_FILE)["outcome"] == "trained"
-    failure = layout.read_json(failed / layout.FAILED_FILE)
-    assert failure["stage"] == "train" and "history=0" in failure["error"]
-    assert not (failed / layout.SUMMARY_FILE).exists()
+    assert set(cells) == {("1", 0), ("1", 1), ("0", 0), ("0", 1)}
+    assert cells["1", 1].name == cells["1", 0].name.replace(",seed=0", ",seed=1")
+    assert cells["1", 1].parent == sweep_dir and cells["1", 1].name.endswith(",seed=1")
+    for seed in (0, 1):
+        done, failed = cells["1", seed], cells["0", seed]
+        evaluated = layout.eval_dir(done, "gazebo_like", "random_goals")
+        for name in ("summary.json", "hardware.txt", "metrics.csv", "policy/network.json"):
+            assert (done / name).exists(), name
+        for name in ("summary.json", "metrics.csv", "timeseries.csv"):
+            assert (evaluated / name).exists(), name
+        assert layout.read_json(done / layout.CELL_FILE)["outcome"] == "trained"
+        assert OmegaConf.load(done / "config.yaml").seed == seed
+        failure = layout.read_json(failed / layout.FAILED_FILE)
+        assert failure["stage"] == "train" and "history=0" in failure["error"]
+        assert not (failed / layout.SUMMARY_FILE).exists()
+    # One program, two seeds: their training differs (own keys) but shares the iterations.
+    first, second = (_metrics(cells["1", s]) for s in (0, 1))
+    assert len(first) == len(second) and not first.equals(second)
     status = stdout.split("sweep status", 1)[1].splitlines()
     assert any(done.name in line and " done " in line for line in status)
     assert any(failed.name in line and " failed " in line for line in status)
-    assert "2 cells in" in status[-1] and (sweep_dir / "status.txt").exists()
+    assert "4 cells in" in status[-1] and (sweep_dir / "status.txt").exists()
 
     report_main([str(sweep_dir), "--out", str(tmp_path)])
     out = tmp_path / "history"
     table = pd.read_csv(out / "table.csv").set_index("cell")
-    scored = json.loads((evaluated / "summary.json").read_text())
-    assert table.loc[1, f"random_goals/{m.POS_RMSE}"] == pytest.approx(scored[m.POS_RMSE])
-    assert table.loc[0, "seeds_failed"] == 1
+    scored = [json.loads((layout.eval_dir(cells["1", s], "gazebo_like", "random_goals")
+                          / "summary.json").read_text())[m.POS_RMSE] for s in (0, 1)]
+    assert table.loc[1, f"random_goals/{m.POS_RMSE}"] == pytest.approx(sum(scored) / 2)
+    assert table.loc[0, "seeds_failed"] == 2
     assert "**failed**" in (out / "table.md").read_text()
     for name in ("training_curves.png", "test_reward.png", "error_vs_time_random_goals.png"):
         assert (out / name).stat().st_size > 5000, name
 
     # Rerunning the same command skips the finished and the failed cell (one test, so that
     # xdist does not run the sweep fixture on two workers).
+    done, failed = cells["1", 0], cells["0", 1]
     stamp = (done / layout.SUMMARY_FILE).stat().st_mtime_ns
     _sweep(sweep_dir)
     assert layout.read_json(done / layout.CELL_FILE)["outcome"] == "skipped (done)"

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Issue 19 benchmark rows (seeds in one program; deterministic mode's cost), one GPU, from the
+# repo root on the device host after the wheel install. Three commands on one warm machine,
+# each under the 10-minute cap (every row compiles its own program, about 1-2 minutes on an
+# H100; the persistent compile cache, ~/.cache/multilift_jax, lets b and c reuse a's baseline):
+#   bash experiments/bench_seeds_gpu.sh a   # 1 and 2 seeds x 4,096 envs; one seed at 4,096, 16,384
+#   bash experiments/bench_seeds_gpu.sh b   # 3 and 4 seeds x 4,096 envs; one seed at 4,096
+#   bash experiments/bench_seeds_gpu.sh c   # b's 3-seed and baseline rows with train.deterministic
+# Rows: $OUT/bench_seeds_<a|b|c>/bench_seeds_gpu[_deterministic].{json,md}. DTYPE=bfloat16
+# times bf16 networks (the issue's 0.90 M / 1.27 M one-seed numbers are bf16 rows).
+# Memory: one paper seed at 4,096 envs compiles to 15.8 GiB of float32 temporaries
+# (reports/benchmarks.md), S seeds to about S times that: 4 seeds need more than JAX's default
+# 75 % preallocation of an 80 GB card, hence the fraction below (MICROBATCHES=2 halves them).
+set -eu
+export XLA_PYTHON_CLIENT_MEM_FRACTION=${MEM_FRACTION:-0.95}
+out=${OUT:-/tmp}
+common=(--teams --train-envs --memory-teams --seeds-envs 4096 --seeds-dtype "${DTYPE:-float32}"
+  --seeds-microbatches "${MICROBATCHES:-1}")
+case "${1:-}" in
+a) args=(--seeds 1 2 --seeds-single-envs 4096 16384) ;;
+b) args=(--seeds 3 4 --seeds-single-envs 4096) ;;
+c) args=(--seeds 3 --seeds-single-envs 4096 --deterministic) ;;
+*)
+  echo "usage: bash experiments/bench_seeds_gpu.sh a|b|c" >&2
+  exit 2
+  ;;
+esac
+timeout 590 python3 -m multilift.bench "${common[@]}" "${args[@]}" --out "$out/bench_seeds_$1" \
+  2>&1 | grep -v -i -E "warn|absl"
