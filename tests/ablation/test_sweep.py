@@ -39,11 +39,12 @@ def _cells(sweep_dir: Path) -> dict[tuple[str, int], Path]:
     return {(r["cell"], r["seed"]): c for c, r in records.items()}
 
 
-def _copied_cell(sweep, tmp_path: Path) -> tuple[Path, Path]:
-    """A copy of the fixture's sweep folder, and its finished cell (H = 1) in the copy."""
+def _copied_cells(sweep, tmp_path: Path) -> tuple[Path, list[Path]]:
+    """A copy of the fixture's sweep folder, and its two finished seed cells of H = 1 in the
+    copy (a killed job interrupts both; reports/ keeps no weights for either)."""
     sweep_dir = tmp_path / "history"
     shutil.copytree(sweep[0], sweep_dir)
-    return sweep_dir, _cells(sweep_dir)["1", 0]
+    return sweep_dir, [_cells(sweep_dir)["1", s] for s in (0, 1)]
 
 
 def _metrics(cell: Path) -> pd.DataFrame:
@@ -108,18 +109,21 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
 
 @pytest.mark.slow
 def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
-    """Killed after the checkpoint of iteration 1 of 2: the rerun trains iteration 2 from it
-    (the same metrics as uninterrupted, on the CPU), then evaluates."""
-    sweep_dir, cell = _copied_cell(sweep, tmp_path)
-    uninterrupted = _metrics(cell)
-    assert layout.latest_checkpoint(cell) == 2
-    shutil.rmtree(cell / layout.CHECKPOINT_DIR / "2")
-    (cell / layout.SUMMARY_FILE).unlink()
-    shutil.rmtree(cell / "eval")
+    """Killed after the checkpoint of iteration 1 of 2: the rerun trains iteration 2 of both
+    seeds from it (the same metrics as uninterrupted, on the CPU), then evaluates. (One seed
+    resumed alone runs a one-seed program: equal to rounding only, tests/test_seed_set.py.)"""
+    sweep_dir, cells = _copied_cells(sweep, tmp_path)
+    uninterrupted = [_metrics(cell) for cell in cells]
+    for cell in cells:
+        assert layout.latest_checkpoint(cell) == 2
+        shutil.rmtree(cell / layout.CHECKPOINT_DIR / "2")
+        (cell / layout.SUMMARY_FILE).unlink()
+        shutil.rmtree(cell / "eval")
     _sweep(sweep_dir)
-    assert layout.read_json(cell / layout.CELL_FILE)["outcome"] == "resumed"
-    assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
-    pd.testing.assert_frame_equal(_metrics(cell), uninterrupted)
+    for cell, before in zip(cells, uninterrupted, strict=True):
+        assert layout.read_json(cell / layout.CELL_FILE)["outcome"] == "resumed"
+        assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
+        pd.testing.assert_frame_equal(_metrics(cell), before)  # the same two-seed program
 
 
 @pytest.mark.slow
@@ -127,12 +131,14 @@ def test_a_trained_cell_without_its_policy_trains_again(sweep, tmp_path):
     """A cell as reports/ keeps it (no weights, no checkpoints) with an evaluation missing: the
     rerun trains it again from scratch (the same metrics, on the CPU) and evaluates it, instead
     of failing the evaluation on every rerun."""
-    sweep_dir, cell = _copied_cell(sweep, tmp_path)
-    trained = _metrics(cell)
-    for folder in (layout.POLICY_DIR, layout.CHECKPOINT_DIR, "eval"):
-        shutil.rmtree(cell / folder)
+    sweep_dir, cells = _copied_cells(sweep, tmp_path)
+    trained = [_metrics(cell) for cell in cells]
+    for cell in cells:
+        for folder in (layout.POLICY_DIR, layout.CHECKPOINT_DIR, "eval"):
+            shutil.rmtree(cell / folder)
     _sweep(sweep_dir)
-    assert not (cell / layout.FAILED_FILE).exists()
-    assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
-    assert (cell / layout.POLICY_DIR / "network.json").exists()
-    pd.testing.assert_frame_equal(_metrics(cell), trained)
+    for cell, before in zip(cells, trained, strict=True):
+        assert not (cell / layout.FAILED_FILE).exists()
+        assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
+        assert (cell / layout.POLICY_DIR / "network.json").exists()
+        pd.testing.assert_frame_equal(_metrics(cell), before)
