@@ -1,10 +1,12 @@
-"""A rerun into a sweep folder under other result-changing `ablation.*` settings is refused."""
+"""Ablation jobs: the seed cells of one job, and a sweep folder made under other settings."""
+
+from pathlib import Path
 
 import pytest
 from omegaconf import OmegaConf
 
 from multilift.ablation import layout
-from multilift.ablation.cell import SweepSettingsChanged, check_sweep_settings, run_cell
+from multilift.ablation.cell import SweepSettingsChanged, check_sweep_settings, run_cell, seed_cells
 from multilift.ablation.config import ablation_config
 from multilift.run import CONF_DIR
 from tests.ablation.test_config import compose_config
@@ -37,3 +39,13 @@ def test_other_budget_in_the_same_sweep_folder_is_refused_by_name(tmp_path):
     other_eval = compose_config([*SWEEP, "ablation.budget_env_steps=64", "ablation.eval_seed=7"])
     with pytest.raises(SweepSettingsChanged, match=r"\(ablation.eval_seed\)"):
         run_cell(other_eval, tmp_path / "history=1,seed=0")
+
+
+def test_seed_cells_are_the_job_folder_and_its_siblings():
+    job = Path("/sweep/history=3,seed=0")
+    assert seed_cells(job, 0, 3) == {0: job, 1: Path("/sweep/history=3,seed=1"),
+                                     2: Path("/sweep/history=3,seed=2")}
+    assert seed_cells(Path("/sweep/history=3,seed=4"), 4, 1) == {
+        0: Path("/sweep/history=3,seed=0")}
+    with pytest.raises(ValueError, match=r"does not end in 'seed=0'.*hydra.sweep.subdir"):
+        seed_cells(Path("/sweep/history=3"), 0, 2)
