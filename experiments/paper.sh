@@ -10,15 +10,18 @@
 # one, with BUDGET as its new total. Settings: RUN (runs/paper), BUDGET (157286400), LIMIT_S
 # (600: the training stops itself, a rerun goes on), EXTRA="key=value ..." (a new run only; the
 # advantage-filter control run paper_filter0_78M was BUDGET=78643200
-# EXTRA="train.advantage_filter=0 train.checkpoint_every=25"). DRY_RUN=true prints the command.
+# EXTRA="train.advantage_filter=0 train.checkpoint_every=25"), SEEDS (1: seeds 0 .. SEEDS-1
+# train as one program, `seed=[...]`, into RUN/seed=<s>/). DRY_RUN=true prints the command.
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 RUN=${RUN:-runs/paper} BUDGET=${BUDGET:-157286400} LIMIT_S=${LIMIT_S:-600}
-DRY_RUN=${DRY_RUN:-false}
+DRY_RUN=${DRY_RUN:-false} SEEDS=${SEEDS:-1}
 source "$(dirname "$0")/check_env.sh"
-require_int BUDGET LIMIT_S
+require_int BUDGET LIMIT_S SEEDS
 require_bool DRY_RUN
-if [ -d "$RUN/checkpoints" ]; then
+seeds=()
+if [ "$SEEDS" -gt 1 ]; then seeds=("seed=[$(seq -s, 0 $((SEEDS - 1)))]"); fi
+if [ -d "$RUN/checkpoints" ] || [ -d "$RUN/seed=0/checkpoints" ]; then
   if [ -n "${EXTRA:-}" ]; then
     echo "EXTRA=${EXTRA} cannot change a resumed run ($RUN holds checkpoints)" >&2; exit 2
   fi
@@ -26,9 +29,11 @@ if [ -d "$RUN/checkpoints" ]; then
 else
   cmd=(python3 -m multilift.run train=paper train.network_dtype=bfloat16
     train.total_env_steps="$BUDGET" train.checkpoint_every=10 evaluation.episodes=100
-    evaluation.every=50 hydra.run.dir="$RUN" ${EXTRA:-})
+    evaluation.every=50 hydra.run.dir="$RUN" "${seeds[@]}" ${EXTRA:-})
 fi
 if [ "$DRY_RUN" = true ]; then echo "${cmd[*]}"; exit 0; fi
 timeout --signal=INT --kill-after=30 "$LIMIT_S" "${cmd[@]}" 2>&1 | grep -v -i -E "warn|absl" \
   | tr '\r' '\n' | grep -v "^ *$" | awk 'NR % 20 == 0 || /multilift|Error|error/'
-tail -1 "$RUN/metrics.csv" | cut -c1-200
+for metrics in "$RUN"/metrics.csv "$RUN"/seed=*/metrics.csv; do
+  if [ -f "$metrics" ]; then echo "$metrics"; tail -1 "$metrics" | cut -c1-200; fi
+done

@@ -116,6 +116,18 @@ def test_paper_recipe_starts_then_resumes_and_refuses_changes_to_a_resumed_run(t
     assert proc.returncode == 2 and "EXTRA=seed=1 cannot change a resumed run" in proc.stderr
 
 
+def test_paper_recipe_trains_seeds_as_one_program_and_resumes_the_set(tmp_path):
+    run = tmp_path / "paper3"
+    (new,) = _dry_run("paper.sh", RUN=str(run), SEEDS="3")
+    args = _overrides(new, "multilift.run")
+    assert "seed=[0,1,2]" in args
+    (single,) = _dry_run("paper.sh", RUN=str(run))
+    assert not any(a.startswith("seed=") for a in _overrides(single, "multilift.run"))
+    (run / "seed=0" / "checkpoints").mkdir(parents=True)
+    (resumed,) = _dry_run("paper.sh", RUN=str(run), SEEDS="3")
+    assert _overrides(resumed, "multilift.run")[0] == f"resume={run}"
+
+
 def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_path):
     scored = tmp_path / "eval" / "gazebo_like" / "hover"
     scored.mkdir(parents=True)
