@@ -1,4 +1,4 @@
-"""Physical constants of the flycrane plant (DESIGN.md; "(code)" = the authors' public code).
+"""Physical constants of the flycrane plant (docs/plant.md; "(code)" = the authors' public code).
 
 Every number carries its unit in the name. Nothing else in the package hard-codes a plant value:
 team configs and controller parameters default to these.

@@ -2,7 +2,7 @@ defaults:
   - base
   - _self_
 
-# The paper's MAPPO table (DESIGN.md); 1e9 env steps per ablation cell, 2e9 for the headline.
+# The paper's MAPPO table (docs/architecture.md "Trainer settings"); 1e9 env steps per ablation cell, 2e9 for the headline.
 num_envs: 4096
 rollout_steps: 128
 epochs: 5

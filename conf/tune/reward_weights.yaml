@@ -1,6 +1,6 @@
 # @package _global_
 # python -m multilift.run -m +tune=reward_weights [train=... hydra.sweeper.n_trials=...]
-# Optuna study of the reward weights lambda1..lambda9 (DESIGN.md "Reward"; paper values in the
+# Optuna study of the reward weights lambda1..lambda9 (docs/task.md "Reward"; paper values in the
 # middle of each range). Rerunning the same command continues the study in multirun/tune/<name>.
 defaults:
   - override /hydra/sweeper: optuna

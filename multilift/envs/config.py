@@ -59,7 +59,7 @@ def _non_negative(obj, group: str, skip: tuple[str, ...] = ()) -> None:
 
 @dataclasses.dataclass(frozen=True)
 class RewardWeights:
-    """lambda_1..lambda_9 of DESIGN.md (scale and sharpness of each term)."""
+    """lambda_1..lambda_9 of docs/task.md "Reward" (scale and sharpness of each term)."""
 
     pos_scale: float = 1.5  # l1
     pos_sharpness: float = 1.5  # l2, 1/m

@@ -1,4 +1,4 @@
-"""Per-agent observation sets and critic inputs (DESIGN.md "Observations"); all world frame.
+"""Per-agent observation sets and critic inputs (docs/task.md "Observations"); all world frame.
 
 Each observation function maps (kinematics, goal) to one row per agent, [N, D]. The registry
 below is what the env selects from at construction; nothing branches on the name when traced.

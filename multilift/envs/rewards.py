@@ -1,4 +1,4 @@
-"""The six shared reward terms of DESIGN.md as pure functions of the team state.
+"""The six shared reward terms of docs/task.md as pure functions of the team state.
 
 `reward_terms` returns each term already weighted and multiplied by the policy dt ("normalised
 by the simulation frequency"); the env logs each as `reward/<name>` and sums them. The weights

@@ -1,4 +1,4 @@
-"""Spawn and goal distributions (DESIGN.md "Episodes"): uniform boxes and angle ranges."""
+"""Spawn and goal distributions (docs/task.md "Episodes"): uniform boxes and angle ranges."""
 
 import jax
 import jax.numpy as jnp

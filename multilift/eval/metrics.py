@@ -1,4 +1,4 @@
-"""Metric names and their definitions, defined once for logs, tables and plots (DESIGN.md).
+"""Metric names and their definitions, defined once for logs, tables and plots (docs/metrics.md).
 
 Pure numpy (no JAX) so that report code can import it. Per-repetition series are time-major:
 `t [T]` in seconds, positions `[T, 3]` in metres, quaternions `[T, 4]` as (w, x, y, z).
@@ -21,7 +21,7 @@ CRASH_TIME = "eval/crash_time_s"  # time of the crash (the first terminated step
 GROUND_CONTACTS = "eval/failed_mav_ground_contacts"  # touch-downs of the unpowered MAV
 OSCILLATION = "eval/oscillation_m"  # detrended load-position RMS over the last window
 
-POS_TOL_M = 0.10  # time-to-target tolerances (DESIGN.md "Metric definitions")
+POS_TOL_M = 0.10  # time-to-target tolerances (docs/metrics.md)
 ATT_TOL_DEG = 10.0
 FINAL_WINDOW_S = 5.0  # default "last seconds" for final displacement and oscillation
 

@@ -31,7 +31,7 @@ from multilift.export.numpy_policy import NETWORK_FILE, load_numpy_policy
 from multilift.hardware import hardware
 
 POLICY = Path("reports/policies/paper_accbr_partial_h3/policy")
-PAPER_NMPC_MS = {3: 78.0, 5: 174.0, 6: 267.0}  # DESIGN.md, "compute"
+PAPER_NMPC_MS = {3: 78.0, 5: 174.0, 6: 267.0}  # the paper (docs/metrics.md "Scenarios")
 
 
 def median_call_s(fn, arg, calls: int) -> float:

@@ -1,4 +1,4 @@
-"""The paper's numbers for each ablation cell (DESIGN.md, arXiv 2508.01522), beside ours."""
+"""The paper's numbers for each ablation cell (arXiv 2508.01522; docs/metrics.md), beside ours."""
 
 import dataclasses
 

@@ -1,7 +1,7 @@
 """MJX physics for a team: model upload, name-based indices, wrench application, stepping.
 
 Physics always runs under `jax.default_matmul_precision("highest")`: on an H100 the default and
-"high" precisions let a hovering model go NaN within a second (DESIGN.md), at no speed gain.
+"high" precisions let a hovering model go NaN within a second (docs/plant.md), at no speed gain.
 
 On XLA:CPU the uploaded model keeps its mass matrix sparse, factored by MJX's own LDL in JAX,
 never by LAPACK (issue 2). jaxlib 0.10's CPU Cholesky (`lapack_spotrf_ffi`) splits a large enough

@@ -1,4 +1,4 @@
-"""Every knob of the MAPPO trainer, as one frozen dataclass (defaults: DESIGN.md "MAPPO")."""
+"""Every knob of the MAPPO trainer, as one frozen dataclass (defaults: docs/architecture.md)."""
 
 import dataclasses
 import math

@@ -13,7 +13,7 @@ from multilift.envs.terminations import TERMINATION_CAUSES
 from tests.conftest import quick_jit
 
 ACTION_SIZES = {"accbr": 5, "ctbr": 4, "acc": 3, "vel": 3}
-OBS_SIZES = {  # per step, per agent (DESIGN.md)
+OBS_SIZES = {  # per step, per agent (docs/task.md "Observations")
     ("partial", 3): 45, ("partial", 4): 46,
     ("augmented", 3): 48 + 6 + 3, ("augmented", 4): 48 + 9 + 4,
     ("full", 3): 30 + 57, ("full", 4): 30 + 76,
