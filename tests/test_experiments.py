@@ -142,3 +142,8 @@ def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_
         assert f"run={POLICY}" in args and "eval=gazebo_like" in args
         configure_eval(args)
     assert "repetitions=1" in forced[2]  # the NMPC's hover: one repetition
+    (ring,) = _dry_run("eval_gazebo_like.sh", FORCE="true", CONTROLLERS="policy",
+                       SCENARIOS="figure_eight", POLICY_LAYOUT="default")
+    args = _overrides(ring, "multilift.eval")
+    assert args[-1] == f"out={POLICY}/eval/gazebo_like_layout_default/figure_eight"
+    configure_eval(args)  # the scenario's hardware basket replaced by the polygon

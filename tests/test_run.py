@@ -170,3 +170,15 @@ def test_cli_refuses_an_existing_run_folder_before_hydra_writes(tmp_path):
     assert f"configuration error: {tmp_path} already holds a run (config.yaml)" in proc.stderr
     assert "Traceback" not in proc.stderr
     assert _records(tmp_path) == before and not (tmp_path / ".hydra").exists()
+
+
+def test_three_mav_runs_train_on_the_papers_basket_and_old_configs_keep_their_ring():
+    """conf/team/n3.yaml: the authors' code trains 3 MAVs on the asymmetric basket; a run saved
+    before the layout key existed (no team.layout) reloads with the polygon it trained on."""
+    from multilift.run import env_config_from
+
+    assert env_config_from(_compose([])).team.layout == "hardware"
+    assert env_config_from(_compose(["team=n4"])).team.layout == "default"
+    old = OmegaConf.to_container(_compose([]), resolve=True)
+    del old["team"]["layout"]
+    assert env_config_from(OmegaConf.create(old)).team.layout == "default"

@@ -4,3 +4,6 @@ defaults:
   - _self_
 
 num_mavs: 3
+# The authors' code trains 3 MAVs on the paper's asymmetric basket (HW_ATTACHMENTS_M), as the
+# real-flight scenarios fly it; TeamConfig's own default stays the regular polygon.
+layout: hardware

@@ -8,7 +8,9 @@ results of different definitions are never mixed.
 1: until December 2026.
 2: MAVs spawn at their hover equilibrium; r_br penalizes the policy's body-rate command
    (ACCBR, CTBR); full observations default to H = 1; the load-cable limit is the authors'
-   135 deg; the MAV separation limit depends on the team size (0.6 m for 3, 0.7 m for more).
+   135 deg; the MAV separation limit depends on the team size (0.6 m for 3, 0.7 m for more);
+   3-MAV teams of `multilift.run` (conf/team/n3.yaml) train on the paper's asymmetric basket
+   (`team.layout=hardware`), as the authors' code does.
 """
 
 from pathlib import Path
