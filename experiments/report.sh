@@ -3,7 +3,11 @@
 # - reports/policies/paper_accbr_partial_h3: its learning curve (PNG + CSV) from its metrics.csv;
 # - reports/policies/precision_f32_vs_bf16.png: that run beside the session-1 float32 run;
 # - reports/policies/advantage_filter_0_vs_0.5.png: that run beside the no-filter run;
-# - reports/scenarios_gazebo_like*.md: each policy's gazebo_like scenarios beside the baselines;
+# - reports/scenarios_gazebo_like.md: the headline policy's gazebo_like scenarios beside the
+#   baselines (the same plant: the scenarios' layouts, the physical crash definition);
+#   scenarios_gazebo_like_trained_layout.md: that policy on the polygon it was trained on (no
+#   baselines: they flew the basket); scenarios_gazebo_like_f32_52M.md: the session-1 policy,
+#   evaluated before the crash definition changed (its header says so; no baselines either);
 # - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
 #   files of the sweep cells (copied there when the report was first built from the sweep folder,
 #   see experiments/ablations.sh), with a row per committed baseline (reports/baselines/,
@@ -29,5 +33,7 @@ for study in reports/tune/*/; do  # Optuna studies: report/ and conf/experiment/
 done
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md \
   --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like "${baselines[@]}"
+"$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_trained_layout.md \
+  --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like_layout_default
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_f32_52M.md \
-  --policy reports/policies/paper_f32_52M/eval/gazebo_like "${baselines[@]}"
+  --policy reports/policies/paper_f32_52M/eval/gazebo_like

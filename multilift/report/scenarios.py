@@ -82,7 +82,8 @@ def scenario_table(policy: Path, baselines: dict[str, Path]) -> str:
     lines = [f"Policy evaluations: `{policy}` ({', '.join(map(str, sorted(reps)))} "
              f"repetitions); evaluated on: {'; '.join(sorted(hardware))}; crash definition "
              f"(eval.terminations): {', '.join(sorted(definitions))}.",
-             "Baselines: " + ", ".join(f"{n} = `{f}`" for n, f in baselines.items()) + ".",
+             "Baselines: " + (", ".join(f"{n} = `{f}`" for n, f in baselines.items())
+                              or "none") + ".",
              "", markdown(header, rows)]
     return "\n".join(lines)
 

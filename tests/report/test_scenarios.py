@@ -63,6 +63,7 @@ def test_older_rows_with_an_alive_window_rmse_are_not_pooled(tmp_path):
     failure = _line(lines.splitlines(), "failure")
     assert "crashed (time not recorded)" in failure and "0.03" not in failure
     assert "(eval.terminations): training" in lines
+    assert "Baselines: none." in lines  # none given: none shown beside it
 
 
 def test_bad_baseline_argument_is_refused(tmp_path):
