@@ -1,5 +1,5 @@
 # python -m multilift.run [group=option ...]; see README "Usage".
-# Groups `team/base`, `train/base`, `reward`, `termination` and `sampling` are generated from the
+# `schema_team`, `schema_train` and the groups `reward`, `termination`, `sampling` are generated from the
 # typed dataclasses (multilift/run.py registers them), so every key exists with its default.
 defaults:
   - team: n3
@@ -22,6 +22,15 @@ evaluation:
   every: 0            # also score every this many iterations (metrics.csv eval/...); 0: final only
 
 hydra:
+  help:
+    app_name: multilift.run
+    header: |
+      python -m multilift.run [group=option ...] [key=value ...]: train MAPPO, evaluate on
+      held-out goals, write a run folder (runs/<date>/<time>/). `-m +ablation=<name>` runs an
+      ablation sweep, `-m +tune=<study>` an Optuna study; `controller`, `eval` and `scenario`
+      are the groups of `python -m multilift.eval` (see its --help). README: "Usage".
+    footer: |-
+      Show the composed config without running: python -m multilift.run [overrides] --cfg job
   run:
     dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:

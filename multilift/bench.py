@@ -18,6 +18,7 @@ from pathlib import Path
 import jax
 import mujoco
 
+import multilift.quiet  # noqa: F401  (third-party start-up noise off)
 from multilift import constants as c
 from multilift.envs import env_config, make_env
 from multilift.envs.wrappers import TrainingEnv

@@ -17,9 +17,13 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+import multilift.quiet  # noqa: F401  (third-party start-up noise off, before jax loads)
 from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains, NmpcConfig
+from multilift.config_types import check_fields, check_value
+from multilift.console import next_steps, say
 from multilift.envs.config import Perturbations, RewardWeights, SamplingRanges, TerminationLimits
+from multilift.refusal import discard_refused_run_dir
 from multilift.sim.team import TeamConfig
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.tune import register_sweeper_plugin
@@ -33,20 +37,23 @@ def _defaults(obj) -> dict:
 
 
 def register_schemas() -> None:
-    """Put every typed default into Hydra, so each key can be overridden without '+'."""
+    """Put every typed default into Hydra, so each key can be overridden without '+'.
+
+    The groups' shared bases are root configs named `schema_<group>` (a group option would be
+    listed by `--help` as if a user could pick it); `conf/<group>/*.yaml` start from them.
+    """
     cs = ConfigStore.instance()
-    cs.store(group="team", name="base", node=_defaults(TeamConfig()))
-    cs.store(group="train", name="base", node={**_defaults(TrainConfig()), "gpu_overrides": {}})
+    cs.store(name="schema_team", node=_defaults(TeamConfig()))
+    cs.store(name="schema_train", node={**_defaults(TrainConfig()), "gpu_overrides": {}})
     cs.store(group="reward", name="default", node=_defaults(RewardWeights()))
     cs.store(group="termination", name="default", node=_defaults(TerminationLimits()))
     cs.store(group="sampling", name="default", node=_defaults(SamplingRanges()))
     pert = {k: v for k, v in _defaults(Perturbations()).items()
             if k not in ("failed_mav", "failure_time_s")}  # scenarios own the failure
-    cs.store(group="eval", name="base", node=pert)
-    cs.store(group="controller", name="geometric_base",
-             node={"name": "geometric", **_defaults(GeometricGains())})
-    cs.store(group="ablation", name="base", node=ablation_base_node(), package="_global_")
-    cs.store(group="controller", name="nmpc_base", node={"name": "nmpc", **_defaults(NmpcConfig())})
+    cs.store(name="schema_eval", node=pert)
+    cs.store(name="schema_geometric", node={"name": "geometric", **_defaults(GeometricGains())})
+    cs.store(name="schema_ablation", node=ablation_base_node(), package="_global_")
+    cs.store(name="schema_nmpc", node={"name": "nmpc", **_defaults(NmpcConfig())})
 
 
 register_schemas()
@@ -57,9 +64,19 @@ def _plain(node) -> dict:
     return OmegaConf.to_container(node, resolve=True) if node is not None else {}
 
 
+# The env groups of a run config and the dataclasses that type their keys.
+TYPED_GROUPS = {"team": TeamConfig, "reward": RewardWeights, "termination": TerminationLimits,
+                "sampling": SamplingRanges}
+
+
 def env_config_from(cfg: DictConfig):
     """Typed EnvConfig of a composed config (raises ValueError naming a bad key)."""
     from multilift.envs import env_config
+
+    for group, cls in TYPED_GROUPS.items():
+        check_fields(f"{group}.", cls, _plain(cfg[group]))
+    check_value("episode_s", cfg.episode_s, float)
+    check_value("history", cfg.history, int)
 
     return env_config(
         team=_plain(cfg.team),
@@ -80,12 +97,14 @@ def train_config_from(cfg: DictConfig, on_gpu: bool):
     values = _plain(cfg.train)
     gpu = values.pop("gpu_overrides", {}) or {}
     if on_gpu and gpu:
-        print(f"[multilift] accelerator found: scaling the preset up with {gpu}", flush=True)
+        say(f"[multilift] accelerator found: scaling the preset up with {gpu}")
         values.update(gpu)
     allowed = {f.name for f in dataclasses.fields(TrainConfig)}
     unknown = sorted(set(values) - allowed)
     if unknown:
         raise ValueError(f"unknown train key(s) {unknown}; allowed: {sorted(allowed)}")
+    check_fields("train.", TrainConfig, values)
+    check_value("seed", cfg.seed, int)
     values["seed"] = int(cfg.seed)
     return TrainConfig(**values)
 
@@ -167,10 +186,12 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
         cfg = OmegaConf.merge(OmegaConf.load(saved), {"resume": str(run_dir)})
         for key, value in changes.items():
             OmegaConf.update(cfg, key, value, force_add=True)
-        print(f"[multilift] resuming {run_dir} with its saved config"
-              + (f", changing {changes}" if changes else ""), flush=True)
+        say(f"[multilift] resuming {run_dir} with its saved config"
+            + (f", changing {changes}" if changes else ""))
     env_cfg = env_config_from(cfg)
     train_cfg = train_config_from(cfg, jax.devices()[0].platform != "cpu")
+    for key in ("episodes", "seed", "every"):
+        check_value(f"evaluation.{key}", cfg.evaluation.get(key, 0), int)
     if int(cfg.evaluation.episodes) < 1:
         raise ValueError(f"evaluation.episodes={cfg.evaluation.episodes} must be >= 1")
     if int(cfg.evaluation.get("every", 0)) < 0:
@@ -201,6 +222,8 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict
     _note_hardware(run_dir)
     ev = cfg.evaluation
     algo = MAPPO(TrainingEnv(env, env_cfg.episode_steps), train_cfg)
+    say("[multilift] compiling 2 programs (the held-out evaluation, then the training step); "
+        "on a CPU this takes minutes")
     blank = make_policy_fn(algo.actor_spec, algo.actor.init(jax.random.PRNGKey(train_cfg.seed)),
                            0.0, 1.0)
     untrained = evaluate_policy(env, blank, ev.episodes, ev.seed)
@@ -211,7 +234,8 @@ def run(cfg: DictConfig, run_dir: Path, env_cfg, train_cfg, on_log=None) -> dict
         eval_every=int(ev.get("every", 0)),
         on_log=on_log,
     )
-    print(_summary_line(summary, untrained), flush=True)
+    say(_summary_line(summary, untrained))
+    say(next_steps(run_dir))
     return summary
 
 
@@ -239,6 +263,8 @@ def main(cfg: DictConfig) -> dict | None:
     except ValueError as err:
         if trial is not None:
             raise
+        if not cfg.get("resume"):
+            discard_refused_run_dir(output_dir)
         sys.exit(f"[multilift] configuration error: {err}")
     summary = run(*configured, on_log=trial.report if trial else None)
     return trial.metrics(configured[1], summary) if trial else summary

@@ -71,7 +71,7 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     summary = eval_main([f"run={tmp_path}", "scenario=failure", "eval=gazebo_like",
                          "repetitions=2", "seed=5", "scenario.duration_s=0.3",
                          "scenario.failure_time_s=0.1"])
-    out = tmp_path / "eval" / "failure"
+    out = tmp_path / "eval" / "gazebo_like" / "failure"  # <run>/eval/<preset>/<scenario>
     saved = json.loads((out / "summary.json").read_text())
     assert saved["scenario"] == "failure" and saved["repetitions"] == 2
     assert saved["perturbations"]["obs_latency_steps"] == 1

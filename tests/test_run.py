@@ -2,6 +2,7 @@
 
 import csv
 import json
+import logging
 import subprocess
 import sys
 from pathlib import Path
@@ -34,6 +35,16 @@ def _compose(overrides):
         (["evaluation.episodes=0"], "evaluation.episodes=0"),
         (["evaluation.every=-1"], "evaluation.every=-1"),
         (["history=0"], "history=0"),
+        # A value of the wrong type names its key (not "could not convert string to float").
+        (["train.num_envs=abc"], "train.num_envs='abc' must be an integer"),
+        (["train.lr_actor=abc"], "train.lr_actor='abc' must be a number"),
+        (["train.normalize_observations=abc"], "train.normalize_observations='abc' must be true"),
+        (["reward.pos_scale=abc"], "reward.pos_scale='abc' must be a number"),
+        (["sampling.spawn_z_m=abc"], "sampling.spawn_z_m='abc' must be a list of 2 numbers"),
+        (["team.load_inertia_kg_m2=abc"], "team.load_inertia_kg_m2='abc' must be a list of 3"),
+        (["episode_s=abc"], "episode_s='abc' must be a number"),
+        (["seed=abc"], "seed='abc' must be an integer"),
+        (["evaluation.episodes=abc"], "evaluation.episodes='abc' must be an integer"),
     ],
 )
 def test_config_errors_name_the_key(overrides, message, tmp_path):
@@ -68,11 +79,20 @@ def test_every_config_group_option_composes(tmp_path):
             assert cfg is not None and env_cfg.team.num_mavs >= 2
 
 
-def test_default_entry_point_end_to_end(tmp_path):
+def test_default_entry_point_end_to_end(tmp_path, caplog):
     cfg, run_dir, env_cfg, train_cfg = configure(_compose(TINY + ["evaluation.every=1"]),
                                                  tmp_path / "run")
     compiles = episodes._compiled_rollout.cache_info().misses
-    summary = run(cfg, run_dir, env_cfg, train_cfg)
+    with caplog.at_level(logging.INFO, logger="multilift"):
+        summary = run(cfg, run_dir, env_cfg, train_cfg)
+    said = [r.getMessage() for r in caplog.records if r.name.startswith("multilift")]
+    assert said[0].startswith("[multilift] compiling 2 programs"), said
+    assert any(s.startswith("compiling the training step") for s in said), said
+    assert any("held-out return" in s for s in said), said
+    assert said[-1].startswith(f"[multilift] run folder: {run_dir}")  # and what to do next
+    for command in ("python -m multilift.eval run=", "python -m multilift.report",
+                    "tensorboard --logdir"):
+        assert command in said[-1]
     # Untrained, periodic (iteration 1 of 2) and final evaluations share one compiled rollout.
     assert episodes._compiled_rollout.cache_info().misses == compiles + 1
     with (run_dir / "metrics.csv").open(newline="") as f:
@@ -90,6 +110,10 @@ def test_default_entry_point_end_to_end(tmp_path):
         assert name in header
     saved = json.loads((run_dir / "summary.json").read_text())
     assert saved["eval/return"] == summary["eval/return"]
+    # One throughput, measured after the compile (which is reported on its own).
+    assert "charts/sps" not in saved and "charts/wall_time_s" not in saved
+    assert saved["sps"] > 0 and saved["compile_s"] > 0
+    assert saved["wall_time_s"] > saved["compile_s"]
 
     _resume_with_a_larger_budget(run_dir, train_cfg.steps_per_iteration)
 
@@ -109,10 +133,27 @@ def _resume_with_a_larger_budget(run_dir, steps_per_iteration):
 
 
 def test_cli_rejects_bad_key_without_traceback(tmp_path):
+    """A refused value names its key, prints no traceback or third-party noise, and leaves no
+    run folder behind (Hydra made one before the entry point saw the config)."""
     proc = subprocess.run(
-        [sys.executable, "-m", "multilift.run", "critic.name=oracle", f"hydra.run.dir={tmp_path}"],
-        capture_output=True, text=True, timeout=300,
+        [sys.executable, "-m", "multilift.run", "train.num_envs=abc",
+         "hydra.run.dir=runs/day/time"],
+        capture_output=True, text=True, timeout=300, cwd=tmp_path,
     )
     assert proc.returncode != 0
-    assert "configuration error: critic='oracle'" in proc.stderr
+    assert "configuration error: train.num_envs='abc' must be an integer" in proc.stderr
     assert "Traceback" not in proc.stderr
+    assert "Failed to import" not in proc.stdout + proc.stderr
+    assert not (tmp_path / "runs").exists()
+
+
+def test_cli_help_lists_the_user_groups():
+    proc = subprocess.run([sys.executable, "-m", "multilift.run", "--help"], capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    listed = proc.stdout.split("== Configuration groups ==")[1].split("== Config ==")[0]
+    groups = dict(line.split(": ", 1) for line in listed.splitlines() if ": " in line)
+    assert groups["train"] == "default, paper, tiny"
+    assert groups["team"] == "n2, n3, n4, n5, n6, n7, n8"
+    assert not any("base" in options for options in groups.values()), groups
+    assert "Failed to import" not in proc.stdout + proc.stderr

@@ -3,7 +3,7 @@
 # (ablation.budget_env_steps) and seeds, then scored on the setpoint under gazebo_like
 # (the paper: Gazebo, 10 runs per policy). `python -m multilift.run +ablation=action_space`.
 defaults:
-  - base            # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
+  - /schema_ablation  # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
   - override /train: paper
   - _self_
 

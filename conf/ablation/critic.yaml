@@ -3,7 +3,7 @@
 # training curves; the setpoint under gazebo_like adds a test-time number.
 # `python -m multilift.run +ablation=critic`.
 defaults:
-  - base            # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
+  - /schema_ablation  # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
   - override /train: paper
   - _self_
 

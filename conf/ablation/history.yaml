@@ -3,7 +3,7 @@
 # training curves and the test-time reward (here: the return on random goals under gazebo_like).
 # `python -m multilift.run +ablation=history`.
 defaults:
-  - base            # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
+  - /schema_ablation  # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
   - override /train: paper
   - _self_
 

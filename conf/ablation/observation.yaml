@@ -3,7 +3,7 @@
 # and flies partial against full with a heterogeneous team and an in-flight failure; the figure
 # eight is its pose-only tracking test. `python -m multilift.run +ablation=observation`.
 defaults:
-  - base            # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
+  - /schema_ablation  # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
   - override /train: paper
   - _self_
 

@@ -2,7 +2,7 @@
 # Team-size ablation: 3 to 6 MAVs (segmented cables and load-mass randomisation above 3),
 # scored on the setpoint (the paper flew 3 and 4). `python -m multilift.run +ablation=team_size`.
 defaults:
-  - base            # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
+  - /schema_ablation  # seeds, budget, evaluation and sweep settings (multilift/ablation/config.py)
   - override /train: paper
   - _self_
 

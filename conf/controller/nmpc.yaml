@@ -3,7 +3,7 @@
 # here with its default (e.g. controller.nodes=10 controller.w_pos=20.0). `run=` is optional:
 # it only supplies the task. Runs on the host: the harness steps the env one policy step at a time.
 defaults:
-  - nmpc_base
+  - /schema_nmpc@_here_
   - _self_
 
 name: nmpc

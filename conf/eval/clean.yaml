@@ -1,5 +1,5 @@
 defaults:
-  - base
+  - /schema_eval@_here_
   - _self_
 
 # No perturbation: the training plant.

@@ -1,5 +1,5 @@
 defaults:
-  - base
+  - /schema_eval@_here_
   - _self_
 
 # Moderate, all switched on: our stand-in for the paper's Gazebo + RotorS stage.

@@ -1,5 +1,5 @@
 defaults:
-  - base
+  - /schema_eval@_here_
   - _self_
 
 # Every perturbation about 2-3x gazebo_like.

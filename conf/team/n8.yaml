@@ -1,6 +1,6 @@
 # 8 MAVs; every other key defaults from TeamConfig (multilift/sim/team.py)
 defaults:
-  - base
+  - /schema_team@_here_
   - _self_
 
 num_mavs: 8

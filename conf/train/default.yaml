@@ -1,5 +1,5 @@
 defaults:
-  - base
+  - /schema_train@_here_
   - _self_
 
 # Embedded default: about 10 minutes on a 2-core CPU, learns visibly. On a GPU it scales up

@@ -1,5 +1,5 @@
 defaults:
-  - base
+  - /schema_train@_here_
   - _self_
 
 # The paper's MAPPO table (DESIGN.md); 1e9 env steps per ablation cell, 2e9 for the headline.

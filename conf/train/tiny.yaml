@@ -1,5 +1,5 @@
 defaults:
-  - base
+  - /schema_train@_here_
   - _self_
 
 # Smallest run that exercises every part (tests, smoke checks).

@@ -13,6 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from multilift.ablation import layout
 from multilift.ablation.config import AblationConfig, ablation_config
+from multilift.console import say
 
 
 def _identity(cfg: DictConfig, spec_node: dict) -> dict:
@@ -34,8 +35,8 @@ def _record_failure(cell_dir: Path, stage: str, err: BaseException) -> None:
     layout.write_json(cell_dir / layout.FAILED_FILE, {
         "stage": stage, "type": type(err).__name__, "error": str(err),
         "traceback": "".join(tb[-8:])})
-    print(f"[multilift.ablation] {cell_dir.name} failed at {stage}: "
-          f"{type(err).__name__}: {err}", flush=True)
+    say(f"[multilift.ablation] {cell_dir.name} failed at {stage}: "
+        f"{type(err).__name__}: {err}")
 
 
 def train_cell(cfg: DictConfig, cell_dir: Path, resume: bool) -> None:

@@ -2,7 +2,7 @@
 
 `conf/ablation/<name>.yaml` picks the swept axis (`hydra.sweeper.params`), the value that names a
 cell in reports (`ablation.cell`) and the paper's scenarios for that ablation; everything they
-share is the `ablation/base` node below, registered in Hydra by `multilift.run`.
+share is the `schema_ablation` node below, registered in Hydra by `multilift.run`.
 """
 
 import dataclasses
@@ -70,7 +70,7 @@ def ablation_config(node: dict, conf_dir: Path) -> AblationConfig:
 
 
 def base_node() -> dict:
-    """`ablation/base` (package _global_): the typed defaults plus the sweep's Hydra settings."""
+    """`schema_ablation` (package _global_): the typed defaults plus the sweep's Hydra settings."""
     defaults = {f.name: f.default for f in dataclasses.fields(AblationConfig)
                 if f.default is not dataclasses.MISSING}
     return {

@@ -5,6 +5,7 @@ from pathlib import Path
 from hydra.experimental.callback import Callback
 
 from multilift.ablation import layout
+from multilift.console import say
 from multilift.eval import metrics as m
 
 STATUS_FILE = "status.txt"
@@ -60,4 +61,4 @@ class SweepStatus(Callback):
         lines = status_lines(sweep_dir)
         if sweep_dir.is_dir():
             (sweep_dir / STATUS_FILE).write_text("\n".join(lines) + "\n")
-        print("[multilift.ablation] sweep status\n" + "\n".join(lines), flush=True)
+        say("[multilift.ablation] sweep status\n" + "\n".join(lines))

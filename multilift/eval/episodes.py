@@ -12,6 +12,7 @@ from collections.abc import Callable
 import jax
 import jax.numpy as jnp
 import numpy as np
+from tqdm import tqdm
 
 from multilift.control.rotor import rotor_thrusts
 from multilift.envs.wrappers import with_task_data
@@ -108,7 +109,9 @@ def _host_rollout(env, controller, keys, steps: int, goal_ref, record: bool, ove
     steps; returns what the compiled rollout returns (arrays on the host)."""
     reset, step = _compiled_policy_step(env, record, override, goal_ref is not None)
     finals, series, returns = [], [], []
-    for key in keys:
+    # Host-side controllers are slow (an NMPC: minutes per repetition): show the progress.
+    for key in tqdm(keys, desc="repetitions (host-side controller)", unit="rep", leave=False,
+                    dynamic_ncols=True):
         controller.reset()
         carry, outs = (reset(key), jnp.ones(()), jnp.zeros(())), []
         for t in range(steps):

@@ -21,6 +21,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from multilift.console import exec_children_only
 from multilift.sim.mjcf import LOOSE_ITEM_PREFIX
 
 GL_BACKENDS = ("egl", "osmesa")  # tried in this order unless MUJOCO_GL names one
@@ -46,8 +47,10 @@ def find_gl_backend() -> str | None:
     for name in (wanted,) if wanted else GL_BACKENDS:
         if name not in ("egl", "osmesa", "glfw"):
             continue
-        probe = subprocess.run([sys.executable, "-c", _PROBE.format(name)], capture_output=True,
-                               timeout=120, env={**os.environ, "MUJOCO_GL": name})
+        with exec_children_only():
+            probe = subprocess.run([sys.executable, "-c", _PROBE.format(name)],
+                                   capture_output=True, timeout=120,
+                                   env={**os.environ, "MUJOCO_GL": name})
         if probe.returncode == 0:
             return name
     return None

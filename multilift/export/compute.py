@@ -5,7 +5,8 @@ CPU core.
 The policy is the committed paper actor's architecture (partial observation, H = 3: the input
 is 3 (42 + N) wide, so only N one-hot entries change with N); at N = 3 its real weights, else
 random weights of the same shape. Timed: the NumPy reference (`numpy_policy`, one observation,
-batch 1) and, for scale, the same actor jitted in JAX. The baseline is the jitted geometric
+batch 1), its ONNX graph in onnxruntime (`onnx_policy`, one thread: the deployment path) and,
+for scale, the same actor jitted in JAX. The baseline is the jitted geometric
 controller on the `full` observation of N MAVs (its whole team per call). Every number is the
 median of `calls` calls after warm-up. The NMPC (default settings, `NmpcConfig`) is timed in
 closed loop on the clean plant, a 0.5 m / 30 deg yaw setpoint from hover, warm-started as in
@@ -26,8 +27,10 @@ from pathlib import Path
 import jax
 import numpy as np
 
+import multilift.quiet  # noqa: F401  (third-party start-up noise off)
 from multilift.baselines.geometric import full_team_env_config
 from multilift.export.numpy_policy import NETWORK_FILE, load_numpy_policy
+from multilift.export.onnx_policy import OnnxPolicy, export_onnx
 from multilift.hardware import hardware
 
 POLICY = Path("reports/policies/paper_accbr_partial_h3/policy")
@@ -110,6 +113,9 @@ def study(teams, calls: int, nmpc_steps: int) -> list[dict]:
             rows.append({
                 "N": n, "policy_obs_size": obs.shape[1],
                 "policy_numpy_ms": 1e3 * median_call_s(load_numpy_policy(folder), obs, calls),
+                "policy_onnx_ms": 1e3 * median_call_s(
+                    OnnxPolicy(export_onnx(folder, Path(tmp) / f"n{n}.onnx"), threads=1), obs,
+                    calls),
                 "policy_jax_ms": 1e3 * median_call_s(load_policy(folder), obs, calls),
                 "geometric_step_ms": 1e3 * geometric_step_s(n, calls),
             })
@@ -146,6 +152,7 @@ def write(rows: list[dict], out: Path, command: str) -> None:
     n = [r["N"] for r in rows]
     fig, ax = plt.subplots(figsize=(6, 4))
     for key, label in [("policy_numpy_ms", "policy, NumPy (per agent)"),
+                       ("policy_onnx_ms", "policy, onnxruntime (per agent)"),
                        ("policy_jax_ms", "policy, JAX jit (per agent)"),
                        ("geometric_step_ms", "geometric, JAX jit (whole team)"),
                        ("nmpc_step_ms", "NMPC, CasADi + IPOPT (whole team, median)")]:

@@ -86,6 +86,9 @@ def history_plot(table: pd.DataFrame, objective: list[str], directions: list[str
     return path
 
 
+IMPORTANCE_DECIMALS = 6
+
+
 def importances(study: optuna.Study, objective: list[str]) -> pd.DataFrame | None:
     """PED-ANOVA importance of each parameter per objective (None: too few completed trials)."""
     done = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
@@ -185,7 +188,8 @@ def study_report(study_dir: Path, experiment_dir: Path = EXPERIMENT_DIR) -> list
              history_plot(table, objective, directions, out / "history.png", title)]
     imp = importances(study, objective)
     if imp is not None:
-        imp.to_csv(out / "importance.csv")
+        # Rounded: PED-ANOVA's sums differ at 1e-16 between runs; the file must not.
+        imp.round(IMPORTANCE_DECIMALS).to_csv(out / "importance.csv")
         paths += [out / "importance.csv", importance_plot(imp, out / "importance.png", title)]
     if not best.empty:
         paths.append(write_experiment(study, info, experiment_dir))

@@ -1,10 +1,12 @@
 """Every knob of the MAPPO trainer, as one frozen dataclass (defaults: DESIGN.md "MAPPO")."""
 
 import dataclasses
+import importlib.util
 from dataclasses import dataclass
 
 ACTIVATIONS = ("elu", "relu", "tanh", "silu", "gelu")
 NETWORK_DTYPES = ("float32", "bfloat16")
+WANDB_MODES = ("off", "offline", "online")  # Weights & Biases beside TensorBoard (optional extra)
 
 _INT_FIELDS = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatches",
                "num_devices", "total_env_steps", "seed", "checkpoint_every", "checkpoint_keep",
@@ -13,7 +15,7 @@ _INT_FIELDS = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatch
 # Fields that change neither the update nor the trajectory (microbatches: beyond rounding): a
 # resumed run may change them, and they do not name a sweep's cell.
 RUN_ONLY_FIELDS = ("total_env_steps", "checkpoint_every", "checkpoint_keep", "log_every",
-                   "microbatches")
+                   "microbatches", "wandb", "wandb_project")
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,10 @@ class TrainConfig:
     checkpoint_every: int = 50  # iterations
     checkpoint_keep: int | None = 3  # newest checkpoints kept on disk; None keeps all
     log_every: int = 1  # iterations between metrics rows
+    # Also log every metrics row to Weights & Biases (`pip install -e ".[wandb]"`): "offline"
+    # writes run_dir/wandb/ for `wandb sync`, "online" streams (needs `wandb login`).
+    wandb: str = "off"
+    wandb_project: str = "multilift"
 
     def __post_init__(self):
         object.__setattr__(self, "actor_hidden", tuple(int(h) for h in self.actor_hidden))
@@ -106,6 +112,11 @@ class TrainConfig:
                 f"train.network_dtype={self.network_dtype!r} is unknown; allowed: "
                 f"{NETWORK_DTYPES}"
             )
+        if self.wandb not in WANDB_MODES:
+            raise ValueError(f"train.wandb={self.wandb!r} is unknown; allowed: {WANDB_MODES}")
+        if self.wandb != "off" and importlib.util.find_spec("wandb") is None:
+            raise ValueError(f"train.wandb={self.wandb!r} needs the wandb package: "
+                             'pip install -e ".[wandb]" (or train.wandb=off)')
         for name in ("actor_hidden", "critic_hidden"):
             sizes = getattr(self, name)
             if not sizes or min(sizes) < 1:

@@ -1,7 +1,9 @@
-"""Training outputs: metrics.csv, TensorBoard events (run_dir/tb) and a tqdm progress bar."""
+"""Training outputs: metrics.csv, TensorBoard events (run_dir/tb), optionally Weights & Biases
+(run_dir/wandb), and a tqdm progress bar."""
 
 import csv
 import math
+import secrets
 from pathlib import Path
 
 from tensorboardX import SummaryWriter
@@ -27,6 +29,7 @@ FIXED_METRICS = (
 TIMING_METRICS = (SPS, WALL_TIME)
 
 METRICS_FILE = "metrics.csv"
+WANDB_ID_FILE = "wandb_id.txt"  # a resumed run continues the same W&B run
 
 
 def _format(value: float | None) -> str:
@@ -39,15 +42,44 @@ def _parse(text: str) -> float | None:
     return None if text == "" else float(text)
 
 
+def _finite(metrics: dict[str, float | None]) -> dict[str, float]:
+    return {k: v for k, v in metrics.items() if v is not None and math.isfinite(v)}
+
+
+class WandbWriter:
+    """Weights & Biases run of one run folder: each metrics row at its iteration."""
+
+    def __init__(self, run_dir: Path, mode: str, project: str, config: dict):
+        """mode "offline" (files under run_dir/wandb, `wandb sync` later) or "online"."""
+        import wandb
+
+        id_file = Path(run_dir) / WANDB_ID_FILE
+        run_id = id_file.read_text().strip() if id_file.exists() else secrets.token_hex(4)
+        id_file.write_text(run_id + "\n")
+        self.run = wandb.init(project=project, dir=str(run_dir), mode=mode, id=run_id,
+                              resume="allow", name=Path(run_dir).name, config=config,
+                              settings=wandb.Settings(console="off", silent=True))
+
+    def log(self, metrics: dict[str, float | None], step: int) -> None:
+        """Log the finite values of one row at `step` (the iteration)."""
+        self.run.log(_finite(metrics), step=step)
+
+    def close(self) -> None:
+        """Finish the run (offline: flush its files)."""
+        self.run.finish()
+
+
 class MetricsLogger:
     """Appends one row per logged iteration to metrics.csv and mirrors it to TensorBoard."""
 
     def __init__(self, run_dir: Path, total_steps: int, resume_from: int | None = None,
-                 progress: bool = True):
-        """Start fresh, or (resume_from = iteration of the checkpoint) keep rows up to it."""
+                 progress: bool = True, wandb: WandbWriter | None = None):
+        """Start fresh, or (resume_from = iteration of the checkpoint) keep rows up to it;
+        `wandb` also receives every row."""
         self.path = Path(run_dir) / METRICS_FILE
         self.columns: list[str] | None = None
         self.last: dict[str, float | None] = {}
+        self.last_defined: dict[str, float] = {}  # per column, its latest non-empty value
         start_steps = 0
         if resume_from is not None and self.path.exists():
             with self.path.open(newline="") as f:
@@ -55,11 +87,14 @@ class MetricsLogger:
                 self.columns = list(reader.fieldnames or []) or None
                 rows = [r for r in reader if int(float(r[ITERATION])) <= resume_from]
             self._rewrite(rows)
+            for row in rows:
+                self.last_defined.update({k: _parse(v) for k, v in row.items() if v != ""})
             if rows:
                 self.last = {k: _parse(v) for k, v in rows[-1].items()}
                 start_steps = int(self.last[ENV_STEPS])
         elif self.path.exists():
             self.path.unlink()
+        self.wandb = wandb
         purge = None if resume_from is None else resume_from + 1
         self.writer = SummaryWriter(str(Path(run_dir) / "tb"), purge_step=purge)
         self.bar = tqdm(total=total_steps, initial=start_steps, unit="step", unit_scale=True,
@@ -87,10 +122,12 @@ class MetricsLogger:
             writer = csv.DictWriter(f, fieldnames=self.columns, extrasaction="ignore")
             writer.writerow({k: _format(metrics.get(k)) for k in self.columns})
         step = int(metrics[ITERATION])
-        for name, value in metrics.items():
-            if value is not None and math.isfinite(value):
-                self.writer.add_scalar(name, value, global_step=step)
+        for name, value in _finite(metrics).items():
+            self.writer.add_scalar(name, value, global_step=step)
+        if self.wandb is not None:
+            self.wandb.log(metrics, step)
         self.last = dict(metrics)
+        self.last_defined.update({k: v for k, v in metrics.items() if v is not None})
 
     def progress(self, env_steps: int, sps: float, episode_return: float | None) -> None:
         """Advance the bar to env_steps and show throughput and the latest return."""
@@ -101,6 +138,8 @@ class MetricsLogger:
         self.bar.set_postfix(postfix, refresh=False)
 
     def close(self) -> None:
-        """Flush and close the TensorBoard writer and the bar."""
+        """Flush and close the TensorBoard writer, the W&B run and the bar."""
         self.writer.close()
+        if self.wandb is not None:
+            self.wandb.close()
         self.bar.close()

@@ -1,6 +1,7 @@
 """The training loop: iterate `training_step`, log, checkpoint, resume, export the policy."""
 
 import json
+import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -11,7 +12,7 @@ import jax
 from multilift.train import logger as names
 from multilift.train.checkpoint import Checkpointer, save_policy
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
-from multilift.train.logger import MetricsLogger
+from multilift.train.logger import MetricsLogger, WandbWriter
 from multilift.train.mappo import MAPPO
 from multilift.train.networks import make_policy_fn
 
@@ -22,9 +23,14 @@ CONFIG_FILE = "train_config.json"
 SUMMARY_FILE = "summary.json"
 POLICY_DIR = "policy"
 CHECKPOINT_DIR = "checkpoints"
+# summary.json's one throughput: env steps trained in this session / its training seconds
+# (compile excluded; a resumed run counts only its own session).
+SUMMARY_SPS = "sps"
 
 # Averages over ended episodes: undefined in an iteration where none ended.
 _PER_EPISODE_PREFIXES = ("episode/return", "episode/length", "termination/")
+
+_log = logging.getLogger(__name__)
 
 
 class TrainingDiverged(RuntimeError):
@@ -96,15 +102,21 @@ class Runner:
 
         With eval_fn and eval_every > 0, every eval_every-th iteration (but the last, which
         export scores) also logs eval_fn(policy) in its metrics row; its time is excluded from
-        the wall time, so time-to-target reads off `charts/wall_time_s` of training alone.
+        the wall time, so time-to-target reads off `charts/wall_time_s` of training alone
+        (the training step's compile included; the returned session time excludes it, and the
+        progress bar starts after it, so its rate and ETA are those of training).
         `on_log(row)` is called with every logged metrics row (after it is written); an
         exception it raises (e.g. a pruned tuning trial) stops the run like any other.
         """
         cfg, last = self.cfg, self.cfg.num_iterations
+        self.compile_s = self._compile() if self.start < last else 0.0
+        wandb = (None if cfg.wandb == "off" else
+                 WandbWriter(self.run_dir, cfg.wandb, cfg.wandb_project, cfg.to_dict()))
         log = MetricsLogger(self.run_dir, last * cfg.steps_per_iteration,
-                            resume_from=self.start if self.resumed else None, progress=progress)
+                            resume_from=self.start if self.resumed else None, progress=progress,
+                            wandb=wandb)
         self.log = log
-        begin = time.perf_counter()
+        begin = time.perf_counter() - self.compile_s
         try:
             for iteration in range(self.start + 1, last + 1):
                 tick = time.perf_counter()
@@ -131,11 +143,22 @@ class Runner:
         finally:
             log.close()
             self.checkpoints.close()
-        return time.perf_counter() - begin
+        return time.perf_counter() - begin - self.compile_s
+
+    def _compile(self) -> float:
+        """Compile training_step ahead of the loop (or load it from the persistent cache)."""
+        _log.info("compiling the training step (%d env x %d steps per iteration) ...",
+                 self.cfg.num_envs, self.cfg.rollout_steps)
+        tick = time.perf_counter()
+        self.step_fn = self.algo.training_step.lower(self.state).compile()
+        seconds = time.perf_counter() - tick
+        _log.info("training step ready in %.0f s; training %d iterations", seconds,
+                 self.cfg.num_iterations - self.start)
+        return seconds
 
     def _iterate(self, iteration: int) -> dict:
         """One training_step; the state advances only if everything stayed finite."""
-        state, metrics, health = self.algo.training_step(self.state)
+        state, metrics, health = self.step_fn(self.state)
         metrics, health = jax.device_get((metrics, health))
         if not all(health.values()):
             raise _divergence(health, iteration, self.checkpoints.latest())
@@ -143,18 +166,25 @@ class Runner:
         return metrics
 
     def export(self, session_s: float, eval_fn: Callable | None) -> dict:
-        """Write policy/ and summary.json; returns the summary."""
+        """Write policy/ and summary.json; returns the summary.
+
+        Per-episode averages (`episode/return`, ...) are the last logged iteration's where an
+        episode ended (null only if none ever ended); the timing columns of metrics.csv are
+        replaced by one throughput, `sps` (SUMMARY_SPS), and `compile_s`."""
         cfg, last = self.cfg, self.cfg.num_iterations
         params, obs_mean, obs_std = self.algo.policy_arrays(self.state)
         save_policy(self.run_dir / POLICY_DIR, self.algo.actor_spec, params, obs_mean, obs_std)
         trained = (last - self.start) * cfg.steps_per_iteration
-        summary = {
-            **self.log.last,
+        summary = {k: v for k, v in self.log.last.items() if k not in names.TIMING_METRICS}
+        summary.update({k: v for k, v in self.log.last_defined.items()
+                        if k.startswith(_PER_EPISODE_PREFIXES) and summary.get(k) is None})
+        summary.update({
             "env_steps": last * cfg.steps_per_iteration,
             "iterations": last,
-            "wall_time_s": self.wall_before + session_s,
-            "sps": trained / session_s if trained else None,
-        }
+            "wall_time_s": self.wall_before + session_s + self.compile_s,
+            "compile_s": self.compile_s,
+            SUMMARY_SPS: trained / session_s if trained else None,
+        })
         if eval_fn is not None:
             summary.update(eval_fn(make_policy_fn(self.algo.actor_spec, params, obs_mean,
                                                   obs_std)))

@@ -18,6 +18,7 @@ from hydra.types import RunMode
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
+from multilift.console import say
 from multilift.train.logger import ITERATION
 from multilift.tune import SWEEPER_TARGET
 from multilift.tune.compiles import compile_log, summarize
@@ -83,9 +84,9 @@ class TuningTrial:
         (Path(run_dir) / COMPILATION_FILE).write_text(json.dumps(record, indent=2) + "\n")
         compiled = record["compiled"]
         shown = ", ".join(compiled) if len(compiled) <= 4 else f"{len(compiled)} programs"
-        print(f"[multilift] trial {self.number}: {record['cache_hits']} of {record['programs']} "
-              f"XLA programs from the persistent compilation cache; compiled afresh in "
-              f"{record['compile_s']:.1f} s: {shown or 'none'}", flush=True)
+        say(f"[multilift] trial {self.number}: {record['cache_hits']} of {record['programs']} "
+            f"XLA programs from the persistent compilation cache; compiled afresh in "
+            f"{record['compile_s']:.1f} s: {shown or 'none'}")
 
 
 def _enable_compilation_cache(path: str) -> None:

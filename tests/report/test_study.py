@@ -50,6 +50,8 @@ def test_report_builds_from_a_study_and_its_best_config_composes(study_dir, tmp_
         out / "best_trials.md").read_text()
     assert len(pd.read_csv(out / "trials.csv")) == 12
     importance = pd.read_csv(out / "importance.csv", index_col="param")["score"]
+    scores = [line.split(",")[1] for line in (out / "importance.csv").read_text().splitlines()[1:]]
+    assert all(len(s.split(".")[-1]) <= 6 for s in scores), scores  # rounded: reproducible bytes
     assert importance["reward.pos_scale"] > importance["reward.act_scale"]
     for png in ("history.png", "importance.png"):
         assert (out / png).stat().st_size > 1000
