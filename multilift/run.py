@@ -145,8 +145,9 @@ def _summary_line(summary: dict, untrained: dict) -> str:
     from multilift.eval import metrics as m
 
     return (
-        f"[multilift] {summary.get('env_steps', 0):,} env steps in "
-        f"{summary.get('wall_time_s', 0):.0f} s ({summary.get('sps') or 0:,.0f}/s) | held-out "
+        f"[multilift] {summary.get('env_steps', 0):,} env steps, {summary.get('sps') or 0:,.0f}/s "
+        f"after a {summary.get('compile_s', 0):.0f} s compile ({summary.get('wall_time_s', 0):.0f}"
+        f" s in all) | held-out "
         f"return {untrained[m.RETURN]:.2f} untrained -> {summary[m.RETURN]:.2f} trained | final "
         f"error {summary[m.FINAL_POS_ERR]:.2f} m, {summary[m.FINAL_ATT_ERR]:.1f} deg | "
         f"survival {100 * summary[m.SURVIVAL]:.0f} %"
