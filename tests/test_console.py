@@ -1,8 +1,7 @@
-"""Third-party start-up noise is filtered one message at a time; our own messages are kept."""
+"""Third-party start-up noise is filtered one message at a time; our own messages are kept.
+(mujoco's warp-probe print: tests/test_run.py, in the output of the real CLI.)"""
 
 import logging
-import subprocess
-import sys
 import warnings
 
 from multilift.console import exec_children_only, next_steps, quiet_third_party
@@ -29,15 +28,6 @@ def test_jax_tpu_and_mjx_device_lines_are_dropped(caplog):
         logging.info("a root message of ours")
         logging.getLogger("jax._src.xla_bridge").warning("a jax warning")
     assert [r.getMessage() for r in caplog.records] == ["a root message of ours", "a jax warning"]
-
-
-def test_warp_probe_print_is_removed_from_stdout():
-    """mujoco.mjx prints "Failed to import warp" at import when the optional warp is absent."""
-    code = "import multilift.quiet, mujoco.mjx; print('ours')"
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout == "ours\n"
 
 
 def test_next_steps_name_the_folder_and_the_commands():

@@ -1,7 +1,9 @@
-"""The end-of-sweep status: one line per cell folder (Hydra callback; reads files only)."""
+"""Sweep progress (`cell k of n` as each cell starts) and the end-of-sweep status: one line per
+cell folder (Hydra callback; reads files only)."""
 
 from pathlib import Path
 
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 
 from multilift.ablation import layout
@@ -53,8 +55,33 @@ def status_lines(sweep_dir: Path) -> list[str]:
     return [*lines, f"{len(cells)} cells in {sweep_dir}: {counts or 'none'}"]
 
 
+def sweep_size(params: dict[str, str], task_overrides: list[str]) -> int:
+    """Jobs of a basic sweep: the product of each swept key's value count (a key on the command
+    line replaces the same key of `hydra.sweeper.params`)."""
+    merged = {k.lstrip("+~"): f"{k}={v}" for k, v in params.items()}
+    merged.update({o.split("=", 1)[0].lstrip("+~"): o for o in task_overrides})
+    total = 1
+    for override in OverridesParser.create().parse_overrides(list(merged.values())):
+        if override.is_sweep_override():
+            total *= len(list(override.sweep_string_iterator()))
+    return total
+
+
 class SweepStatus(Callback):
-    """Print (and write to <sweep>/status.txt) the status of every cell when the sweep ends."""
+    """Say `cell k of n` as each cell starts; print (and write to <sweep>/status.txt) the status
+    of every cell when the sweep ends."""
+
+    total: int | None = None  # known where the sweep started in this process (basic launcher)
+
+    def on_multirun_start(self, config, **kwargs) -> None:
+        self.total = sweep_size(dict(config.hydra.sweeper.get("params") or {}),
+                                list(config.hydra.overrides.task))
+
+    def on_job_start(self, config, **kwargs) -> None:
+        of = f" of {self.total}" if self.total else ""
+        cell = config.hydra.job.override_dirname or "defaults"
+        say(f"[multilift.ablation] cell {config.hydra.job.num + 1}{of}: {cell}, "
+            f"seed={config.get('seed')}")
 
     def on_multirun_end(self, config, **kwargs) -> None:
         sweep_dir = Path(config.hydra.sweep.dir)

@@ -1,7 +1,12 @@
-"""Cell states from the files a cell leaves, and the status line of each (synthetic folders)."""
+"""Cell states from the files a cell leaves, the status line of each (synthetic folders), and
+the sweep's progress line."""
+
+import logging
+
+from omegaconf import OmegaConf
 
 from multilift.ablation import layout
-from multilift.ablation.status import status_lines
+from multilift.ablation.status import SweepStatus, status_lines, sweep_size
 from tests.report.synthetic import PRESET, make_cell, run
 
 
@@ -47,3 +52,21 @@ def test_status_has_one_line_per_cell_and_a_count(tmp_path):
     assert "failed" in by_name["critic=centralized,seed=0"]
     assert "ValueError: history=0 bad" in by_name["critic=centralized,seed=0"]
     assert lines[-1].startswith("3 cells in") and "1 done" in lines[-1]
+
+
+def test_sweep_size_counts_the_jobs_of_params_and_command_line():
+    params = {"seed": "range(3)", "critic": "centralized,local"}
+    assert sweep_size(params, ["+ablation=critic", "train=tiny"]) == 6
+    assert sweep_size(params, ["critic=local"]) == 3  # the command line replaces a param
+    assert sweep_size({"seed": "range(1)"}, ["history=1,0"]) == 2
+
+
+def test_each_cell_says_where_the_sweep_is(caplog):
+    status = SweepStatus()
+    status.on_multirun_start(OmegaConf.create({"hydra": {
+        "sweeper": {"params": {"seed": "range(2)"}}, "overrides": {"task": ["history=1,3"]}}}))
+    job = OmegaConf.create({"seed": 1, "hydra": {"job": {"num": 2,
+                                                         "override_dirname": "history=3"}}})
+    with caplog.at_level(logging.INFO, logger="multilift"):
+        status.on_job_start(job)
+    assert caplog.messages == ["[multilift.ablation] cell 3 of 4: history=3, seed=1"]

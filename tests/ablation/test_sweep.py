@@ -68,6 +68,7 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
     failure = layout.read_json(failed / layout.FAILED_FILE)
     assert failure["stage"] == "train" and "history=0" in failure["error"]
     assert not (failed / layout.SUMMARY_FILE).exists()
+    assert "cell 1 of 2:" in stdout and "cell 2 of 2:" in stdout  # progress as cells start
     status = stdout.split("sweep status", 1)[1].splitlines()
     assert any(done.name in line and " done " in line for line in status)
     assert any(failed.name in line and " failed " in line for line in status)
