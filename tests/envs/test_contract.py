@@ -21,13 +21,17 @@ OBS_SIZES = {  # per step, per agent (DESIGN.md)
 
 
 def _variants():
-    """Every variant with 3 MAVs (rigid cables); with 4 (segmented cables) the paper's variant
-    runs by default and the other eleven are `slow` (CI time: each is a fresh compile)."""
+    """By default every action space (with the partial observation) and every observation set
+    (with ACCBR) at 3 MAVs (rigid cables), and the paper's variant at 4 (segmented cables): each
+    registered piece at least once. The rest of the product is `slow` (CI time: each variant is
+    a fresh compile of ~1 min on a loaded 2-core machine; the pieces are independent modules)."""
     for action_space, observation, n in itertools.product(ACTION_SPACE_NAMES, OBSERVATION_NAMES,
                                                           (3, 4)):
-        slow = n == 4 and (action_space, observation) != ("accbr", "partial")
+        paper = (action_space, observation) == ("accbr", "partial")
+        one_piece = n == 3 and (observation == "partial" or action_space == "accbr")
+        default = paper or one_piece
         yield pytest.param(action_space, observation, n,
-                           marks=[pytest.mark.slow] if slow else [])
+                           marks=[] if default else [pytest.mark.slow])
 
 
 @pytest.mark.parametrize("action_space,observation,n", list(_variants()))

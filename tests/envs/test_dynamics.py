@@ -7,6 +7,7 @@ import pytest
 
 from multilift.envs import make_env
 from multilift.envs.wrappers import TrainingEnv
+from tests.conftest import fast_compile, quick_jit
 
 EPISODE = 60  # policy steps
 
@@ -15,7 +16,9 @@ EPISODE = 60  # policy steps
 def rollout():
     """60 + 1 zero-action steps of 2 envs from perturbed cable angles, compiled once."""
     env = TrainingEnv(make_env(team=3), episode_steps=EPISODE)
-    state = env.reset(jax.random.split(jax.random.PRNGKey(3), 2))
+    # Everything jitted (an eager MJX reset dispatches thousands of ops) and compiled fast.
+    with fast_compile():
+        state = jax.jit(env.reset)(jax.random.split(jax.random.PRNGKey(3), 2))
     q = state.pipeline_state.qpos
     hinge = np.arange(7, q.shape[1])  # every joint after the load's free joint
     noise = 0.1 * jax.random.normal(jax.random.PRNGKey(4), (2, hinge.size))
@@ -23,7 +26,9 @@ def rollout():
     for a in env.idx.mav_qpos:
         is_quat[a : a + 4] = True
     q = q.at[:, hinge].add(jnp.where(is_quat[hinge], 0.0, noise))
-    pipeline = jax.vmap(env.pipeline_init)(q, jnp.zeros_like(state.pipeline_state.qvel))
+    with fast_compile():
+        pipeline = jax.jit(jax.vmap(env.pipeline_init))(
+            q, jnp.zeros_like(state.pipeline_state.qvel))
     state = state.replace(pipeline_state=pipeline)
     zero = jnp.zeros((2, env.num_agents, env.action_size))
 
@@ -35,7 +40,7 @@ def rollout():
                          nxt.pipeline_state.xpos[:, env.idx.load_body])
         return jax.lax.scan(body, s, None, length=EPISODE + 1)
 
-    final, trace = jax.jit(run)(state)
+    final, trace = quick_jit(run, state)(state)
     return env, state, final, [np.asarray(x) for x in trace]
 
 
