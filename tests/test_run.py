@@ -13,6 +13,7 @@ from omegaconf import OmegaConf
 
 from multilift.eval import episodes
 from multilift.run import CONF_DIR, configure, run
+from tests.conftest import fast_compile
 
 TINY = ["train=tiny", "evaluation.episodes=2", "episode_s=0.2"]
 
@@ -80,10 +81,11 @@ def test_every_config_group_option_composes(tmp_path):
 
 
 def test_default_entry_point_end_to_end(tmp_path, caplog):
+    """The real configs end to end (compiled with most XLA optimisations off: CI time)."""
     cfg, run_dir, env_cfg, train_cfg = configure(_compose(TINY + ["evaluation.every=1"]),
                                                  tmp_path / "run")
     compiles = episodes._compiled_rollout.cache_info().misses
-    with caplog.at_level(logging.INFO, logger="multilift"):
+    with caplog.at_level(logging.INFO, logger="multilift"), fast_compile():
         summary = run(cfg, run_dir, env_cfg, train_cfg)
     said = [r.getMessage() for r in caplog.records if r.name.startswith("multilift")]
     assert said[0].startswith("[multilift] compiling 2 programs"), said
@@ -123,7 +125,8 @@ def _resume_with_a_larger_budget(run_dir, steps_per_iteration):
     extend = [f"resume={run_dir}", f"train.total_env_steps={3 * steps_per_iteration}"]
     cfg, same_dir, env_cfg, train_cfg = configure(_compose(extend), Path("unused"), extend)
     assert same_dir == run_dir and train_cfg.total_env_steps == 3 * steps_per_iteration
-    run(cfg, same_dir, env_cfg, train_cfg)
+    with fast_compile():  # the same programs as the first session (persistent cache)
+        run(cfg, same_dir, env_cfg, train_cfg)
     with (run_dir / "metrics.csv").open(newline="") as f:
         assert [int(r["charts/iteration"]) for r in csv.DictReader(f)] == [1, 2, 3]
     assert len((run_dir / "command.txt").read_text().splitlines()) == 2
