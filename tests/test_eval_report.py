@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 from multilift.eval.__main__ import main as eval_main
 from multilift.eval.metrics import summarize_episodes
 from multilift.report.__main__ import main as report_main
+from tests.conftest import fast_compile
 
 
 def test_summary_metrics_hand_computed():
@@ -68,9 +69,10 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     spec = ActorSpec(obs_size=45, action_size=5, num_agents=3, hidden=(8,), activation="elu")
     params = make_actor(spec).init(jax.random.PRNGKey(0))
     save_policy(tmp_path / "policy", spec, params, np.zeros(45), np.ones(45))
-    summary = eval_main([f"run={tmp_path}", "scenario=failure", "eval=gazebo_like",
-                         "repetitions=2", "seed=5", "scenario.duration_s=0.3",
-                         "scenario.failure_time_s=0.1"])
+    with fast_compile():  # CI time: one small program, run once
+        summary = eval_main([f"run={tmp_path}", "scenario=failure", "eval=gazebo_like",
+                             "repetitions=2", "seed=5", "scenario.duration_s=0.3",
+                             "scenario.failure_time_s=0.1"])
     out = tmp_path / "eval" / "gazebo_like" / "failure"  # <run>/eval/<preset>/<scenario>
     saved = json.loads((out / "summary.json").read_text())
     assert saved["scenario"] == "failure" and saved["repetitions"] == 2
