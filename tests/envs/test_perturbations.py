@@ -9,6 +9,7 @@ from multilift.envs import make_env
 from multilift.envs.config import Perturbations
 from multilift.envs.kinematics import read_kinematics
 from multilift.envs.perturbations import delay, gust_step, noisy_kinematics, quadratic_drag
+from tests.conftest import quick_jit
 from tests.envs.test_terminations import nominal
 
 STEPS = 8
@@ -115,7 +116,8 @@ def test_finer_physics_step_keeps_control_rate_and_agrees():
             s = env.reset(key)
             s = jax.lax.fori_loop(0, 30, lambda _, x: env.step(x, zero), s)
             return s.pipeline_state.xpos[env.idx.load_body]
-        return np.asarray(jax.jit(go)(jax.random.PRNGKey(2)))
+        key = jax.random.PRNGKey(2)
+        return np.asarray(quick_jit(go, key)(key))  # two programs run once: compile fast
 
     a, b = run(fine), run(base)
     assert np.all(np.isfinite(a)) and np.abs(a - b).max() < 0.01
