@@ -1,10 +1,14 @@
-"""The end-of-sweep status: one line per cell folder (Hydra callback; reads files only)."""
+"""Sweep progress (`cell k of n` as each cell starts) and the end-of-sweep status: one line per
+cell folder (Hydra callback; reads files only)."""
 
 from pathlib import Path
 
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
+from omegaconf import OmegaConf
 
 from multilift.ablation import layout
+from multilift.console import say
 from multilift.eval import metrics as m
 
 STATUS_FILE = "status.txt"
@@ -52,16 +56,50 @@ def status_lines(sweep_dir: Path) -> list[str]:
     return [*lines, f"{len(cells)} cells in {sweep_dir}: {counts or 'none'}"]
 
 
+def sweep_size(params: dict[str, str], task_overrides: list[str]) -> int:
+    """Jobs of a basic sweep: the product of each swept key's value count (a key on the command
+    line replaces the same key of `hydra.sweeper.params`)."""
+    merged = {k.lstrip("+~"): f"{k}={v}" for k, v in params.items()}
+    merged.update({o.split("=", 1)[0].lstrip("+~"): o for o in task_overrides})
+    total = 1
+    for override in OverridesParser.create().parse_overrides(list(merged.values())):
+        if override.is_sweep_override():
+            total *= len(list(override.sweep_string_iterator()))
+    return total
+
+
+def job_seeds(config) -> str:
+    """`seeds 0-2` of a job that trains `ablation.seeds` seeds together (multilift.ablation.cell),
+    else `seed=<s>`."""
+    seeds = OmegaConf.select(config, "ablation.seeds", default=None)
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        return "seed 0" if seeds == 1 else f"seeds 0-{seeds - 1}"
+    return f"seed={config.get('seed')}"
+
+
 class SweepStatus(Callback):
-    """Print (and write to <sweep>/status.txt) the status of every cell when the sweep ends;
-    then exit non-zero naming the failed cells, if any (a job script or Slurm notices)."""
+    """Say `cell k of n` as each cell (a job: one configuration, its seeds together) starts;
+    print (and write to <sweep>/status.txt) the status of every cell when the sweep ends; then
+    exit non-zero naming the failed cells, if any (a job script or Slurm notices)."""
+
+    total: int | None = None  # known where the sweep started in this process (basic launcher)
+
+    def on_multirun_start(self, config, **kwargs) -> None:
+        self.total = sweep_size(dict(config.hydra.sweeper.get("params") or {}),
+                                list(config.hydra.overrides.task))
+
+    def on_job_start(self, config, **kwargs) -> None:
+        of = f" of {self.total}" if self.total else ""
+        cell = config.hydra.job.override_dirname or "defaults"
+        say(f"[multilift.ablation] cell {config.hydra.job.num + 1}{of}: {cell}, "
+            f"{job_seeds(config)}")
 
     def on_multirun_end(self, config, **kwargs) -> None:
         sweep_dir = Path(config.hydra.sweep.dir)
         lines = status_lines(sweep_dir)
         if sweep_dir.is_dir():
             (sweep_dir / STATUS_FILE).write_text("\n".join(lines) + "\n")
-        print("[multilift.ablation] sweep status\n" + "\n".join(lines), flush=True)
+        say("[multilift.ablation] sweep status\n" + "\n".join(lines))
         cells = layout.find_cells(sweep_dir)
         failed = [c.name for c in cells if cell_line(c)[0] == layout.FAILED]
         if failed:

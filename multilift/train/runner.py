@@ -1,6 +1,7 @@
 """The training loop: iterate `training_step`, log, checkpoint, resume, export the policy."""
 
 import json
+import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -11,7 +12,7 @@ import jax
 from multilift.train import logger as names
 from multilift.train.checkpoint import Checkpointer, save_policy
 from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
-from multilift.train.logger import MetricsLogger
+from multilift.train.logger import MetricsLogger, WandbWriter
 from multilift.train.mappo import MAPPO
 from multilift.train.networks import make_policy_fn
 from multilift.train.run_folder import CHECKPOINT_DIR, RunFolderError
@@ -22,9 +23,14 @@ if TYPE_CHECKING:
 CONFIG_FILE = "train_config.json"
 SUMMARY_FILE = "summary.json"
 POLICY_DIR = "policy"
+# summary.json's one throughput: env steps trained in this session / its training seconds
+# (compile excluded; a resumed run counts only its own session).
+SUMMARY_SPS = "sps"
 
 # Averages over ended episodes: undefined in an iteration where none ended.
 _PER_EPISODE_PREFIXES = ("episode/return", "episode/length", "termination/")
+
+_log = logging.getLogger(__name__)
 
 
 class TrainingDiverged(RuntimeError):
@@ -106,15 +112,21 @@ class Runner:
 
         With eval_fn and eval_every > 0, every eval_every-th iteration (but the last, which
         export scores) also logs eval_fn(policy) in its metrics row; its time is excluded from
-        the wall time, so time-to-target reads off `charts/wall_time_s` of training alone.
+        the wall time, so time-to-target reads off `charts/wall_time_s` of training alone
+        (the training step's compile included; the returned session time excludes it, and the
+        progress bar starts after it, so its rate and ETA are those of training).
         `on_log(row)` is called with every logged metrics row (after it is written); an
         exception it raises (e.g. a pruned tuning trial) stops the run like any other.
         """
         cfg, last = self.cfg, self.cfg.num_iterations
+        self.compile_s = self._compile() if self.start < last else 0.0
+        wandb = (None if cfg.wandb == "off" else
+                 WandbWriter(self.run_dir, cfg.wandb, cfg.wandb_project, cfg.to_dict()))
         log = MetricsLogger(self.run_dir, last * cfg.steps_per_iteration,
-                            resume_from=self.start if self.resumed else None, progress=progress)
+                            resume_from=self.start if self.resumed else None, progress=progress,
+                            wandb=wandb)
         self.log = log
-        begin = time.perf_counter()
+        begin = time.perf_counter() - self.compile_s
         try:
             for iteration in range(self.start + 1, last + 1):
                 tick = time.perf_counter()
@@ -141,11 +153,22 @@ class Runner:
         finally:
             log.close()
             self.checkpoints.close()
-        return time.perf_counter() - begin
+        return time.perf_counter() - begin - self.compile_s
+
+    def _compile(self) -> float:
+        """Compile training_step ahead of the loop (or load it from the persistent cache)."""
+        _log.info("compiling the training step (%d env x %d steps per iteration) ...",
+                 self.cfg.num_envs, self.cfg.rollout_steps)
+        tick = time.perf_counter()
+        self.step_fn = self.algo.training_step.lower(self.state).compile()
+        seconds = time.perf_counter() - tick
+        _log.info("training step ready in %.0f s; training %d iterations", seconds,
+                 self.cfg.num_iterations - self.start)
+        return seconds
 
     def _iterate(self, iteration: int) -> dict:
         """One training_step; the state advances only if everything stayed finite."""
-        state, metrics, health = self.algo.training_step(self.state)
+        state, metrics, health = self.step_fn(self.state)
         metrics, health = jax.device_get((metrics, health))
         if not all(health.values()):
             raise divergence(health, iteration, self.checkpoints.latest())
@@ -153,32 +176,41 @@ class Runner:
         return metrics
 
     def export(self, session_s: float, eval_fn: Callable | None) -> dict:
-        """Write policy/ and summary.json; returns the summary."""
+        """Write policy/ and summary.json; returns the summary (see `export_run`)."""
         return export_run(self.run_dir, self.cfg, self.algo.actor_spec,
-                          self.algo.policy_arrays(self.state), self.log.last, self.start,
-                          self.wall_before + session_s, session_s, eval_fn)
+                          self.algo.policy_arrays(self.state), self.log, self.start,
+                          self.wall_before, session_s, self.compile_s, eval_fn)
 
 
-def export_run(run_dir: Path, cfg: TrainConfig, spec, arrays: tuple, last_row: dict,
-               start: int, wall_s: float, session_s: float, eval_fn: Callable | None) -> dict:
+def export_run(run_dir: Path, cfg: TrainConfig, spec, arrays: tuple, log: MetricsLogger,
+               start: int, wall_before: float, session_s: float, compile_s: float,
+               eval_fn: Callable | None) -> dict:
     """Write run_dir/policy/ and run_dir/summary.json of a finished run; returns the summary.
+
+    Per-episode averages (`episode/return`, ...) are the last logged iteration's where an
+    episode ended (null only if none ever ended); the timing columns of metrics.csv are
+    replaced by one throughput, `sps` (SUMMARY_SPS), and `compile_s`.
 
     Args:
       arrays: (actor params, actor obs mean [Da], actor obs std [Da]) (`MAPPO.policy_arrays`).
-      last_row: the last logged metrics row; start: the iteration this session started from;
-      wall_s: the run's training wall time over all sessions; session_s: this session's.
+      log: the run's (closed) metrics logger; start: the iteration this session started from;
+      wall_before: training wall time of earlier sessions; session_s: this session's training
+      seconds (compile excluded); compile_s: this session's compile of the training step.
     """
     last = cfg.num_iterations
     params, obs_mean, obs_std = arrays
     save_policy(Path(run_dir) / POLICY_DIR, spec, params, obs_mean, obs_std)
     trained = (last - start) * cfg.steps_per_iteration
-    summary = {
-        **last_row,
+    summary = {k: v for k, v in log.last.items() if k not in names.TIMING_METRICS}
+    summary.update({k: v for k, v in log.last_defined.items()
+                    if k.startswith(_PER_EPISODE_PREFIXES) and summary.get(k) is None})
+    summary.update({
         "env_steps": last * cfg.steps_per_iteration,
         "iterations": last,
-        "wall_time_s": wall_s,
-        "sps": trained / session_s if trained else None,
-    }
+        "wall_time_s": wall_before + session_s + compile_s,
+        "compile_s": compile_s,
+        SUMMARY_SPS: trained / session_s if trained else None,
+    })
     if eval_fn is not None:
         summary.update(eval_fn(make_policy_fn(spec, params, obs_mean, obs_std)))
     text = json.dumps(summary, indent=2, default=float) + "\n"
