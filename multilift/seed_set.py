@@ -17,6 +17,8 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from multilift.ablation import layout
+from multilift.console import next_steps, say
+from multilift.refusal import discard_refused_run_dir
 
 SEED_FOLDER = "seed={}"
 
@@ -54,6 +56,7 @@ def _jobs(cfg: DictConfig, folders: dict[int, Path], overrides: list[str]) -> li
     """configure() of every seed: [(cfg, run_dir, env_cfg, train_cfg)]; a folder that was
     started (config.yaml) resumes from it."""
     from multilift.run import configure
+    from multilift.train.seeds import check_no_wandb
 
     jobs = []
     for seed, folder in folders.items():
@@ -61,6 +64,8 @@ def _jobs(cfg: DictConfig, folders: dict[int, Path], overrides: list[str]) -> li
         job = configure(OmegaConf.merge(cfg, {"seed": seed, "resume": resume}), folder,
                         overrides)
         jobs.append(job)
+    for job in jobs:  # before anything is written or compiled
+        check_no_wandb(job[3])
     if len({repr(job[2]) for job in jobs}) > 1:
         raise ValueError(f"the seed folders {sorted(map(str, folders.values()))} hold "
                          "different env configs")
@@ -81,6 +86,8 @@ def _train_group(group: list) -> list:
     env = MultiLiftEnv(env_cfg)
     training_env = TrainingEnv(env, env_cfg.episode_steps)
     algo = MAPPO(training_env, train_cfgs[0])  # the folders' untrained policies
+    say(f"[multilift] seeds {[c.seed for c in train_cfgs]}: compiling 2 programs (the held-out "
+        "evaluation, then the training step of all seeds); on a CPU this takes minutes")
     untrained = [prepare_folder(job[0], job[1], env, algo, job[3].seed) for job in group]
     ev = cfg.evaluation
     outcomes = train_seeds(
@@ -90,10 +97,10 @@ def _train_group(group: list) -> list:
     for job, before, outcome in zip(group, untrained, outcomes, strict=True):
         if isinstance(outcome, Exception):
             layout.write_failure(job[1], "train", outcome)
-            print(f"[multilift] seed {job[3].seed} failed: {outcome}", flush=True)
+            say(f"[multilift] seed {job[3].seed} failed: {outcome}")
         else:
             line = _summary_line(outcome, before)
-            print(line.replace("[multilift]", f"[multilift] seed {job[3].seed}:", 1), flush=True)
+            say(line.replace("[multilift]", f"[multilift] seed {job[3].seed}:", 1))
     return outcomes
 
 
@@ -124,7 +131,7 @@ def train_seed_set(cfg: DictConfig, parent: Path, seeds: list[int],
         folder = Path(parent) / SEED_FOLDER.format(seed)
         if (folder / layout.SUMMARY_FILE).exists() or (folder / layout.FAILED_FILE).exists():
             done = "finished" if (folder / layout.SUMMARY_FILE).exists() else "failed"
-            print(f"[multilift] {folder} {done} before: left as it is", flush=True)
+            say(f"[multilift] {folder} {done} before: left as it is")
         else:
             folders[seed] = folder
     # A folder resumes whenever it was started; the command line's keys are checked only
@@ -141,8 +148,12 @@ def main(cfg: DictConfig, output_dir: Path, overrides: list[str]) -> dict[int, d
         parent = Path(cfg.resume) if cfg.get("resume") else Path(output_dir)
         results = train_seed_set(cfg, parent, seeds, overrides)
     except ValueError as err:
+        if not cfg.get("resume"):
+            discard_refused_run_dir(output_dir)
         sys.exit(f"[multilift] configuration error: {err}")
     failed = [s for s, r in results.items() if r is None]
     if failed:
         sys.exit(f"[multilift] seed(s) {failed} diverged; see {parent}/seed=<s>/failed.json")
+    if results:  # the first seed's folder stands for the others (seed=<s> siblings)
+        say(next_steps(Path(parent) / SEED_FOLDER.format(min(results))))
     return results

@@ -17,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from multilift.ablation import layout
 from multilift.ablation.config import RESULT_KEYS, AblationConfig, ablation_config
+from multilift.console import say
 
 
 class SweepSettingsChanged(SystemExit):
@@ -56,8 +57,8 @@ def _record_outcome(cell_dir: Path, identity: dict, outcome: str) -> dict:
 
 def _record_failure(cell_dir: Path, stage: str, err: BaseException) -> None:
     layout.write_failure(cell_dir, stage, err)
-    print(f"[multilift.ablation] {cell_dir.name} failed at {stage}: "
-          f"{type(err).__name__}: {err}", flush=True)
+    say(f"[multilift.ablation] {cell_dir.name} failed at {stage}: "
+        f"{type(err).__name__}: {err}")
 
 
 def seed_cells(job_dir: Path, job_seed: int, seeds: int) -> dict[int, Path]:

@@ -1,11 +1,13 @@
 """Every knob of the MAPPO trainer, as one frozen dataclass (defaults: docs/architecture.md)."""
 
 import dataclasses
+import importlib.util
 import math
 from dataclasses import dataclass
 
 ACTIVATIONS = ("elu", "relu", "tanh", "silu", "gelu")
 NETWORK_DTYPES = ("float32", "bfloat16")
+WANDB_MODES = ("off", "offline", "online")  # Weights & Biases beside TensorBoard (optional extra)
 
 _INT_FIELDS = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatches",
                "num_devices", "total_env_steps", "seed", "checkpoint_every", "checkpoint_keep",
@@ -25,7 +27,7 @@ def check_seed(key: str, value) -> int:
 # Fields that change neither the update nor the trajectory (microbatches: beyond rounding): a
 # resumed run may change them, and they do not name a sweep's cell.
 RUN_ONLY_FIELDS = ("total_env_steps", "checkpoint_every", "checkpoint_keep", "log_every",
-                   "microbatches")
+                   "microbatches", "wandb", "wandb_project")
 
 
 @dataclass(frozen=True)
@@ -75,6 +77,10 @@ class TrainConfig:
     # XLA's deterministic GPU ops (multilift.train.determinism): same seed, same GPU model,
     # same metrics; set before JAX starts (the entry point does).
     deterministic: bool = False
+    # Also log every metrics row to Weights & Biases (`pip install -e ".[wandb]"`): "offline"
+    # writes run_dir/wandb/ for `wandb sync`, "online" streams (needs `wandb login`).
+    wandb: str = "off"
+    wandb_project: str = "multilift"
 
     def __post_init__(self):
         object.__setattr__(self, "actor_hidden", tuple(int(h) for h in self.actor_hidden))
@@ -125,6 +131,11 @@ class TrainConfig:
                 f"train.network_dtype={self.network_dtype!r} is unknown; allowed: "
                 f"{NETWORK_DTYPES}"
             )
+        if self.wandb not in WANDB_MODES:
+            raise ValueError(f"train.wandb={self.wandb!r} is unknown; allowed: {WANDB_MODES}")
+        if self.wandb != "off" and importlib.util.find_spec("wandb") is None:
+            raise ValueError(f"train.wandb={self.wandb!r} needs the wandb package: "
+                             'pip install -e ".[wandb]" (or train.wandb=off)')
         for name in ("actor_hidden", "critic_hidden"):
             sizes = getattr(self, name)
             if not sizes or min(sizes) < 1:

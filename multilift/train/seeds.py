@@ -14,6 +14,7 @@ with single-seed checkpoints, so a seed folder resumes, reports and evaluates li
 
 import functools
 import json
+import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -41,6 +42,8 @@ from multilift.train.runner import (
 
 if TYPE_CHECKING:
     from multilift.envs.wrappers import TrainingEnv
+
+_log = logging.getLogger(__name__)
 
 
 def _seeded(spec: P) -> P:
@@ -114,8 +117,16 @@ class SeedsMAPPO:
             raise ValueError(f"{len(items)} seeds given to a program of {self.num_seeds}")
 
 
+def check_no_wandb(cfg: TrainConfig) -> None:
+    """W&B logs one run per process (`train.wandb`): seeds trained together are refused it."""
+    if cfg.wandb != "off":
+        raise ValueError(f"train.wandb={cfg.wandb!r} logs a single-seed run; seeds trained "
+                         "together (seed=[...], ablation cells) need train.wandb=off")
+
+
 def _check_same_run(cfgs: list[TrainConfig]) -> None:
-    """Seeds train in lock step: their configs may differ in the seed only."""
+    """Seeds train in lock step: their configs may differ in the seed only (no W&B)."""
+    check_no_wandb(cfgs[0])
     first = {k: v for k, v in cfgs[0].to_dict().items() if k != "seed"}
     for cfg in cfgs[1:]:
         other = {k: v for k, v in cfg.to_dict().items() if k != "seed"}
@@ -191,16 +202,18 @@ class SeedsRunner:
         bar follows the first seed; every seed logs its own rows (sps: its own env steps/s).
         """
         cfg, last = self.cfg, self.cfg.num_iterations
+        active = np.ones(len(self.folders), bool)
+        # Before the loggers: the progress bar's rate and ETA are those of training.
+        self.compile_s = self._compile(active) if self.start < last else 0.0
         for i, folder in enumerate(self.folders):
             folder.log = MetricsLogger(folder.run_dir, last * cfg.steps_per_iteration,
                                        resume_from=self.start if self.resumed else None,
                                        progress=progress and i == 0)
-        active = np.ones(len(self.folders), bool)
-        begin = time.perf_counter()
+        begin = time.perf_counter() - self.compile_s
         try:
             for iteration in range(self.start + 1, last + 1):
                 tick = time.perf_counter()
-                self.state, metrics, health, advanced = self.program.training_step(
+                self.state, metrics, health, advanced = self.step_fn(
                     self.state, jnp.asarray(active))
                 metrics, health, advanced = jax.device_get((metrics, health, advanced))
                 now = time.perf_counter()
@@ -222,7 +235,19 @@ class SeedsRunner:
             for folder in self.folders:
                 folder.log.close()
                 folder.checkpoints.close()
-        return time.perf_counter() - begin
+        return time.perf_counter() - begin - self.compile_s
+
+    def _compile(self, active: np.ndarray) -> float:
+        """Compile the seeds' training_step ahead of the loop (as `Runner._compile` does), so
+        that steps/s and the progress bar's rate exclude it; returns its seconds."""
+        _log.info("compiling the training step (%d seeds x %d env x %d steps per iteration) ...",
+                  len(self.folders), self.cfg.num_envs, self.cfg.rollout_steps)
+        tick = time.perf_counter()
+        self.step_fn = self.program.training_step.lower(self.state, jnp.asarray(active)).compile()
+        seconds = time.perf_counter() - tick
+        _log.info("training step ready in %.0f s; training %d iterations", seconds,
+                  self.cfg.num_iterations - self.start)
+        return seconds
 
     def _log(self, folder: _SeedFolder, index: int, iteration: int, metrics: dict,
              step_s: float, session_s: float, eval_fn: Callable | None, eval_every: int) -> float:
@@ -265,8 +290,8 @@ class SeedsRunner:
                 continue
             arrays = algo.policy_arrays(seed_slice(self.state, i))
             outcomes.append(export_run(folder.run_dir, folder.cfg, algo.actor_spec, arrays,
-                                       folder.log.last, self.start,
-                                       folder.wall_before + session_s, session_s, eval_fn))
+                                       folder.log, self.start, folder.wall_before, session_s,
+                                       self.compile_s, eval_fn))
         return outcomes
 
 

@@ -1,12 +1,14 @@
-"""Cell states from the files a cell leaves, and the status line of each (synthetic folders)."""
+"""Cell states from the files a cell leaves, the status line of each (synthetic folders), and
+the sweep's progress line."""
 
+import logging
 import shutil
 
 import pytest
 from omegaconf import OmegaConf
 
 from multilift.ablation import layout
-from multilift.ablation.status import SweepStatus, status_lines
+from multilift.ablation.status import SweepStatus, status_lines, sweep_size
 from tests.report.synthetic import PRESET, make_cell, run
 
 
@@ -63,3 +65,28 @@ def test_a_sweep_with_failed_cells_ends_non_zero_naming_them(tmp_path):
     assert (tmp_path / "status.txt").exists()
     shutil.rmtree(tmp_path / "critic=centralized,seed=0")
     SweepStatus().on_multirun_end(end)  # all cells fine: returns
+
+
+def test_sweep_size_counts_the_jobs_of_params_and_command_line():
+    params = {"seed": "range(3)", "critic": "centralized,local"}
+    assert sweep_size(params, ["+ablation=critic", "train=tiny"]) == 6
+    assert sweep_size(params, ["critic=local"]) == 3  # the command line replaces a param
+    assert sweep_size({"seed": "range(1)"}, ["history=1,0"]) == 2
+
+
+def test_each_cell_says_where_the_sweep_is(caplog):
+    """An ablation job is one cell value with its seeds trained together: `k of n` counts the
+    values (the seeds are no sweep axis), and the line names the seeds the job trains."""
+    status = SweepStatus()
+    status.on_multirun_start(OmegaConf.create({"hydra": {
+        "sweeper": {"params": {"critic": "centralized,local"}},
+        "overrides": {"task": ["+ablation=critic", "history=1,3", "ablation.seeds=3"]}}}))
+    job = OmegaConf.create({"seed": 0, "ablation": {"seeds": 3}, "hydra": {"job": {
+        "num": 2, "override_dirname": "critic=local,history=3"}}})
+    plain = OmegaConf.create({"seed": 1, "hydra": {"job": {"num": 0, "override_dirname": ""}}})
+    with caplog.at_level(logging.INFO, logger="multilift"):
+        status.on_job_start(job)
+        status.on_job_start(plain)  # a sweep that is no ablation: the job's own seed
+    assert caplog.messages == [
+        "[multilift.ablation] cell 3 of 4: critic=local,history=3, seeds 0-2",
+        "[multilift.ablation] cell 1 of 4: defaults, seed=1"]

@@ -4,6 +4,7 @@ recorded, so the sweep exits non-zero; the report builds; a rerun skips them all
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -29,9 +30,10 @@ def _sweep(sweep_dir: Path) -> str:
     proc = subprocess.run([sys.executable, "-m", "multilift.run", *TINY_SWEEP,
                            f"hydra.sweep.dir={sweep_dir}"], capture_output=True, text=True,
                           timeout=900, cwd=ROOT, env=env)
-    # The H = 0 cell fails, the other runs, and the sweep then exits non-zero naming it.
+    # The H = 0 cells (both seeds) fail, the others run, and the sweep then exits non-zero
+    # naming them.
     assert proc.returncode == 1, proc.stderr[-4000:]
-    assert "1 of 2 cells" in proc.stderr and "history=0" in proc.stderr, proc.stderr[-4000:]
+    assert "2 of 4 cells" in proc.stderr and "history=0" in proc.stderr, proc.stderr[-4000:]
     return proc.stdout
 
 
@@ -82,6 +84,9 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
     # One program, two seeds: their training differs (own keys) but shares the iterations.
     first, second = (_metrics(cells["1", s]) for s in (0, 1))
     assert len(first) == len(second) and not first.equals(second)
+    # Progress as each job starts: one job per cell value, its seeds trained together.
+    for k, value in ((1, "1"), (2, "0")):
+        assert re.search(rf"cell {k} of 2: \S*history={value}\S*, seeds 0-1\n", stdout), stdout
     status = stdout.split("sweep status", 1)[1].splitlines()
     assert any(done.name in line and " done " in line for line in status)
     assert any(failed.name in line and " failed " in line for line in status)
