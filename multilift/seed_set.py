@@ -11,6 +11,7 @@ checkpoints, in groups of equal checkpoint iteration. Like `multilift.run`, this
 entry point: it gets the composed DictConfig.
 """
 
+import contextlib
 import sys
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 from multilift.ablation import layout
 from multilift.console import next_steps, say
 from multilift.refusal import discard_refused_run_dir
+from multilift.train.run_folder import locked
 
 SEED_FOLDER = "seed={}"
 
@@ -108,17 +110,20 @@ def train_folders(cfg: DictConfig, folders: dict[int, Path],
                   overrides: list[str] | None = None) -> dict:
     """Train (or continue) cfg at every seed of {seed: run folder} in one program per group of
     equal checkpoint iteration; returns {seed: summary, or the error that stopped it (a
-    divergence, also written to its failed.json)}. ValueError: a bad configuration, before
-    anything compiles."""
-    jobs = _jobs(cfg, {s: Path(f) for s, f in folders.items()}, list(overrides or []))
-    groups: dict = {}
-    for job in jobs:
-        groups.setdefault(layout.latest_checkpoint(job[1]), []).append(job)
-    outcomes: dict = {}
-    for group in groups.values():
-        for job, outcome in zip(group, _train_group(group), strict=True):
-            outcomes[job[3].seed] = outcome
-    return outcomes
+    divergence, also written to its failed.json)}. ValueError: a bad configuration, or a
+    folder another process holds (its run.lock), before anything compiles."""
+    with contextlib.ExitStack() as held:  # every seed folder's lock, for the whole set
+        for folder in folders.values():
+            held.enter_context(locked(Path(folder)))
+        jobs = _jobs(cfg, {s: Path(f) for s, f in folders.items()}, list(overrides or []))
+        groups: dict = {}
+        for job in jobs:
+            groups.setdefault(layout.latest_checkpoint(job[1]), []).append(job)
+        outcomes: dict = {}
+        for group in groups.values():
+            for job, outcome in zip(group, _train_group(group), strict=True):
+                outcomes[job[3].seed] = outcome
+        return outcomes
 
 
 def train_seed_set(cfg: DictConfig, parent: Path, seeds: list[int],

@@ -35,6 +35,18 @@ def test_a_single_seed_is_a_single_run():
     assert seed_set.seeds_of(_compose(TINY + ["seed=[3,1]"])) == [3, 1]
 
 
+def test_a_seed_folder_another_process_holds_is_refused_before_anything_is_written(tmp_path):
+    from multilift.train.run_folder import RunFolderError, locked
+
+    cfg = _compose(TINY + ["seed=[0,1]"])
+    folders = {0: tmp_path / "seed=0", 1: tmp_path / "seed=1"}
+    with locked(folders[1]):  # as a second process resuming seed 1 would
+        with pytest.raises(RunFolderError, match=r"seed=1 is in use by pid \d+"):
+            seed_set.train_folders(cfg, folders)
+    assert sorted(p.name for p in folders[0].iterdir()) == []  # its lock released, no record
+    assert sorted(p.name for p in folders[1].iterdir()) == []
+
+
 def _metrics(folder):
     with (folder / "metrics.csv").open(newline="") as f:
         return [{k: float(v) for k, v in r.items() if k not in TIMING_METRICS and v}
