@@ -244,6 +244,8 @@ def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
     lines = [f"- trained on: {', '.join(trained) or 'hardware not recorded'}",
              f"- evaluated on: {', '.join(evaluated) or '—'}",
              *[f"- command: `{c}`" for c in commands],
+             f"- XLA deterministic ops (`train.deterministic`): on for "
+             f"{int(rows['deterministic'].sum())} of {len(rows)} cells",
              f"- paper: {SOURCE.get(name, 'no reported numbers')}"]
     return title, "\n".join(lines)
 

@@ -22,13 +22,22 @@ CURVES = ("charts/env_steps", "episode/return", "episode/length")
 TEAM_RETURN = "episode/team_return"
 
 
+def _config_value(folder, key: str):
+    """`key` of a run folder's config.yaml, None where the file or the key is missing."""
+    config = Path(str(folder)) / layout.CONFIG_FILE
+    return OmegaConf.select(OmegaConf.load(config), key) if config.exists() else None
+
+
 def num_mavs(folder) -> int | None:
     """Team size of a run folder (its config.yaml), None where it does not say."""
-    config = Path(str(folder)) / layout.CONFIG_FILE
-    if not config.exists():
-        return None
-    size = OmegaConf.select(OmegaConf.load(config), "team.num_mavs")
+    size = _config_value(folder, "team.num_mavs")
     return None if size is None else int(size)
+
+
+def deterministic(folder) -> bool:
+    """Whether the run trained with XLA's deterministic ops (`train.deterministic`; runs that
+    predate the key did not)."""
+    return bool(_config_value(folder, "train.deterministic"))
 
 
 def scenarios_of(rows: pd.DataFrame) -> list[str]:
@@ -56,6 +65,7 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
             "error": _failure_text(cell), "env_steps": summary.get("env_steps"),
             "wall_time_s": summary.get("wall_time_s"),
             "num_mavs": num_mavs(cell), "task_revision": recorded_revision(cell),
+            "deterministic": deterministic(cell),
             **{name: summary.get(name) for name in HELD_OUT},
             "hardware": tuple(hardware_of(cell).splitlines())  # one line per launch
             if (cell / layout.HARDWARE_FILE).exists() else (),

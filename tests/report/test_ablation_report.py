@@ -202,7 +202,10 @@ def test_a_baseline_under_other_perturbations_is_left_out(tmp_path):
 
 def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path):
     sweep = tmp_path / "sweep"
-    make_cell(sweep, "critic", "centralized", 0, {"setpoint": [run(0.1, 10)]}, held_out=HELD)
+    made = make_cell(sweep, "critic", "centralized", 0, {"setpoint": [run(0.1, 10)]},
+                     held_out=HELD)
+    with (made / "config.yaml").open("a") as config:
+        config.write("train:\n  deterministic: true\n")
     make_cell(sweep, "critic", "local", 0, {"setpoint": [run(0.2, 20)]}, held_out=HELD,
               task_revision=None)  # trained before revisions were recorded: revision 1
     report_main([str(sweep), "--out", str(tmp_path / "reports")])
@@ -214,6 +217,8 @@ def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path)
     table = pd.read_csv(out / "table.csv").set_index("cell")
     assert str(table.loc["local", "task_revisions"]) == "1"
     assert str(table.loc["centralized", "task_revisions"]) == str(TASK_REVISION)
+    text = (out / "table.md").read_text()
+    assert "- XLA deterministic ops (`train.deterministic`): on for 1 of 2 cells" in text
 
 
 def test_training_curves_carry_the_return_summed_over_the_team(tmp_path):
