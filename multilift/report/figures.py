@@ -92,8 +92,9 @@ def training_curves(data: FigureData) -> list[Path]:
         return []
     fig, axes = plt.subplots(1, 2, figsize=(12, 4))
     team = results.TEAM_RETURN in curves and curves[results.TEAM_RETURN].notna().all()
-    panels = (((results.TEAM_RETURN, "episode return, summed over the N agents\n(the paper's "
-                "scale: its skrl logging sums the agents' rewards)") if team
+    # The paper's scale: the authors' skrl logging sums the agents' rewards.
+    panels = (((results.TEAM_RETURN, "episode return, sum over the N agents\n(the paper's scale)")
+               if team
                else ("episode/return", "episode return (one agent's)")),
               ("episode/length", "episode length (steps)"))
     for i, cell in enumerate(data.order):
