@@ -2,9 +2,10 @@ defaults:
   - /schema_train@_here_
   - _self_
 
-# Embedded default: about 10 minutes on a 2-core CPU, learns visibly. On a GPU it scales up
-# (gpu_overrides) and says so.
-num_envs: 64
+# Embedded default: about 10 minutes on a 2-core CPU (4.19 M env steps at ~8,200/s: 9 min 58 s
+# in all, held-out survival 97 %, median final error 0.15 m / 50 deg, one seed; 2 M steps at 64
+# envs gave 66 %, 0.43 m / 76 deg). On a GPU it scales up (gpu_overrides) and says so.
+num_envs: 128
 rollout_steps: 32
 epochs: 4
 minibatches: 4
@@ -13,7 +14,7 @@ lr_critic: 5.0e-4
 actor_hidden: [128, 128]
 critic_hidden: [128, 128]
 entropy_coef: 0.001
-total_env_steps: 2000000
+total_env_steps: 4194304  # 1024 iterations of 128 envs x 32 steps
 checkpoint_every: 25
 log_every: 1
 gpu_overrides:
