@@ -31,7 +31,7 @@ from multilift.envs.config import (
     SamplingRanges,
     TerminationLimits,
 )
-from multilift.envs.revision import REVISION_FILE, check_resumable, record_revision
+from multilift.envs.revision import check_same_revision, record_revision
 from multilift.refusal import discard_refused_run_dir
 from multilift.sim.team import TeamConfig
 from multilift.train import determinism, run_folder
@@ -142,8 +142,6 @@ def _record_run(run_dir: Path, cfg: DictConfig, resumed: bool = False) -> None:
         f.write(command + "\n")
     with (run_dir / "git_revision.txt").open(mode) as f:
         f.write(_git_revision() + "\n")
-    if not resumed:
-        (run_dir / REVISION_FILE).unlink(missing_ok=True)
     record_revision(run_dir)
 
 
@@ -201,7 +199,7 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
         saved = run_dir / "config.yaml"
         if not saved.exists():
             raise ValueError(f"resume={resume!r} is not a run folder (no config.yaml)")
-        check_resumable(run_dir)
+        check_same_revision(run_dir)
         changes = _resume_overrides(cfg, list(overrides or []))
         cfg = OmegaConf.merge(OmegaConf.load(saved), {"resume": str(run_dir)})
         for key, value in changes.items():

@@ -26,7 +26,7 @@ def recorded_revision(run_dir) -> int:
     return int(lines[0]) if lines else 1
 
 
-def check_resumable(run_dir: Path) -> None:
+def check_same_revision(run_dir: Path) -> None:
     """Refuse to continue a run trained under other definitions than this code's."""
     revision = recorded_revision(run_dir)
     if revision != TASK_REVISION:

@@ -19,13 +19,14 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+from multilift.envs.revision import REVISION_FILE
 from multilift.train.config import TrainConfig
 
 # Everything `multilift.run` and the trainer write into a run folder (Hydra's own `.hydra/` and
 # log are not records of the run: a new folder already holds them when these checks run).
 RECORD_FILES = ("config.yaml", "command.txt", "git_revision.txt", "hardware.txt",
                 "untrained_eval.json", "train_config.json", "metrics.csv", "summary.json",
-                "checkpoints", "policy")
+                "checkpoints", "policy", REVISION_FILE)
 LOCK_FILE = "run.lock"
 CHECKPOINT_DIR = "checkpoints"  # orbax checkpoints, one folder per iteration
 
