@@ -1,4 +1,4 @@
-"""Type checks of configuration values against a dataclass's annotations, naming the key.
+"""Typed config dataclasses from plain dicts: unknown keys and wrong types refused by name.
 
 Hydra hands the entry points plain values (`train.num_envs=abc` arrives as the string 'abc');
 a dataclass would then fail deep inside with "could not convert string to float". These checks
@@ -9,8 +9,10 @@ with each dataclass.
 import dataclasses
 import types
 import typing
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Collection, Mapping
+from typing import Any, TypeVar
+
+T = TypeVar("T")
 
 _NAMES = {bool: "true or false", int: "an integer", float: "a number", str: "a string",
           dict: "a mapping"}
@@ -71,3 +73,43 @@ def check_value(key: str, value: Any, hint: Any) -> None:
     """Raise ValueError naming `key` if `value` cannot be of type `hint`."""
     if not _matches(value, hint):
         raise ValueError(f"{key}={value!r} must be {_describe(hint)}")
+
+
+def check_keys(group: str, keys: Collection[str], allowed: Collection[str]) -> None:
+    """Raise ValueError naming the keys of `group` that are not in `allowed`, listing those."""
+    unknown = sorted(set(keys) - set(allowed))
+    if unknown:
+        raise ValueError(f"unknown {group} key(s) {unknown}; allowed: {sorted(allowed)}")
+
+
+def _as_tuples(value: Any) -> Any:
+    """Lists (as YAML and JSON give them) as tuples, nested ones too."""
+    return tuple(_as_tuples(v) for v in value) if isinstance(value, list | tuple) else value
+
+
+def typed_config(cls: type[T], values: Mapping[str, Any], group: str, prefix: str | None = None,
+                 fixed: Mapping[str, Any] | None = None) -> T:
+    """`cls(**values, **fixed)` with every check by name, before the dataclass sees a value.
+
+    Args:
+      cls: a dataclass; its fields are the keys `values` may hold.
+      values: plain values (YAML, JSON, Hydra); a list becomes a tuple where the field is one.
+      group: the keys' config group in messages ("unknown train key(s) [...]; allowed: [...]").
+      prefix: what names a key in type errors (default `<group>.`: "train.num_envs='a' must be
+        an integer"); "" for top-level keys.
+      fixed: fields the caller sets (never `values`: they are not allowed keys there).
+    """
+    fixed = dict(fixed or {})
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls) if f.name not in fixed]
+    check_keys(group, values, names)
+    check_fields(f"{group}." if prefix is None else prefix, cls, values)
+    typed = {k: _as_tuples(v) if _is_tuple(hints[k]) else v for k, v in values.items()}
+    return cls(**typed, **fixed)
+
+
+def _is_tuple(hint: Any) -> bool:
+    """Whether `hint` is a tuple type or an optional one."""
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        return any(_is_tuple(a) for a in typing.get_args(hint))
+    return hint is tuple or typing.get_origin(hint) is tuple

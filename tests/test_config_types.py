@@ -1,10 +1,10 @@
-"""Values of the wrong type are refused by key before any dataclass sees them."""
+"""Unknown keys and values of the wrong type are refused by name before any dataclass sees them."""
 
 import dataclasses
 
 import pytest
 
-from multilift.config_types import check_fields, check_value
+from multilift.config_types import check_fields, check_keys, check_value, typed_config
 
 
 @dataclasses.dataclass
@@ -52,3 +52,34 @@ def test_check_value():
     check_value("seed", 3, int)
     with pytest.raises(ValueError, match="seed='abc' must be an integer"):
         check_value("seed", "abc", int)
+
+
+def test_typed_config_builds_the_dataclass_with_tuples():
+    built = typed_config(Example, {"count": 2, "pair": [1.0, 2.0], "sizes": [4, 4]}, "x")
+    assert built == Example(count=2, pair=(1.0, 2.0), sizes=(4, 4))
+
+
+def test_typed_config_names_an_unknown_key_and_lists_the_allowed_ones():
+    with pytest.raises(ValueError) as info:
+        typed_config(Example, {"count": 2, "rat": 0.1}, "x")
+    assert str(info.value) == ("unknown x key(s) ['rat']; allowed: ['count', 'flag', 'limit', "
+                               "'name', 'pair', 'rate', 'sizes']")
+
+
+def test_typed_config_names_a_wrong_type_by_key():
+    with pytest.raises(ValueError, match="x.rate='fast' must be a number"):
+        typed_config(Example, {"rate": "fast"}, "x")
+    with pytest.raises(ValueError, match="^rate='fast' must be a number"):
+        typed_config(Example, {"rate": "fast"}, "x", prefix="")
+
+
+def test_fixed_fields_are_set_by_the_caller_not_the_dict():
+    assert typed_config(Example, {"rate": 1.0}, "x", fixed={"name": "b"}).name == "b"
+    with pytest.raises(ValueError, match=r"unknown x key\(s\) \['name'\]"):
+        typed_config(Example, {"name": "c"}, "x", fixed={"name": "b"})
+
+
+def test_check_keys():
+    check_keys("g", ["a"], ("a", "b"))
+    with pytest.raises(ValueError, match=r"unknown g key\(s\) \['c'\]; allowed: \['a', 'b'\]"):
+        check_keys("g", ["a", "c"], ("b", "a"))

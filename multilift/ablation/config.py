@@ -8,6 +8,7 @@ share is the `schema_ablation` node below, registered in Hydra by `multilift.run
 import dataclasses
 from pathlib import Path
 
+from multilift.config_types import typed_config
 from multilift.train.config import RUN_ONLY_FIELDS
 
 # Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting),
@@ -24,7 +25,7 @@ class AblationConfig:
     """One ablation sweep; validated on construction (names the bad `ablation.<key>`)."""
 
     name: str  # the report folder: reports/<name>/
-    cell: str  # this cell's value of the swept axis (e.g. "vel", "5")
+    cell: str | int  # this cell's value of the swept axis (e.g. "vel", 5), kept as a string
     seeds: int = 3  # seeds 0 .. seeds-1 per configuration, trained as one program
     budget_env_steps: int = 1_000_000_000  # training budget of every cell (paper: 1e9)
     scenarios: tuple[str, ...] = ()  # conf/scenario options evaluated after training
@@ -63,11 +64,7 @@ class AblationConfig:
 
 def ablation_config(node: dict, conf_dir: Path) -> AblationConfig:
     """Typed, checked AblationConfig of a resolved `ablation` node."""
-    allowed = {f.name for f in dataclasses.fields(AblationConfig)}
-    unknown = sorted(set(node) - allowed)
-    if unknown:
-        raise ValueError(f"unknown ablation key(s) {unknown}; allowed: {sorted(allowed)}")
-    spec = AblationConfig(**node)
+    spec = typed_config(AblationConfig, node, "ablation")
     spec.check_options(conf_dir)
     return spec
 

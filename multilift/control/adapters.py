@@ -12,6 +12,7 @@ from typing import ClassVar, NamedTuple
 
 import jax.numpy as jnp
 
+from multilift.config_types import typed_config
 from multilift.control.acceleration import acceleration_controller, external_force
 from multilift.control.filters import lowpass, lowpass_coeff
 from multilift.control.indi import indi_speed_command
@@ -222,9 +223,5 @@ def make_action_space(name: str, params: MavParams | None = None, **scales) -> A
     """Build the registered adapter `name` with `params` (default MavParams()) and scales."""
     if name not in ACTION_SPACES:
         raise ValueError(f"action_space={name!r} is not one of {sorted(ACTION_SPACES)}")
-    cls = ACTION_SPACES[name]
-    allowed = sorted(f.name for f in dataclasses.fields(cls) if f.name != "params")
-    unknown = sorted(set(scales) - set(allowed))
-    if unknown:
-        raise ValueError(f"action_space={name!r} has no scale(s) {unknown}; allowed: {allowed}")
-    return ACTION_SPACES[name](params=params or MavParams(), **scales)
+    return typed_config(ACTION_SPACES[name], scales, "action_space.scales",
+                        fixed={"params": params or MavParams()})

@@ -1,7 +1,6 @@
 """Multi-agent environments: `make_env` is the one constructor (scripts and Hydra alike)."""
 
-import dataclasses
-
+from multilift.config_types import typed_config
 from multilift.envs.config import (
     EnvConfig,
     Perturbations,
@@ -39,19 +38,9 @@ def env_config(
         if isinstance(value, cls):
             groups[name] = value
             continue
-        allowed = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(value) - allowed)
-        if unknown:
-            raise ValueError(f"unknown {name} key(s) {unknown}; allowed: {sorted(allowed)}")
-        groups[name] = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in value.items()})
-    allowed = {f.name for f in dataclasses.fields(EnvConfig)} - set(_GROUPS)
-    unknown = sorted(set(overrides) - allowed)
-    if unknown:
-        raise ValueError(f"unknown env key(s) {unknown}; allowed: {sorted(allowed | set(_GROUPS))}")
-    return EnvConfig(
-        action_space=action_space, observation=observation, history=history, critic=critic,
-        **groups, **overrides,
-    )
+        groups[name] = typed_config(cls, value, name)
+    return typed_config(EnvConfig, {**overrides, **groups}, "env", prefix="", fixed=dict(
+        action_space=action_space, observation=observation, history=history, critic=critic))
 
 
 def make_env(

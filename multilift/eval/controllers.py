@@ -8,6 +8,7 @@ import dataclasses
 from collections.abc import Callable
 from pathlib import Path
 
+from multilift.config_types import typed_config
 from multilift.envs.config import EnvConfig
 
 
@@ -30,20 +31,11 @@ def _policy(options: dict, policy_dir: Path | None) -> Controller:
     return Controller("policy", lambda cfg: cfg, build, needs_run=True)
 
 
-def _typed(cls, options: dict):
-    """cls(**options), refusing a key that is not one of its fields by name."""
-    allowed = sorted(f.name for f in dataclasses.fields(cls))
-    unknown = sorted(set(options) - set(allowed))
-    if unknown:
-        raise ValueError(f"unknown controller key(s) {unknown}; allowed: {allowed}")
-    return cls(**options)
-
-
 def _geometric(options: dict, policy_dir: Path | None) -> Controller:
     from multilift.baselines.config import GeometricGains
     from multilift.baselines.geometric import full_team_env_config, make_geometric_controller
 
-    gains = _typed(GeometricGains, options)
+    gains = typed_config(GeometricGains, options, "controller")
 
     def build(env, nominal):  # the model is the nominal team, not the scenario's plant
         return make_geometric_controller(env, nominal.team, gains)
@@ -55,7 +47,7 @@ def _nmpc(options: dict, policy_dir: Path | None) -> Controller:
     from multilift.baselines.config import NmpcConfig
     from multilift.baselines.geometric import full_team_env_config
 
-    cfg = _typed(NmpcConfig, options)
+    cfg = typed_config(NmpcConfig, options, "controller")
 
     def build(env, nominal):  # host side (IPOPT): the harness steps the env around it
         from multilift.baselines.nmpc import NmpcController

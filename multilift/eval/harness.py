@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from multilift import constants as c
+from multilift.config_types import check_keys
 from multilift.envs.config import EVAL_TERMINATIONS, EnvConfig, Perturbations
 from multilift.eval import metrics as m
 from multilift.eval.episodes import rollout
@@ -56,10 +57,7 @@ class Scenario:
             raise ValueError(f"scenario.start_height_m={self.start_height_m!r} must be > 0")
         if not self.duration_s > 0:
             raise ValueError(f"scenario.duration_s={self.duration_s!r} must be > 0")
-        unknown = sorted(set(self.team) - set(SCENARIO_TEAM_KEYS))
-        if unknown:
-            raise ValueError(f"unknown scenario.team key(s) {unknown}; allowed: "
-                             f"{list(SCENARIO_TEAM_KEYS)}")
+        check_keys("scenario.team", self.team, SCENARIO_TEAM_KEYS)
 
     @property
     def start_pos_m(self) -> np.ndarray:

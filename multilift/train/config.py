@@ -5,6 +5,8 @@ import importlib.util
 import math
 from dataclasses import dataclass
 
+from multilift.config_types import typed_config
+
 ACTIVATIONS = ("elu", "relu", "tanh", "silu", "gelu")
 NETWORK_DTYPES = ("float32", "bfloat16")
 WANDB_MODES = ("off", "offline", "online")  # Weights & Biases beside TensorBoard (optional extra)
@@ -192,9 +194,5 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, values: dict) -> "TrainConfig":
-        """Inverse of to_dict; unknown keys raise ValueError naming them."""
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(values) - names)
-        if unknown:
-            raise ValueError(f"unknown train config keys {unknown}; allowed: {sorted(names)}")
-        return cls(**values)
+        """Inverse of to_dict; unknown keys and wrong types raise ValueError naming them."""
+        return typed_config(cls, values, "train")

@@ -15,6 +15,8 @@ import jax
 import jax.numpy as jnp
 from brax.training import networks as brax_networks
 
+from multilift.config_types import typed_config
+
 Params = Any
 
 _DTYPES = {"float32": jnp.float32, "bfloat16": jnp.bfloat16}
@@ -44,8 +46,8 @@ class ActorSpec:
 
     @classmethod
     def from_dict(cls, values: dict) -> "ActorSpec":
-        """Inverse of to_dict."""
-        return cls(**{**values, "hidden": tuple(values["hidden"])})
+        """Inverse of to_dict (network.json); unknown keys raise ValueError naming them."""
+        return typed_config(cls, values, "network")
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,8 @@ from optuna.distributions import (
     IntDistribution,
 )
 
+from multilift.config_types import check_keys
+
 TYPES = ("float", "int", "categorical")
 _KEYS = {"type", "low", "high", "log", "step", "choices"}
 
@@ -34,10 +36,7 @@ def distribution(key: str, spec: dict) -> BaseDistribution:
     """The Optuna distribution of one search-space entry (ValueError names the bad key)."""
     if not isinstance(spec, dict):
         raise ValueError(f"search space {key}={spec!r} must be a mapping with low/high or choices")
-    unknown = sorted(set(spec) - _KEYS)
-    if unknown:
-        raise ValueError(f"search space {key}: unknown field(s) {unknown}; allowed: "
-                         f"{sorted(_KEYS)}")
+    check_keys(f"search space {key}", spec, _KEYS)
     kind = spec.get("type", "categorical" if "choices" in spec else "float")
     if kind not in TYPES:
         raise ValueError(f"search space {key}.type={kind!r} is not one of {list(TYPES)}")

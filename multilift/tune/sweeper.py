@@ -20,6 +20,7 @@ from hydra.types import HydraContext, TaskFunction
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from multilift.config_types import check_keys
 from multilift.tune.objective import Objective
 from multilift.tune.secrets import mask, mask_files
 from multilift.tune.space import SearchSpace
@@ -67,9 +68,7 @@ class OptunaSweeper(Sweeper):
         self.pruning = _plain(pruning)  # pruning and compilation_cache act in the jobs (trial.py)
         self.enqueue = OmegaConf.to_container(enqueue, resolve=True) if enqueue else []
         for point in self.enqueue:
-            unknown = sorted(set(point) - set(self.space.distributions))
-            if unknown:
-                raise ValueError(f"hydra.sweeper.enqueue: {unknown} not in hydra.sweeper.params")
+            check_keys("hydra.sweeper.enqueue", point, self.space.distributions)
         self.compilation_cache = compilation_cache
         self.arguments: list[str] = []
 

@@ -124,6 +124,15 @@ def test_unknown_action_space_raises():
     assert str(info.value) == "action_space='foo' is not one of ['acc', 'accbr', 'ctbr', 'vel']"
 
 
+def test_unknown_or_mistyped_scale_is_refused_by_name():
+    with pytest.raises(ValueError) as info:
+        make_action_space("vel", acc_scale_m_s2=5.0)
+    assert str(info.value) == ("unknown action_space.scales key(s) ['acc_scale_m_s2']; "
+                               "allowed: ['compensate_disturbance', 'vel_scale_m_s']")
+    with pytest.raises(ValueError, match="action_space.scales.vel_scale_m_s='2' must be a num"):
+        make_action_space("vel", vel_scale_m_s="2")
+
+
 def test_invalid_params_raise_naming_field():
     with pytest.raises(ValueError, match="mass_kg"):
         MavParams(mass_kg=-1)

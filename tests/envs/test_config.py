@@ -26,7 +26,7 @@ from multilift.envs.observations import flatten_history, stack_history
         ({"sampling": {"spawn_perturbation_deg": 60.0}}, "spawn_perturbation_deg=60.0 must be in"),
         ({"reward": {"pos_scale": math.nan}}, "reward.pos_scale=nan must be a finite number"),
         ({"reward": {"act_scale": math.inf}}, "reward.act_scale=inf must be a finite number"),
-        ({"reward": {"br_scale": "0.5"}}, "reward.br_scale='0.5' must be a finite number"),
+        ({"reward": {"br_scale": "0.5"}}, "reward.br_scale='0.5' must be a number"),
         ({"sampling": {"goal_xy_m": math.nan}}, "sampling.goal_xy_m=nan"),
         ({"termination": {"bounds_m": -1.0}}, "termination.bounds_m=-1.0 must be >= 0"),
         ({"termination": {"bounds_m": 0.05}}, "termination.bounds_m=0.05 must be > "),

@@ -51,7 +51,7 @@ def test_config_round_trips_through_dict():
     assert tiny(total_env_steps=1e6).total_env_steps == 1_000_000  # YAML's 1e6 is a float
     cfg = tiny(actor_hidden=(8, 4))
     assert TrainConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
-    with pytest.raises(ValueError, match="unknown train config keys"):
+    with pytest.raises(ValueError, match=r"unknown train key\(s\) \['lr'\]; allowed: \['act"):
         TrainConfig.from_dict({"lr": 1.0})
 
 

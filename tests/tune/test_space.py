@@ -42,7 +42,7 @@ def test_log_scale_samples_spread_over_decades():
     ({"low": 0.0, "high": 1.0, "log": True}, "log=true needs low > 0"),
     ({"low": 0.1, "high": 1.0, "type": "double"}, "reward.pos_scale.type='double'"),
     ({"choices": []}, "reward.pos_scale.choices=[] must be a non-empty list"),
-    ({"low": 0.1, "high": 1.0, "scale": 2}, "unknown field(s) ['scale']"),
+    ({"low": 0.1, "high": 1.0, "scale": 2}, "pos_scale key(s) ['scale']; allowed"),
     (1.5, "must be a mapping"),
 ])
 def test_bad_entries_name_the_key(spec, message):
