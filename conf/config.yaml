@@ -1,7 +1,10 @@
 # python -m multilift.run [group=option ...]; see README "Usage".
-# `schema_team`, `schema_train` and the groups `reward`, `termination`, `sampling` are generated from the
-# typed dataclasses (multilift/run.py registers them), so every key exists with its default.
+# `schema_run` (seed, episode_s), `schema_team`, `schema_train`, `schema_action_space_<name>` and
+# the groups `reward`, `termination`, `sampling` are generated from the typed dataclasses
+# (multilift/run.py registers them), so every key exists with its one default; the YAML files
+# only override (tests/test_defaults.py checks it).
 defaults:
+  - schema_run
   - team: n3
   - action_space: accbr
   - observation: partial
@@ -12,10 +15,8 @@ defaults:
   - sampling: default
   - _self_
 
-history: ${default_history:${observation.name}}  # stacked observations; full 1, else 3
-seed: 0
+history: ${default_history:${observation.name}}  # stacked observations (DEFAULT_HISTORY)
 resume: null          # a run folder to continue from its last checkpoint
-episode_s: 20.0
 evaluation:
   episodes: 32        # held-out goals scored after training (noise-free)
   seed: 1000003       # never used for training

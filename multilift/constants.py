@@ -30,6 +30,7 @@ CABLE_RADIUS_M = 0.005
 # Rates.
 PHYSICS_DT_S = 1.0 / 300.0
 SUBSTEPS_PER_POLICY_STEP = 3  # policy at 100 Hz
+POLICY_DT_S = PHYSICS_DT_S * SUBSTEPS_PER_POLICY_STEP
 EPISODE_DURATION_S = 20.0
 
 # Low-level filters (12 Hz first-order low-pass at 300 Hz, code).

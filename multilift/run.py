@@ -23,15 +23,18 @@ from multilift.ablation.config import base_node as ablation_base_node
 from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.config_types import check_fields, check_value
 from multilift.console import next_steps, say
+from multilift.control.adapters import ACTION_SPACES, default_scales
 from multilift.envs.config import (
     DEFAULT_HISTORY,
     EVAL_TERMINATIONS,
+    EnvConfig,
     Perturbations,
     RewardWeights,
     SamplingRanges,
     TerminationLimits,
 )
 from multilift.envs.revision import check_same_revision, record_revision
+from multilift.eval.harness import Scenario
 from multilift.refusal import discard_refused_run_dir
 from multilift.sim.team import TeamConfig
 from multilift.train import determinism, run_folder
@@ -47,6 +50,17 @@ def _defaults(obj) -> dict:
     return json.loads(json.dumps(dataclasses.asdict(obj)))
 
 
+def _field_defaults(cls) -> dict:
+    """A dataclass's fields and defaults as a plain dict; "???" (Hydra: must be set) where a
+    field has none."""
+    def default(f):
+        if f.default_factory is not dataclasses.MISSING:
+            return f.default_factory()
+        return "???" if f.default is dataclasses.MISSING else f.default
+
+    return json.loads(json.dumps({f.name: default(f) for f in dataclasses.fields(cls)}))
+
+
 def register_schemas() -> None:
     """Put every typed default into Hydra, so each key can be overridden without '+'.
 
@@ -54,6 +68,9 @@ def register_schemas() -> None:
     listed by `--help` as if a user could pick it); `conf/<group>/*.yaml` start from them.
     """
     cs = ConfigStore.instance()
+    cs.store(name="schema_run", node={"seed": TrainConfig.seed, "episode_s": EnvConfig.episode_s})
+    for name in ACTION_SPACES:
+        cs.store(name=f"schema_action_space_{name}", node={"scales": default_scales(name)})
     cs.store(name="schema_team", node=_defaults(TeamConfig()))
     cs.store(name="schema_train", node={**_defaults(TrainConfig()), "gpu_overrides": {}})
     cs.store(group="reward", name="default", node=_defaults(RewardWeights()))
@@ -62,6 +79,7 @@ def register_schemas() -> None:
     pert = {k: v for k, v in _defaults(Perturbations()).items()
             if k not in ("failed_mav", "failure_time_s")}  # scenarios own the failure
     cs.store(name="schema_eval", node={**pert, "terminations": EVAL_TERMINATIONS})
+    cs.store(name="schema_scenario", node=_field_defaults(Scenario))
     cs.store(name="schema_geometric", node={"name": "geometric", **_defaults(GeometricGains())})
     cs.store(name="schema_ablation", node=ablation_base_node(), package="_global_")
     cs.store(name="schema_nmpc", node={"name": "nmpc", **_defaults(NmpcConfig())})

@@ -18,4 +18,3 @@ wind_mean_m_s: [0.5, 0.0, 0.0]
 gust_std_m_s: 0.3
 gust_time_constant_s: 2.0
 downwash_fraction: 0.05
-downwash_radius_m: 0.3

@@ -16,6 +16,4 @@ mav_drag_coeff: 0.05
 load_drag_coeff: 0.1
 wind_mean_m_s: [1.5, 0.5, 0.0]
 gust_std_m_s: 0.8
-gust_time_constant_s: 1.0
 downwash_fraction: 0.1
-downwash_radius_m: 0.3

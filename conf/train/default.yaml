@@ -4,19 +4,16 @@ defaults:
 
 # Embedded default: about 10 minutes on a 2-core CPU (4.19 M env steps at ~8,200/s: 9 min 58 s
 # in all, held-out survival 97 %, median final error 0.15 m / 50 deg, one seed; 2 M steps at 64
-# envs gave 66 %, 0.43 m / 76 deg). On a GPU it scales up (gpu_overrides) and says so.
+# envs gave 66 %, 0.43 m / 76 deg). On a GPU it scales up (gpu_overrides) and says so. Keys not
+# set here keep TrainConfig's defaults (multilift/train/config.py).
 num_envs: 128
 rollout_steps: 32
 epochs: 4
-minibatches: 4
-lr_actor: 5.0e-4
 lr_critic: 5.0e-4
 actor_hidden: [128, 128]
 critic_hidden: [128, 128]
-entropy_coef: 0.001
 total_env_steps: 4194304  # 1024 iterations of 128 envs x 32 steps
 checkpoint_every: 25
-log_every: 1
 gpu_overrides:
   num_envs: 4096
   rollout_steps: 64

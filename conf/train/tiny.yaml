@@ -11,4 +11,3 @@ actor_hidden: [16]
 critic_hidden: [16]
 total_env_steps: 64
 checkpoint_every: 1
-gpu_overrides: {}

@@ -137,7 +137,10 @@ class CtbrSpace(ActionSpace):
 class AccelerationChain(ActionSpace):
     """Adapters that end in the acceleration controller; subclasses give `acceleration_reference`.
 
-    `compensate_disturbance=False` zeroes the f_ext estimate (ablation of the paper's estimator).
+    Their first three action entries are a world acceleration reference scaled by
+    `acc_scale_m_s2` (a velocity one for VEL), so an outer position loop can fly them
+    (`pd_action`). `compensate_disturbance=False` zeroes the f_ext estimate (ablation of the
+    paper's estimator).
     """
 
     compensate_disturbance: bool = True
@@ -145,6 +148,16 @@ class AccelerationChain(ActionSpace):
     def commanded_rates(self, action):
         """None in an acceleration or velocity command: zero (ACCBR adds its feed-forward)."""
         return jnp.zeros((*action.shape[:-1], 3), action.dtype)
+
+    def pd_action(self, pos_error_m, vel_m_s, kp_1_s2: float, kd_1_s: float) -> jnp.ndarray:
+        """The action [..., A] that asks for the PD acceleration kp * pos_error - kd * vel
+        (world frame, inputs [..., 3]), no rate feed-forward, clipped to [-1, 1]."""
+        return self._action_head((kp_1_s2 * pos_error_m - kd_1_s * vel_m_s) / self.acc_scale_m_s2)
+
+    def _action_head(self, head):
+        """Action [..., A]: the clipped reference `head` [..., 3], zeros after it."""
+        action = jnp.zeros((*head.shape[:-1], self.action_size), head.dtype)
+        return action.at[..., :3].set(jnp.clip(head, -1.0, 1.0))
 
     def references(self, action, meas, state):
         """Shared path: f_ext estimate + acceleration controller."""
@@ -213,10 +226,22 @@ class VelSpace(AccelerationChain):
         vel_error = self.vel_scale_m_s * action - meas.vel_world
         return self.params.velocity_gain * vel_error, jnp.zeros_like(action)
 
+    def pd_action(self, pos_error_m, vel_m_s, kp_1_s2, kd_1_s):
+        """The velocity reference kp / kd * pos_error: with the velocity loop's own damping it
+        acts as the PD law (`vel_m_s` is the loop's to damp, not the reference's)."""
+        return self._action_head(kp_1_s2 / kd_1_s * pos_error_m / self.vel_scale_m_s)
+
 
 ACTION_SPACES: dict[str, type[ActionSpace]] = {
     cls.name: cls for cls in (AccbrSpace, CtbrSpace, AccSpace, VelSpace)
 }
+
+
+def default_scales(name: str) -> dict[str, float]:
+    """{scale: default} of adapter `name`: its number fields, the keys of
+    `action_space.scales` (switches such as `compensate_disturbance` and `params` are not)."""
+    return {f.name: f.default for f in dataclasses.fields(ACTION_SPACES[name])
+            if f.type is float}
 
 
 def make_action_space(name: str, params: MavParams | None = None, **scales) -> ActionSpace:

@@ -1,6 +1,11 @@
-"""Typed environment configuration with early, named validation (no jax here)."""
+"""Typed environment configuration with early, named validation.
+
+Importing it loads no JAX: the variant registries (action spaces, observation sets, critics,
+termination sets) are read when the first EnvConfig is checked (`variant_names`).
+"""
 
 import dataclasses
+import functools
 import math
 import numbers
 
@@ -8,15 +13,13 @@ from multilift import constants as c
 from multilift.sim.statics import hover_tensions_n
 from multilift.sim.team import TeamConfig
 
-ACTION_SPACE_NAMES = ("accbr", "acc", "ctbr", "vel")
-OBSERVATION_NAMES = ("full", "augmented", "partial")
 # Stacked observations per set when `history` is not given: the paper stacks H = 3 "for
 # partially observable cases" and none (H = 1) for the fully observable global state.
 DEFAULT_HISTORY = {"full": 1, "augmented": 3, "partial": 3}
-CRITIC_NAMES = ("centralized", "local")
-TERMINATION_NAMES = ("training", "physical")  # envs/terminations.py TERMINATION_SETS
+# The termination sets' names for a check without JAX (multilift/eval/__main__.py); the test
+# of the env contract compares them with envs/terminations.py TERMINATION_SETS.
+TERMINATION_NAMES = ("training", "physical")
 EVAL_TERMINATIONS = "physical"  # default of `eval.terminations`: a scenario ends on a crash only
-REWARD_TERMS = ("pos", "ori", "down", "act", "br", "thrust")
 
 # Slack-cable termination threshold per team size (code: 2.0 N for 4 MAVs, 1.6 N for 5). Both
 # are 0.46 of the team's nominal hover tension (4.33 N and 3.49 N per cable); a larger team,
@@ -32,6 +35,17 @@ MAX_SPAWN_PERTURBATION_DEG = 45.0
 def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
     if value not in allowed:
         raise ValueError(f"{key}={value!r} is not one of {sorted(allowed)}")
+
+
+@functools.cache
+def variant_names() -> dict[str, tuple[str, ...]]:
+    """The registered variants of each EnvConfig key that picks one, read from the registries."""
+    from multilift.control.adapters import ACTION_SPACES  # JAX: loaded on first use only
+    from multilift.envs.observations import CRITICS, OBSERVATIONS
+    from multilift.envs.terminations import TERMINATION_SETS
+
+    return {"action_space": tuple(ACTION_SPACES), "observation": tuple(OBSERVATIONS),
+            "critic": tuple(CRITICS), "terminations": tuple(TERMINATION_SETS)}
 
 
 def _finite(obj, group: str, skip: tuple[str, ...] = ()) -> None:
@@ -73,6 +87,11 @@ class RewardWeights:
 
     def __post_init__(self):
         _non_negative(self, "reward")
+
+
+# The reward terms, named by their `<term>_scale` weights (each logged as `reward/<term>`).
+REWARD_TERMS = tuple(f.name.removesuffix("_scale") for f in dataclasses.fields(RewardWeights)
+                     if f.name.endswith("_scale"))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -215,10 +234,8 @@ class EnvConfig:
     perturbations: Perturbations = Perturbations()  # evaluation only; all off by default
 
     def __post_init__(self):
-        _choice("action_space", self.action_space, ACTION_SPACE_NAMES)
-        _choice("observation", self.observation, OBSERVATION_NAMES)
-        _choice("critic", self.critic, CRITIC_NAMES)
-        _choice("terminations", self.terminations, TERMINATION_NAMES)
+        for key, names in variant_names().items():
+            _choice(key, getattr(self, key), names)
         if self.history is None:
             object.__setattr__(self, "history", DEFAULT_HISTORY[self.observation])
         if not isinstance(self.history, int) or self.history < 1:
@@ -228,16 +245,15 @@ class EnvConfig:
                 f"perturbations.failed_mav={self.perturbations.failed_mav} must be -1 or a MAV "
                 f"index below team.num_mavs={self.team.num_mavs}"
             )
-        policy_step_s = c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
         if isinstance(self.episode_s, bool) or not isinstance(self.episode_s, numbers.Real) \
                 or not math.isfinite(self.episode_s) or self.episode_steps < 1:
             raise ValueError(f"episode_s={self.episode_s!r} must be a finite number of seconds "
-                             f"of at least one policy step ({policy_step_s:g} s)")
+                             f"of at least one policy step ({c.POLICY_DT_S:g} s)")
 
     @property
     def episode_steps(self) -> int:
         """Policy steps per episode."""
-        return int(round(self.episode_s / (c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP)))
+        return int(round(self.episode_s / c.POLICY_DT_S))
 
     @property
     def limits(self) -> TerminationLimits:

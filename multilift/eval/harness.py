@@ -17,6 +17,7 @@ import pandas as pd
 
 from multilift import constants as c
 from multilift.config_types import check_keys
+from multilift.control.adapters import AccelerationChain
 from multilift.envs.config import EVAL_TERMINATIONS, EnvConfig, Perturbations
 from multilift.eval import metrics as m
 from multilift.eval.episodes import rollout
@@ -67,7 +68,7 @@ class Scenario:
     @property
     def steps(self) -> int:
         """Policy steps of one repetition."""
-        return int(round(self.duration_s / (c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP)))
+        return int(round(self.duration_s / c.POLICY_DT_S))
 
 
 def _team_changes(base: EnvConfig, scenario: Scenario) -> dict:
@@ -117,7 +118,7 @@ def goal_reference(scenario: Scenario) -> dict | None:
     """{"pos": [T, 3], "quat": [T, 4]} of the scenario (None: keep the sampled goal)."""
     if scenario.reference is None:
         return None
-    t = np.arange(scenario.steps) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
+    t = np.arange(scenario.steps) * c.POLICY_DT_S
     pos, quat = SCENARIOS[scenario.reference](scenario.start_pos_m, t, **scenario.reference_args)
     return {"pos": np.asarray(pos, np.float32), "quat": np.asarray(quat, np.float32)}
 
@@ -130,32 +131,26 @@ def model_based_agent(env, scenario: Scenario) -> Callable:
 
     Its reference is its nominal place around the load at the goal pose (fixed in the world,
     so it does not chase the load), moved radially (horizontally, in the goal frame) by
-    references.heterogeneous_offsets: out 0.7 m, then in 0.3 m. The PD output is
-    an acceleration reference expressed in the agent's action space (ACCBR / ACC: acceleration,
-    no rate feed-forward; VEL: velocity).
+    references.heterogeneous_offsets: out 0.7 m, then in 0.3 m. The agent's action space turns
+    the PD law into its action (`AccelerationChain.pd_action`).
     """
     i = scenario.model_based_mav
-    if env.cfg.action_space == "ctbr":
+    if not isinstance(env.adapter, AccelerationChain):
         raise ValueError("scenario.model_based_mav needs an action space with an acceleration "
-                         "or velocity reference, not action_space='ctbr'")
+                         f"or velocity reference, not action_space={env.cfg.action_space!r}")
     nominal = env.cfg.team.nominal_mav_positions()[i]
     radial = np.array([nominal[0], nominal[1], 0.0]) / np.linalg.norm(nominal[:2])
-    t = np.arange(scenario.steps) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
+    t = np.arange(scenario.steps) * c.POLICY_DT_S
     offsets = jnp.asarray(heterogeneous_offsets(t, scenario.out_time_s, scenario.in_time_s),
                           jnp.float32)
-    adapter, n_act = env.adapter, env.action_size
+    adapter = env.adapter
 
     def override(state, step, actions):
         d, goal = state.pipeline_state, state.info["goal"]
         ref = goal["pos"] + quat_to_mat(goal["quat"]) @ jnp.asarray(
             nominal + offsets[step] * radial, jnp.float32)
         pos, vel = d.xpos[env.idx.mav_bodies[i]], d.xd.vel[env.idx.mav_bodies[i] - 1]
-        if env.cfg.action_space == "vel":
-            cmd = POSITION_GAIN_1_S2 / DAMPING_GAIN_1_S * (ref - pos) / adapter.vel_scale_m_s
-        else:
-            acc = POSITION_GAIN_1_S2 * (ref - pos) - DAMPING_GAIN_1_S * vel
-            cmd = acc / adapter.acc_scale_m_s2
-        mine = jnp.zeros(n_act).at[:3].set(jnp.clip(cmd, -1.0, 1.0))
+        mine = adapter.pd_action(ref - pos, vel, POSITION_GAIN_1_S2, DAMPING_GAIN_1_S)
         return actions.at[i].set(mine)
 
     return override
@@ -167,7 +162,7 @@ def evaluate_scenario(env, policy: Callable, scenario: Scenario, repetitions: in
     override = model_based_agent(env, scenario) if scenario.model_based_mav >= 0 else None
     _, series, returns = rollout(env, policy, keys, scenario.steps, goal_reference(scenario),
                                  override=override)
-    series["t"] = (np.arange(scenario.steps) + 1) * c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP
+    series["t"] = (np.arange(scenario.steps) + 1) * c.POLICY_DT_S
     causes = [k for k in series if k.startswith("termination/")]
     rows = []
     for r in range(repetitions):
@@ -222,5 +217,5 @@ def write_video(out: Path, series: dict, model, backend: str, repetition: int = 
 
     one = recorded_repetition(series, repetition)
     return render_video(model, one["qpos"], one["goal_pos"], one["goal_quat"],
-                        c.PHYSICS_DT_S * c.SUBSTEPS_PER_POLICY_STEP,
+                        c.POLICY_DT_S,
                         out / f"rep{repetition}.mp4", backend, **video)

@@ -13,6 +13,7 @@ from multilift.control import (
     make_action_space,
 )
 from multilift.control.acceleration import tilt_rate_reference
+from multilift.control.adapters import AccelerationChain
 
 
 def _hover_measurement(params, batch):
@@ -152,3 +153,19 @@ def test_commanded_rates_are_the_rate_part_of_the_action(params):
     for name, (action, rates) in expected.items():
         got = make_action_space(name, params).commanded_rates(jnp.array([action, action]))
         np.testing.assert_allclose(got, [rates, rates], rtol=1e-6, err_msg=name)
+
+
+def test_pd_action_is_the_pd_law_in_each_spaces_own_units(params):
+    """kp = 4, kd = 3 on an error of 0.5 m (x) and 0.2 m/s (y): ACCBR and ACC ask for the
+    acceleration (2.0, -0.6, 0) m/s^2 at 5 m/s^2 full scale, VEL for the velocity kp/kd * 0.5 m
+    at 2 m/s; entries past the reference stay 0 and a large error saturates at 1. CTBR has no
+    acceleration or velocity reference: it is no AccelerationChain (the harness refuses it)."""
+    error, vel = jnp.array([[0.5, 0.0, 0.0], [9.0, 0.0, 0.0]]), jnp.array([[0.0, 0.2, 0.0]] * 2)
+    expected = {"accbr": [0.4, -0.12, 0.0, 0.0, 0.0], "acc": [0.4, -0.12, 0.0],
+                "vel": [4.0 / 3.0 * 0.5 / 2.0, 0.0, 0.0]}
+    for name, first in expected.items():
+        action = np.asarray(make_action_space(name, params).pd_action(error, vel, 4.0, 3.0))
+        assert action.shape == (2, ACTION_SPACES[name].action_size)
+        np.testing.assert_allclose(action[0], first, atol=1e-6)
+        assert action[1, 0] == 1.0
+    assert not isinstance(make_action_space("ctbr", params), AccelerationChain)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from multilift.envs import make_env
-from multilift.envs.config import ACTION_SPACE_NAMES, OBSERVATION_NAMES, REWARD_TERMS
-from multilift.envs.terminations import TERMINATION_CAUSES
+from multilift.envs.config import REWARD_TERMS, TERMINATION_NAMES, variant_names
+from multilift.envs.terminations import TERMINATION_CAUSES, TERMINATION_SETS
 from tests.conftest import quick_jit
 
 ACTION_SIZES = {"accbr": 5, "ctbr": 4, "acc": 3, "vel": 3}
@@ -35,13 +35,18 @@ def _variants():
     (with ACCBR) at 3 MAVs (rigid cables), and the paper's variant at 4 (segmented cables): each
     registered piece at least once. The rest of the product is `slow` (CI time: each variant is
     a fresh compile of ~1 min on a loaded 2-core machine; the pieces are independent modules)."""
-    for action_space, observation, n in itertools.product(ACTION_SPACE_NAMES, OBSERVATION_NAMES,
-                                                          (3, 4)):
+    names = variant_names()
+    for action_space, observation, n in itertools.product(names["action_space"],
+                                                          names["observation"], (3, 4)):
         paper = (action_space, observation) == ("accbr", "partial")
         one_piece = n == 3 and (observation == "partial" or action_space == "accbr")
         default = paper or one_piece
         yield pytest.param(action_space, observation, n,
                            marks=[] if default else [pytest.mark.slow])
+
+
+def test_the_jax_free_termination_names_are_the_registry_s():
+    assert TERMINATION_NAMES == tuple(TERMINATION_SETS)
 
 
 @pytest.mark.parametrize("action_space,observation,n", list(_variants()))
