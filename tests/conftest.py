@@ -39,3 +39,16 @@ def quick_jit(fn, *args):
 @pytest.fixture(scope="session")
 def key():
     return jax.random.PRNGKey(0)
+
+
+def shipped_scenario(name: str, **changes):
+    """conf/scenario/<name>.yaml as `python -m multilift.eval` composes it, with `changes`."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from multilift.eval.harness import Scenario
+    from multilift.run import CONF_DIR
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="evaluate", overrides=[f"scenario={name}", "run=x"])
+    return Scenario(**{**OmegaConf.to_container(cfg.scenario, resolve=True), **changes})

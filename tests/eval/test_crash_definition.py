@@ -1,19 +1,14 @@
 """The evaluation's crash definition (`eval.terminations`) on the in-flight failure scenario."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-from omegaconf import OmegaConf
 
 from multilift.envs import env_config
 from multilift.envs.config import Perturbations
 from multilift.eval import metrics as m
 from multilift.eval.__main__ import configure
-from multilift.eval.harness import Scenario, evaluate_scenario, goal_reference, scenario_env_config
-from tests.conftest import fast_compile
-
-SCENARIO_CONF = Path(__file__).resolve().parents[2] / "conf" / "scenario"
+from multilift.eval.harness import evaluate_scenario, goal_reference, scenario_env_config
+from tests.conftest import fast_compile, shipped_scenario
 
 
 def test_eval_terminations_default_physical_and_bad_value_refused():
@@ -32,7 +27,7 @@ def test_eval_terminations_default_physical_and_bad_value_refused():
 
 
 def test_hardware_layout_only_where_a_3_mav_basket_exists():
-    sc = Scenario(**OmegaConf.to_container(OmegaConf.load(SCENARIO_CONF / "setpoint.yaml")))
+    sc = shipped_scenario("setpoint")
     assert scenario_env_config(env_config(team=3), sc, Perturbations()).team.layout == "hardware"
     assert scenario_env_config(env_config(team=4), sc, Perturbations()).team.layout == "default"
 
@@ -45,8 +40,7 @@ def failure_rollouts():  # two compiled rollouts: ~1 min each on a shared 2-core
 
     from multilift.envs.env import MultiLiftEnv
 
-    sc = Scenario(**{**OmegaConf.to_container(OmegaConf.load(SCENARIO_CONF / "failure.yaml")),
-                     "duration_s": 1.5, "failure_time_s": 0.2})
+    sc = shipped_scenario("failure", duration_s=1.5, failure_time_s=0.2)
     out = {}
     with fast_compile():
         for name in ("physical", "training"):
@@ -79,8 +73,7 @@ def test_training_definition_ends_it_on_the_hanging_cable(failure_rollouts):
 
 
 def test_failure_commands_scenario_follows_the_papers_times_from_2_m():
-    sc = Scenario(**OmegaConf.to_container(OmegaConf.load(SCENARIO_CONF /
-                                                          "failure_commands.yaml")))
+    sc = shipped_scenario("failure_commands")
     ref = goal_reference(sc)
     t = np.arange(sc.steps) * 0.01
     start = np.array([0.0, 0.0, 2.0])

@@ -1,20 +1,16 @@
 """Scenario plumbing: env changes per scenario and the model-based agent override."""
 
 import dataclasses
-from pathlib import Path
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from omegaconf import OmegaConf
 
 from multilift.envs import env_config, make_env
 from multilift.envs.config import Perturbations
 from multilift.eval.harness import Scenario, model_based_agent, scenario_env_config
-from tests.conftest import quick_jit
-
-SCENARIO_CONF = Path(__file__).resolve().parents[2] / "conf" / "scenario"
+from tests.conftest import quick_jit, shipped_scenario
 
 
 def test_scenario_changes_reach_the_env_config():
@@ -59,7 +55,7 @@ def test_model_based_agent_replaces_one_agent_with_a_pd_pull():
 def _load_mismatch_env(history=1):
     from multilift.envs.env import MultiLiftEnv
 
-    sc = Scenario(**OmegaConf.to_container(OmegaConf.load(SCENARIO_CONF / "load_mismatch.yaml")))
+    sc = shipped_scenario("load_mismatch")
     return sc, MultiLiftEnv(scenario_env_config(env_config(team=3, history=history), sc,
                                                 Perturbations()))
 
