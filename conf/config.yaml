@@ -1,8 +1,8 @@
 # python -m multilift.run [group=option ...]; see README "Usage".
 # `schema_run` (seed, episode_s), `schema_team`, `schema_train`, `schema_action_space_<name>` and
 # the groups `reward`, `termination`, `sampling` are generated from the typed dataclasses
-# (multilift/run.py registers them), so every key exists with its one default; the YAML files
-# only override (tests/test_defaults.py checks it).
+# (multilift/pipeline/config.py registers them), so every key exists with its one default; the
+# YAML files only override (tests/test_defaults.py checks it).
 defaults:
   - schema_run
   - team: n3

@@ -17,13 +17,19 @@ from pathlib import Path
 
 import jax
 import mujoco
+from omegaconf import OmegaConf
 
 import multilift.quiet  # noqa: F401  (third-party start-up noise off)
 from multilift import constants as c
 from multilift.envs import env_config, make_env
 from multilift.envs.wrappers import TrainingEnv
 from multilift.hardware import hardware
+from multilift.pipeline.layout import CONF_DIR
 from multilift.sim.statics import hover_mav_forces_n
+from multilift.train import determinism
+from multilift.train.config import TrainConfig
+from multilift.train.mappo import MAPPO
+from multilift.train.seeds import SeedsMAPPO
 
 
 def _median_rate(fn, work: float, repeats: int) -> float:
@@ -79,8 +85,6 @@ def env_benchmark(teams, batches, steps, repeats) -> list[dict]:
 
 def _paper_algo(team: int, **train):
     """MAPPO with the paper's table (TrainConfig defaults) on the ACCBR/partial env."""
-    from multilift.train import MAPPO, TrainConfig
-
     env = make_env(team=team)
     return MAPPO(TrainingEnv(env, env.cfg.episode_steps), TrainConfig(**train))
 
@@ -118,10 +122,6 @@ def train_benchmark(envs, dtypes, filters, repeats, microbatches=(1,)) -> list[d
 
 def _tiny_train() -> dict:
     """conf/train/tiny.yaml's layout and network (CPU dry runs of the training rows)."""
-    from omegaconf import OmegaConf
-
-    from multilift.run import CONF_DIR
-
     tiny = OmegaConf.to_container(OmegaConf.load(Path(CONF_DIR) / "train" / "tiny.yaml"))
     keys = ("rollout_steps", "epochs", "minibatches", "actor_hidden", "critic_hidden")
     return {k: tiny[k] for k in keys}
@@ -131,8 +131,6 @@ def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
                       network_dtype: str = "float32", microbatches: int = 1) -> float:
     """Aggregate env steps/s of `seeds` seeds of the paper cell trained as one program
     (multilift.train.seeds), num_envs each; 0 seeds: the plain single-seed MAPPO."""
-    from multilift.train.seeds import SeedsMAPPO
-
     algo = _paper_algo(3, num_envs=num_envs, network_dtype=network_dtype,
                        microbatches=microbatches, **(_tiny_train() if tiny else {}))
     if not seeds:
@@ -156,8 +154,6 @@ def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
                     network_dtype="float32", microbatches=1) -> list[dict]:
     """Rows of the seeds-in-one-program table: S seeds at envs_per_seed each, then one seed
     (plain MAPPO) at each of single_envs, all in this process."""
-    from multilift.train import determinism
-
     rows = [(s, envs_per_seed) for s in seeds] + [(0, e) for e in single_envs]
     out = []
     for count, envs in rows:
@@ -211,8 +207,6 @@ def write_report(kind: str, rows: list[dict], out: Path, command: str) -> None:
 
 def main(argv=None) -> None:
     """CLI: python -m multilift.bench [--teams 3 4 6] [--batches ...] [--out reports/bench]."""
-    from multilift.train import determinism
-
     raw = sys.argv[1:] if argv is None else argv
     try:  # XLA reads its flags when the backend starts: before the first device call
         determinism.apply("--deterministic" in raw)
@@ -254,8 +248,6 @@ def main(argv=None) -> None:
                         "rows say so (time it with and without for its cost)")
     p.add_argument("--out", type=Path, default=Path("reports/bench"))
     args = p.parse_args(argv)
-    from multilift.train import TrainConfig
-
     if args.train_envs:  # bad --train-dtypes / --train-filters fail now, not after the env rows
         try:
             for dtype, fraction, count, envs in itertools.product(

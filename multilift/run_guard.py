@@ -1,7 +1,7 @@
 """A Hydra callback that refuses a fresh run into an existing run folder before Hydra writes into
 it (its `.hydra/` records and `run.log`), so the folder's provenance is left as it was.
 
-`multilift.run.configure` checks the same again for calls that bypass the CLI.
+`multilift.pipeline.config.configure` checks the same again for calls that bypass the CLI.
 """
 
 from pathlib import Path

@@ -59,7 +59,7 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     from hydra import compose, initialize_config_dir
 
     from multilift.eval.mcap_log import read_mcap_counts
-    from multilift.run import CONF_DIR
+    from multilift.pipeline.layout import CONF_DIR
     from multilift.train.checkpoint import save_policy
     from multilift.train.networks import ActorSpec, make_actor
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from multilift.eval.__main__ import configure as configure_eval
-from multilift.run import configure
+from multilift.pipeline.config import configure
+from multilift.pipeline.evaluation import configure_eval
 from tests.ablation.test_config import ABLATIONS, compose_config, swept
 
 REPO = Path(__file__).resolve().parents[1]

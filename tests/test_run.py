@@ -12,12 +12,17 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from multilift.envs.revision import REVISION_FILE, TASK_REVISION
+from multilift.envs.wrappers import TrainingEnv
 from multilift.eval import episodes
-from multilift.run import CONF_DIR, configure, run
+from multilift.pipeline.config import configure, env_config_from
+from multilift.pipeline.layout import CONF_DIR
+from multilift.pipeline.training import train_run
+from multilift.train.mappo import MAPPO
 from multilift.train.run_folder import RunFolderError
 from tests.conftest import fast_compile
 
 TINY = ["train=tiny", "evaluation.episodes=2", "episode_s=0.2"]
+COMMAND = "python -m multilift.run train=tiny"  # what command.txt records
 
 
 def _compose(overrides):
@@ -89,13 +94,19 @@ def test_every_config_group_option_composes(tmp_path):
             assert cfg is not None and env_cfg.team.num_mavs >= 2
 
 
-def test_default_entry_point_end_to_end(tmp_path, caplog):
+def test_default_entry_point_end_to_end(tmp_path, caplog, monkeypatch):
     """The real configs end to end (compiled with most XLA optimisations off: CI time)."""
-    cfg, run_dir, env_cfg, train_cfg = configure(_compose(TINY + ["evaluation.every=1"]),
-                                                 tmp_path / "run")
+    setup = configure(_compose(TINY + ["evaluation.every=1"]), tmp_path / "run")
+    run_dir, train_cfg = setup.run_dir, setup.train_cfg
     compiles = episodes._compiled_rollout.cache_info().misses
+    built = []  # the MAPPO and TrainingEnv of the run: each built once
+    for cls in (MAPPO, TrainingEnv):
+        init = cls.__init__
+        monkeypatch.setattr(cls, "__init__", lambda self, *a, init=init, **k: (
+            built.append(type(self).__name__), init(self, *a, **k))[1])
     with caplog.at_level(logging.INFO, logger="multilift"), fast_compile():
-        summary = run(cfg, run_dir, env_cfg, train_cfg)
+        summary = train_run(setup, COMMAND)
+    assert sorted(built) == ["MAPPO", "TrainingEnv"]
     said = [r.getMessage() for r in caplog.records if r.name.startswith("multilift")]
     assert said[0].startswith("[multilift] compiling 2 programs"), said
     assert any(s.startswith("compiling the training step") for s in said), said
@@ -156,10 +167,10 @@ def _resume_below_the_budget_done_is_refused(run_dir, steps_per_iteration):
 def _resume_with_a_larger_budget(run_dir, steps_per_iteration):
     """A finished run continues for one more iteration when its budget grows on resume."""
     extend = [f"resume={run_dir}", f"train.total_env_steps={3 * steps_per_iteration}"]
-    cfg, same_dir, env_cfg, train_cfg = configure(_compose(extend), Path("unused"), extend)
-    assert same_dir == run_dir and train_cfg.total_env_steps == 3 * steps_per_iteration
+    setup = configure(_compose(extend), Path("unused"), extend)
+    assert setup.run_dir == run_dir and setup.train_cfg.total_env_steps == 3 * steps_per_iteration
     with fast_compile():  # the same programs as the first session (persistent cache)
-        run(cfg, same_dir, env_cfg, train_cfg)
+        train_run(setup, COMMAND)
     with (run_dir / "metrics.csv").open(newline="") as f:
         assert [int(r["charts/iteration"]) for r in csv.DictReader(f)] == [1, 2, 3]
     assert len((run_dir / "command.txt").read_text().splitlines()) == 2
@@ -208,8 +219,6 @@ def test_cli_refuses_an_existing_run_folder_before_hydra_writes(tmp_path):
 def test_three_mav_runs_train_on_the_papers_basket_and_old_configs_keep_their_ring():
     """conf/team/n3.yaml: the authors' code trains 3 MAVs on the asymmetric basket; a run saved
     before the layout key existed (no team.layout) reloads with the polygon it trained on."""
-    from multilift.run import env_config_from
-
     assert env_config_from(_compose([])).team.layout == "hardware"
     assert env_config_from(_compose(["team=n4"])).team.layout == "default"
     old = OmegaConf.to_container(_compose([]), resolve=True)

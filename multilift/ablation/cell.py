@@ -1,27 +1,34 @@
 """The cells of one configuration (one Hydra multirun job), one per seed: skip those finished,
-train the others' seeds together as one program (`multilift.seed_set`), resuming the
+train the others' seeds together as one program (`multilift.pipeline.seeds`), resuming the
 interrupted ones, record the failures, and evaluate each on the ablation's scenarios.
 
 The job's folder (`<overrides>,seed=<job seed>`, the default 0) is the first seed's cell; the
 other seeds' cells are its siblings `<overrides>,seed=<s>`, so every cell keeps the folder
 (and the files) it had when each seed was a job of its own.
 
-Like `multilift.run`, this sits at the entry point: it gets the composed DictConfig of the job.
+It gets the composed DictConfig of the job from `multilift.run`, trains through
+`multilift.pipeline.seeds` and evaluates through `multilift.pipeline.evaluation`. Importing it
+registers `schema_ablation` (multilift.ablation.config) in Hydra.
 """
 
 import datetime
 from pathlib import Path
 
-from hydra.core.hydra_config import HydraConfig
+from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
-from multilift.ablation import layout
-from multilift.ablation.config import RESULT_KEYS, AblationConfig, ablation_config
+from multilift.ablation.config import RESULT_KEYS, AblationConfig, ablation_config, base_node
 from multilift.console import say
+from multilift.pipeline import layout
+from multilift.pipeline.evaluation import evaluate_run
+from multilift.pipeline.seeds import train_folders
+
+ConfigStore.instance().store(name="schema_ablation", node=base_node(), package="_global_")
 
 
-class SweepSettingsChanged(SystemExit):
-    """A rerun into a sweep folder made under other `ablation.*` settings (nothing written)."""
+class SweepSettingsChanged(ValueError):
+    """A rerun into a sweep folder made under other `ablation.*` settings (nothing written);
+    `multilift.run` stops the sweep with its message."""
 
 
 def check_sweep_settings(sweep_dir: Path, spec: AblationConfig) -> None:
@@ -41,10 +48,9 @@ def check_sweep_settings(sweep_dir: Path, spec: AblationConfig) -> None:
                 "another hydra.sweep.dir, or the folder's settings")
 
 
-def _identity(spec_node: dict, seed: int) -> dict:
-    overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
+def _identity(spec_node: dict, seed: int, overrides: list[str]) -> dict:
     return {"ablation": spec_node.get("name"), "cell": str(spec_node.get("cell")),
-            "seed": seed, "overrides": overrides,
+            "seed": seed, "overrides": list(overrides),
             "scenarios": list(spec_node.get("scenarios") or []), "eval": spec_node.get("eval")}
 
 
@@ -73,41 +79,31 @@ def seed_cells(job_dir: Path, job_seed: int, seeds: int) -> dict[int, Path]:
 
 
 def evaluate_cell(cell_dir: Path, spec: AblationConfig, scenario: str) -> dict:
-    """Score the cell's policy on one scenario under the ablation's preset (`multilift.eval`)."""
-    from multilift.eval.__main__ import main as evaluate
-
-    out = layout.eval_dir(cell_dir, spec.eval, scenario)
-    # Quoted: cell folder names hold '=' and ',' (Hydra's override grammar).
-    argv = [f"run='{cell_dir}'", f"scenario={scenario}", f"eval={spec.eval}",
-            f"repetitions={spec.repetitions}", f"seed={spec.eval_seed}", "mcap=false",
-            f"out='{out}'"]
-    if spec.scenario_duration_s is not None:
-        argv.append(f"scenario.duration_s={spec.scenario_duration_s}")
-    try:
-        return evaluate(argv)
-    except SystemExit as err:  # the eval CLI turns configuration errors into an exit message
-        raise ValueError(str(err)) from None
+    """Score the cell's policy on one scenario under the ablation's preset (no MCAP logs)."""
+    return evaluate_run(cell_dir, scenario, spec.eval, spec.scenario_duration_s,
+                        repetitions=spec.repetitions, seed=spec.eval_seed, mcap=False,
+                        out=layout.eval_dir(cell_dir, spec.eval, scenario))
 
 
-def run_cell(cfg: DictConfig, job_dir: Path) -> list[dict]:
+def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str]) -> list[dict]:
     """Bring the seed cells of this configuration to DONE where they can; returns their
-    cell.json records (with `outcome`), in seed order."""
-    from multilift.run import CONF_DIR
-
+    cell.json records (with `outcome`), in seed order. `command` (recorded in each cell's
+    command.txt) and `overrides` (in cell.json) are the job's command line and overrides.
+    SweepSettingsChanged: the sweep folder holds cells of other settings."""
     job_dir = Path(job_dir)
     node = OmegaConf.to_container(cfg.ablation, resolve=True)
     try:
-        spec = ablation_config(node, Path(CONF_DIR))
+        spec = ablation_config(node, Path(layout.CONF_DIR))
         cells = seed_cells(job_dir, int(cfg.seed), spec.seeds)
     except ValueError as err:
         job_dir.mkdir(parents=True, exist_ok=True)
         _record_failure(job_dir, "configure", err)
-        return [_record_outcome(job_dir, _identity(node, int(cfg.seed)), "failed")]
+        return [_record_outcome(job_dir, _identity(node, int(cfg.seed), overrides), "failed")]
     check_sweep_settings(job_dir.parent, spec)
     records, states = {}, {}
     for seed, cell_dir in cells.items():
         cell_dir.mkdir(parents=True, exist_ok=True)
-        identity = _identity(node, seed)
+        identity = _identity(node, seed, overrides)
         state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
         if state == layout.DONE:
             records[seed] = _record_outcome(cell_dir, identity, "skipped (done)")
@@ -122,23 +118,21 @@ def run_cell(cfg: DictConfig, job_dir: Path) -> list[dict]:
             state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
         _record_outcome(cell_dir, identity, "running")  # stays so if the process is killed
         states[seed] = state
-    trained = _train(cfg, {s: cells[s] for s, state in states.items()
+    trained = _train(cfg, command, {s: cells[s] for s, state in states.items()
                            if state in (layout.NEW, layout.INTERRUPTED)})
     for seed, state in states.items():
         outcome = _evaluate(cells[seed], spec, state, trained.get(seed))
-        records[seed] = _record_outcome(cells[seed], _identity(node, seed), outcome)
+        records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)
     return [records[s] for s in sorted(records)]
 
 
-def _train(cfg: DictConfig, cells: dict[int, Path]) -> dict:
+def _train(cfg: DictConfig, command: str, cells: dict[int, Path]) -> dict:
     """Train the cells' seeds as one program; {seed: summary or the error that stopped it}.
     An error of the whole program (a bad configuration) is every seed's."""
-    from multilift.seed_set import train_folders
-
     if not cells:
         return {}
     try:
-        outcomes = train_folders(cfg, cells)
+        outcomes = train_folders(cfg, cells, command)
     except Exception as err:  # one failing configuration must not stop the sweep
         outcomes = dict.fromkeys(cells, err)
         for cell_dir in cells.values():

@@ -2,7 +2,7 @@
 
 `conf/ablation/<name>.yaml` picks the swept axis (`hydra.sweeper.params`), the value that names a
 cell in reports (`ablation.cell`) and the paper's scenarios for that ablation; everything they
-share is the `schema_ablation` node below, registered in Hydra by `multilift.run`.
+share is the `schema_ablation` node below, registered in Hydra by `multilift.ablation.cell`.
 """
 
 import dataclasses

@@ -7,9 +7,9 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import OmegaConf
 
-from multilift.ablation import layout
 from multilift.console import say
 from multilift.eval import metrics as m
+from multilift.pipeline import layout
 
 STATUS_FILE = "status.txt"
 

@@ -21,10 +21,15 @@ from multilift.control.adapters import AccelerationChain
 from multilift.envs.config import EVAL_TERMINATIONS, EnvConfig, Perturbations
 from multilift.eval import metrics as m
 from multilift.eval.episodes import rollout
+from multilift.eval.mcap_log import write_mcap
+from multilift.eval.plots import plot_scenario
 from multilift.eval.references import SCENARIOS, heterogeneous_offsets
+from multilift.eval.timeseries import TIMESERIES_FILE, error_series
+from multilift.eval.video import render_video
 from multilift.sim.mjcf import MAV_TIP_RADIUS_M
 from multilift.sim.rotations import quat_to_mat
 from multilift.sim.team import TeamConfig
+from multilift.train.run_folder import METRICS_FILE, SUMMARY_FILE
 
 # Team keys a scenario may change (the policy's team size and the load mass, which
 # `load_mass_scale` sets, stay as trained; the harness sets `floor_contact_mav`).
@@ -182,19 +187,15 @@ def evaluate_scenario(env, policy: Callable, scenario: Scenario, repetitions: in
 def write_results(out: Path, scenario: Scenario, series: dict, rows: list[dict], meta: dict,
                   mcap: bool = True) -> dict:
     """metrics.csv (one row per repetition), timeseries.csv, summary.json, plots, MCAP files."""
-    from multilift.eval.mcap_log import write_mcap
-    from multilift.eval.plots import plot_scenario
-    from multilift.eval.timeseries import TIMESERIES_FILE, error_series
-
     out.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(rows).to_csv(out / "metrics.csv", index=False)
+    pd.DataFrame(rows).to_csv(out / METRICS_FILE, index=False)
     error_series(series).to_csv(out / TIMESERIES_FILE, index=False)
     numeric = [{k: v for k, v in r.items() if isinstance(v, float)} for r in rows]
     summary = {"scenario": scenario.name, **meta, **m.aggregate(numeric),
                "crash_causes": sorted({r["crash_cause"] for r in rows if r["crash_cause"]}),
                "crashes": [{"repetition": r["repetition"], "t_s": r[m.CRASH_TIME],
                             "cause": r["crash_cause"]} for r in rows if r[m.CRASHED]]}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2, default=float) + "\n")
     plot_scenario(series, out / "timeseries.png", f"{scenario.name} — {meta.get('hardware', '')}")
     if mcap:
         for r in range(len(rows)):
@@ -213,8 +214,6 @@ def recorded_repetition(series: dict, r: int) -> dict:
 def write_video(out: Path, series: dict, model, backend: str, repetition: int = 0,
                 **video) -> Path:
     """`out`/rep<r>.mp4 (or .gif) of one repetition replayed on the native model `model`."""
-    from multilift.eval.video import render_video
-
     one = recorded_repetition(series, repetition)
     return render_video(model, one["qpos"], one["goal_pos"], one["goal_quat"],
                         c.POLICY_DT_S,

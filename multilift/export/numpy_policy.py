@@ -17,6 +17,7 @@ import numpy as np
 
 NETWORK_FILE = "network.json"
 WEIGHTS_FILE = "weights.npz"
+POLICY_DIR = "policy"  # a run folder's exported actor (network.json, weights.npz)
 OBS_MEAN, OBS_STD = "obs_normalizer/mean", "obs_normalizer/std"
 _LAYER = "actor/mlp/params/hidden_{}/{}"
 

@@ -17,7 +17,7 @@ import numpy as np
 import onnx
 from onnx import TensorProto, helper, numpy_helper
 
-from multilift.export.numpy_policy import NumpyPolicy, load_numpy_policy
+from multilift.export.numpy_policy import POLICY_DIR, NumpyPolicy, load_numpy_policy
 
 ONNX_FILE = "policy.onnx"
 OPSET = 17
@@ -117,7 +117,7 @@ def main(argv: list[str] | None = None) -> Path:
                                              "or a run folder holding policy/")
     p.add_argument("--out", type=Path, default=None, help=f"default: <folder>/{ONNX_FILE}")
     args = p.parse_args(argv)
-    folder = args.folder / "policy" if (args.folder / "policy").is_dir() else args.folder
+    folder = args.folder / POLICY_DIR if (args.folder / POLICY_DIR).is_dir() else args.folder
     path = export_onnx(folder, args.out)
     print(f"[multilift.export] {path}")
     return path

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from multilift.ablation.layout import find_cells
+from multilift.pipeline.layout import METRICS_FILE, find_cells
 from multilift.report.ablation import write_report
 from multilift.report.baselines import parse_baselines
 from multilift.report.csv_files import MalformedFile
@@ -53,7 +53,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
                     folder, args.experiment_dir if args.write_experiment else None)
             elif cells := find_cells(folder):
                 sweeps.append(cell_rows(cells))
-            elif (folder / "metrics.csv").exists():
+            elif (folder / METRICS_FILE).exists():
                 written += learning_curve(folder)
                 runs.append(folder)
             else:

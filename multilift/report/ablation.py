@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from multilift.ablation import layout
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
+from multilift.pipeline import layout
 from multilift.report import results
 from multilift.report.baselines import Baseline, plant_of, same_plant
 from multilift.report.figures import FIGURES, FigureData

@@ -10,11 +10,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from multilift.ablation import layout
+from multilift.pipeline import layout
 from multilift.report import results
 from multilift.report.csv_files import read_csv
 
-METRICS_FILE = "metrics.csv"  # = the one multilift.eval.harness.write_results writes
 PLANT_KEYS = ("perturbations", "scenario_config")  # what must match for numbers to compare
 
 
@@ -38,7 +37,7 @@ def read_summary(folder: Path, scenario: str) -> dict | None:
 
 def repetition_rows(folder: Path, scenario: str) -> pd.DataFrame:
     """The scenario's metrics.csv (one row per repetition); empty if it was not run."""
-    path = Path(folder) / scenario / METRICS_FILE
+    path = Path(folder) / scenario / layout.METRICS_FILE
     return read_csv(path) if path.exists() else pd.DataFrame()
 
 

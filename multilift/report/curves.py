@@ -9,6 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from multilift.pipeline.layout import HARDWARE_FILE, METRICS_FILE, SUMMARY_FILE  # noqa: E402
 from multilift.report.csv_files import read_csv  # noqa: E402
 
 CURVE_COLUMNS = ("charts/env_steps", "episode/return", "episode/length", "reward/pos",
@@ -17,14 +18,14 @@ CURVE_COLUMNS = ("charts/env_steps", "episode/return", "episode/length", "reward
 
 def hardware_of(run_dir: Path) -> str:
     """The hardware a run names in hardware.txt, or 'hardware not recorded'."""
-    path = Path(run_dir) / "hardware.txt"
+    path = Path(run_dir) / HARDWARE_FILE
     return path.read_text().strip() if path.exists() else "hardware not recorded"
 
 
 def learning_curve(run_dir: Path) -> tuple[Path, Path]:
     """Write learning_curve.csv and learning_curve.png into run_dir; return their paths."""
     run_dir = Path(run_dir)
-    metrics = read_csv(run_dir / "metrics.csv")
+    metrics = read_csv(run_dir / METRICS_FILE)
     curve = metrics[[c for c in CURVE_COLUMNS if c in metrics]]
     csv_path, png_path = run_dir / "learning_curve.csv", run_dir / "learning_curve.png"
     curve.to_csv(csv_path, index=False)
@@ -58,8 +59,8 @@ def compare_curves(run_dirs: list[Path], out_png: Path) -> tuple[Path, Path]:
     out_png = Path(out_png)
     frames = []
     for run_dir in map(Path, run_dirs):
-        metrics = read_csv(run_dir / "metrics.csv")
-        summary = run_dir / "summary.json"
+        metrics = read_csv(run_dir / METRICS_FILE)
+        summary = run_dir / SUMMARY_FILE
         if summary.exists():  # the final policy's evaluation is in the summary, not the rows
             final = json.loads(summary.read_text())
             point = {k: final[k] for k, _ in COMPARED[1:] if k in final}

@@ -1,6 +1,6 @@
 """Sweep folders as pandas tables: one row per cell, per evaluated repetition, per logged step.
 
-Reads the files an ablation cell leaves (multilift/ablation/layout.py); never imports jax.
+Reads the files an ablation cell leaves (multilift/pipeline/layout.py); never imports jax.
 """
 
 from pathlib import Path
@@ -8,10 +8,10 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import OmegaConf
 
-from multilift.ablation import layout
 from multilift.envs.revision import recorded_revision
 from multilift.eval import metrics as m
 from multilift.eval.timeseries import TIMESERIES_FILE
+from multilift.pipeline import layout
 from multilift.report.csv_files import read_csv
 from multilift.report.curves import hardware_of
 
@@ -56,7 +56,7 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
     for cell in cells:
         info = layout.read_json(cell / layout.CELL_FILE)
         summary = layout.read_json(cell / layout.SUMMARY_FILE) or {}
-        command = cell / "command.txt"
+        command = cell / layout.COMMAND_FILE
         rows.append({
             "folder": str(cell), "ablation": info["ablation"], "cell": str(info["cell"]),
             "seed": int(info["seed"]), "eval": info["eval"],
@@ -88,7 +88,8 @@ def _concat(rows: pd.DataFrame, path_of, columns=None) -> pd.DataFrame:
 
 def eval_runs(rows: pd.DataFrame, scenario: str) -> pd.DataFrame:
     """Every evaluated repetition of the scenario (metrics.csv rows) with cell and seed."""
-    return _concat(rows, lambda r: layout.eval_dir(r.folder, r.eval, scenario) / "metrics.csv")
+    return _concat(rows, lambda r: layout.eval_dir(r.folder, r.eval, scenario)
+                   / layout.METRICS_FILE)
 
 
 def scenario_series(rows: pd.DataFrame, scenario: str) -> pd.DataFrame:
@@ -99,7 +100,7 @@ def scenario_series(rows: pd.DataFrame, scenario: str) -> pd.DataFrame:
 def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:
     """env steps, episode return and length of every logged iteration, with cell and seed;
     TEAM_RETURN (the return summed over the team's agents) where the team size is known."""
-    curves = _concat(rows, lambda r: Path(r.folder) / "metrics.csv", CURVES)
+    curves = _concat(rows, lambda r: Path(r.folder) / layout.METRICS_FILE, CURVES)
     if curves.empty or "episode/return" not in curves:
         return curves
     sizes = rows.set_index(["cell", "seed"])["num_mavs"]

@@ -17,12 +17,12 @@ import optuna  # noqa: E402
 import pandas as pd  # noqa: E402
 import yaml  # noqa: E402
 
+from multilift.pipeline.layout import CONF_DIR, HARDWARE_FILE  # noqa: E402
 from multilift.report.curves import hardware_of  # noqa: E402
 from multilift.tune.study import read_study_file  # noqa: E402
 
 REPORT_DIR = "report"
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"  # multilift.run.CONF_DIR (imports JAX)
-EXPERIMENT_DIR = CONF_DIR / "experiment"
+EXPERIMENT_DIR = Path(CONF_DIR) / "experiment"
 BEST_ROWS = 10  # rows of the best-trials table (single objective)
 MIN_TRIALS_FOR_IMPORTANCE = 4
 
@@ -62,7 +62,7 @@ def trial_hardware(study_dir: Path, table: pd.DataFrame) -> list[str]:
     A trial's run_dir is where it ran; its folder is looked up by name under study_dir, so a
     study copied off the machine it ran on still names that machine."""
     names = [Path(d).name for d in table["run_dir"] if d]
-    return list(dict.fromkeys(line for n in names if (study_dir / n / "hardware.txt").exists()
+    return list(dict.fromkeys(line for n in names if (study_dir / n / HARDWARE_FILE).exists()
                               for line in hardware_of(study_dir / n).splitlines()))
 
 
@@ -151,7 +151,7 @@ def best_trial(study: optuna.Study) -> optuna.trial.FrozenTrial:
 def write_experiment(study: optuna.Study, info: dict, experiment_dir: Path) -> Path:
     """conf/experiment/tuned_<study>.yaml of the best trial: `+experiment=tuned_<study>`."""
     trial = best_trial(study)
-    groups = {p.name for p in CONF_DIR.iterdir() if p.is_dir()}
+    groups = {p.name for p in Path(CONF_DIR).iterdir() if p.is_dir()}
     body = experiment_config(trial.user_attrs["overrides"], groups)
     name = f"tuned_{info['study_name']}"
     values = ", ".join(f"{n}={v:.4g}" for n, v in zip(info["objective"], trial.values,

@@ -1,8 +1,5 @@
-"""MAPPO trainer: config, networks, losses, the jitted update, the run loop, checkpoints, logs."""
+"""MAPPO trainer: config, networks, losses, the jitted update, the run loop, checkpoints, logs.
 
-from multilift.train.checkpoint import load_policy
-from multilift.train.config import TrainConfig
-from multilift.train.mappo import MAPPO, TrainState
-from multilift.train.runner import TrainingDiverged, train
-
-__all__ = ["MAPPO", "TrainConfig", "TrainState", "TrainingDiverged", "load_policy", "train"]
+Importing the package imports no JAX (the report reads run folders through `run_folder`); the
+trainer is `multilift.train.runner.train`, its algorithm `multilift.train.mappo.MAPPO`.
+"""

@@ -6,7 +6,7 @@ fusion kernels, so two processes can compile different kernels). `--xla_gpu_dete
 switches the former to deterministic implementations and turns autotuning off. The PRNG
 (threefry, JAX's default `jax_default_prng_impl`) is deterministic already; the CPU backend is
 too. XLA reads its flags once, when JAX initialises the backend: `apply` must run before that
-(`multilift.run` calls it before it touches a device).
+(`multilift.pipeline.config.configure` calls it before it touches a device).
 """
 
 import os

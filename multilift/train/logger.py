@@ -9,6 +9,8 @@ from pathlib import Path
 from tensorboardX import SummaryWriter
 from tqdm import tqdm
 
+from multilift.train.run_folder import METRICS_FILE, TB_DIR
+
 ITERATION = "charts/iteration"
 ENV_STEPS = "charts/env_steps"
 SPS = "charts/sps"
@@ -28,7 +30,6 @@ FIXED_METRICS = (
 # Columns that measure the machine, not the run: they differ between identical runs.
 TIMING_METRICS = (SPS, WALL_TIME)
 
-METRICS_FILE = "metrics.csv"
 WANDB_ID_FILE = "wandb_id.txt"  # a resumed run continues the same W&B run
 
 
@@ -96,7 +97,7 @@ class MetricsLogger:
             self.path.unlink()
         self.wandb = wandb
         purge = None if resume_from is None else resume_from + 1
-        self.writer = SummaryWriter(str(Path(run_dir) / "tb"), purge_step=purge)
+        self.writer = SummaryWriter(str(Path(run_dir) / TB_DIR), purge_step=purge)
         self.bar = tqdm(total=total_steps, initial=start_steps, unit="step", unit_scale=True,
                         disable=not progress, dynamic_ncols=True)
 

@@ -72,6 +72,23 @@ def _scaled(updates: Any, lr: jax.Array) -> Any:
     return jax.tree_util.tree_map(lambda u: (lr * u).astype(u.dtype), updates)
 
 
+def actor_spec(env: Any, cfg: TrainConfig) -> ActorSpec:
+    """The shared actor of `env`'s agents under `cfg` (what MAPPO trains and exports)."""
+    return ActorSpec(
+        obs_size=int(env.observation_size["actor"]),
+        action_size=int(env.action_size),
+        num_agents=int(env.num_agents),
+        hidden=cfg.actor_hidden,
+        activation=cfg.activation,
+        dtype=cfg.network_dtype,
+        init_log_std=cfg.init_log_std,
+        min_log_std=cfg.min_log_std,
+        max_log_std=cfg.max_log_std,
+        obs_clip=cfg.obs_clip,
+        normalize_observations=cfg.normalize_observations,
+    )
+
+
 class MAPPO:
     """Builds the jitted `init` and `training_step` of MAPPO for one env and config."""
 
@@ -92,19 +109,7 @@ class MAPPO:
         obs_size = env.observation_size
         self.num_agents = int(env.num_agents)
         self.action_size = int(env.action_size)
-        self.actor_spec = ActorSpec(
-            obs_size=int(obs_size["actor"]),
-            action_size=self.action_size,
-            num_agents=self.num_agents,
-            hidden=cfg.actor_hidden,
-            activation=cfg.activation,
-            dtype=cfg.network_dtype,
-            init_log_std=cfg.init_log_std,
-            min_log_std=cfg.min_log_std,
-            max_log_std=cfg.max_log_std,
-            obs_clip=cfg.obs_clip,
-            normalize_observations=cfg.normalize_observations,
-        )
+        self.actor_spec = actor_spec(env, cfg)
         self.critic_obs_size = int(obs_size["critic"])
         self.actor = make_actor(self.actor_spec)
         self.critic = make_critic(

@@ -10,25 +10,37 @@ folder naming the holder; a lock left by a dead process on this host is taken ov
 
 import contextlib
 import datetime
-import functools
-import inspect
 import json
 import os
 import socket
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 from multilift.envs.revision import REVISION_FILE
+from multilift.export.numpy_policy import POLICY_DIR
 from multilift.train.config import TrainConfig
 
-# Everything `multilift.run` and the trainer write into a run folder (Hydra's own `.hydra/` and
-# log are not records of the run: a new folder already holds them when these checks run).
-RECORD_FILES = ("config.yaml", "command.txt", "git_revision.txt", "hardware.txt",
-                "untrained_eval.json", "train_config.json", "metrics.csv", "summary.json",
-                "checkpoints", "policy", REVISION_FILE)
-LOCK_FILE = "run.lock"
+# The run folder's files, named once here (the lowest layer that writes them; upper layers and
+# the report import them: this module imports no JAX). The entry point writes the records up to
+# UNTRAINED_EVAL_FILE (multilift.pipeline.training), the trainer the rest.
+CONFIG_FILE = "config.yaml"  # the resolved config; a resume reads it back
+COMMAND_FILE = "command.txt"  # one command line per launch
+GIT_REVISION_FILE = "git_revision.txt"  # one code revision per launch
+HARDWARE_FILE = "hardware.txt"  # each machine the run trained on
+UNTRAINED_EVAL_FILE = "untrained_eval.json"  # held-out metrics of the initial policy
+TRAIN_CONFIG_FILE = "train_config.json"  # the TrainConfig as trained
+METRICS_FILE = "metrics.csv"  # one row per logged iteration
+TB_DIR = "tb"  # the same scalars as TensorBoard events
+SUMMARY_FILE = "summary.json"  # the last row, budget, wall time, held-out metrics
 CHECKPOINT_DIR = "checkpoints"  # orbax checkpoints, one folder per iteration
+LOCK_FILE = "run.lock"  # held while a process trains into the folder
+
+# Everything the entry point and the trainer write into a run folder (Hydra's own `.hydra/` and
+# log are not records of the run: a new folder already holds them when these checks run).
+RECORD_FILES = (CONFIG_FILE, COMMAND_FILE, GIT_REVISION_FILE, HARDWARE_FILE, UNTRAINED_EVAL_FILE,
+                TRAIN_CONFIG_FILE, METRICS_FILE, SUMMARY_FILE, CHECKPOINT_DIR, POLICY_DIR,
+                REVISION_FILE)
 
 
 class RunFolderError(ValueError):
@@ -125,15 +137,3 @@ def locked(run_dir: Path) -> Iterator[None]:
     finally:
         if _holder(path) == me:
             path.unlink()
-
-
-def holding_lock(fn: Callable) -> Callable:
-    """Decorate a function with a `run_dir` argument to run it under `locked(run_dir)`."""
-    signature = inspect.signature(fn)
-
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        with locked(signature.bind(*args, **kwargs).arguments["run_dir"]):
-            return fn(*args, **kwargs)
-
-    return wrapper

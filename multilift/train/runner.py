@@ -15,14 +15,17 @@ from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig
 from multilift.train.logger import MetricsLogger, WandbWriter
 from multilift.train.mappo import MAPPO
 from multilift.train.networks import make_policy_fn
-from multilift.train.run_folder import CHECKPOINT_DIR, RunFolderError
+from multilift.train.run_folder import (
+    CHECKPOINT_DIR,
+    POLICY_DIR,
+    SUMMARY_FILE,
+    TRAIN_CONFIG_FILE,
+    RunFolderError,
+)
 
 if TYPE_CHECKING:
     from multilift.envs.wrappers import TrainingEnv
 
-CONFIG_FILE = "train_config.json"
-SUMMARY_FILE = "summary.json"
-POLICY_DIR = "policy"
 # summary.json's one throughput: env steps trained in this session / its training seconds
 # (compile excluded; a resumed run counts only its own session).
 SUMMARY_SPS = "sps"
@@ -100,7 +103,7 @@ class Runner:
             raise RunFolderError(
                 f"{self.run_dir}: train.total_env_steps={cfg.total_env_steps:,} is below the "
                 f"{self.start * cfg.steps_per_iteration:,} env steps its checkpoint has done")
-        (self.run_dir / CONFIG_FILE).write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
+        (self.run_dir / TRAIN_CONFIG_FILE).write_text(json.dumps(cfg.to_dict(), indent=2) + "\n")
 
     def policy(self):
         """The current deterministic policy (a `Policy`)."""

@@ -30,9 +30,9 @@ from multilift.train.checkpoint import Checkpointer
 from multilift.train.config import TrainConfig
 from multilift.train.logger import MetricsLogger
 from multilift.train.mappo import MAPPO, TrainState
+from multilift.train.networks import make_policy_fn
+from multilift.train.run_folder import CHECKPOINT_DIR, TRAIN_CONFIG_FILE
 from multilift.train.runner import (
-    CHECKPOINT_DIR,
-    CONFIG_FILE,
     TrainingDiverged,
     check_resumable,
     divergence,
@@ -192,7 +192,7 @@ class SeedsRunner:
         self.start = start or 0
         for folder in self.folders:
             text = json.dumps(folder.cfg.to_dict(), indent=2) + "\n"
-            (folder.run_dir / CONFIG_FILE).write_text(text)
+            (folder.run_dir / TRAIN_CONFIG_FILE).write_text(text)
 
     def learn(self, progress: bool, eval_fn: Callable | None = None,
               eval_every: int = 0) -> float:
@@ -274,8 +274,6 @@ class SeedsRunner:
         return paused
 
     def _policy(self, index: int):
-        from multilift.train.networks import make_policy_fn
-
         algo = self.program.algo
         return make_policy_fn(algo.actor_spec,
                               *algo.policy_arrays(seed_slice(self.state, index)))

@@ -21,6 +21,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from multilift.config_types import check_keys
+from multilift.pipeline.layout import CONF_DIR
 from multilift.tune.objective import Objective
 from multilift.tune.secrets import mask, mask_files
 from multilift.tune.space import SearchSpace
@@ -36,8 +37,6 @@ def _plain(node) -> dict | None:
 
 def _check_evaluation(objective: Objective) -> None:
     """The objective's scenario and preset must exist (conf/scenario/, conf/eval/)."""
-    from multilift.run import CONF_DIR
-
     if objective.scenario is None:
         return
     for group, name in (("scenario", objective.scenario), ("eval", objective.eval)):

@@ -19,13 +19,13 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from multilift.console import say
+from multilift.pipeline.evaluation import evaluate_run
+from multilift.pipeline.layout import COMPILATION_FILE
 from multilift.train.logger import ITERATION
 from multilift.tune import SWEEPER_TARGET
 from multilift.tune.compiles import compile_log, summarize
 from multilift.tune.objective import Objective
 from multilift.tune.study import open_storage, storage_url
-
-COMPILATION_FILE = "compilation.json"
 
 
 class TuningTrial:
@@ -65,16 +65,10 @@ class TuningTrial:
 
         Also writes the trial's compilation.json (record_compiles)."""
         o = self.objective
-        if o.scenario is not None:
-            from multilift.eval.__main__ import main as evaluate
-
-            try:
-                # Metrics and plots only: MCAP logs and the video cost time in every trial.
-                summary = evaluate([f"run={run_dir}", f"scenario={o.scenario}", f"eval={o.eval}",
-                                    f"repetitions={o.repetitions}", f"seed={o.seed}",
-                                    "mcap=false", "video=false"])
-            except SystemExit as err:  # its CLI exits on a bad key: fail the trial, not the study
-                raise ValueError(str(err)) from None
+        if o.scenario is not None:  # a bad key raises ValueError: the trial fails, not the study
+            # Metrics and plots only: MCAP logs and the video cost time in every trial.
+            summary = evaluate_run(run_dir, o.scenario, o.eval, repetitions=o.repetitions,
+                                   seed=o.seed, mcap=False, video=False)
         self.record_compiles(run_dir)
         return summary
 

@@ -5,11 +5,12 @@ from pathlib import Path
 import pytest
 from omegaconf import OmegaConf
 
-from multilift.ablation import layout
 from multilift.ablation.cell import SweepSettingsChanged, check_sweep_settings, run_cell, seed_cells
 from multilift.ablation.config import ablation_config
-from multilift.run import CONF_DIR
+from multilift.pipeline import layout
+from multilift.pipeline.layout import CONF_DIR
 from tests.ablation.test_config import compose_config
+from tests.test_run import COMMAND
 
 SWEEP = ["+ablation=history", "history=1", "train=tiny", "ablation.repetitions=1",
          "evaluation.episodes=1", "episode_s=0.1"]
@@ -34,11 +35,11 @@ def test_other_budget_in_the_same_sweep_folder_is_refused_by_name(tmp_path):
     with pytest.raises(SweepSettingsChanged, match=(
             r"holds cells made with other settings \(ablation.budget_env_steps\): the "
             r"folder's \{'budget_env_steps': 64.*this run's \{'budget_env_steps': 128")):
-        run_cell(rerun, tmp_path / "history=1,seed=1")
+        run_cell(rerun, tmp_path / "history=1,seed=1", COMMAND, [])
     assert not (tmp_path / "history=1,seed=1").exists()  # nothing written
     other_eval = compose_config([*SWEEP, "ablation.budget_env_steps=64", "ablation.eval_seed=7"])
     with pytest.raises(SweepSettingsChanged, match=r"\(ablation.eval_seed\)"):
-        run_cell(other_eval, tmp_path / "history=1,seed=0")
+        run_cell(other_eval, tmp_path / "history=1,seed=0", COMMAND, [])
 
 
 def test_seed_cells_are_the_job_folder_and_its_siblings():

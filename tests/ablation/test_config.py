@@ -7,9 +7,11 @@ from hydra import compose, initialize_config_dir
 from hydra.utils import get_class
 from omegaconf import OmegaConf
 
+from multilift.ablation import cell  # noqa: F401  (registers schema_ablation in Hydra)
 from multilift.ablation.config import AblationConfig, ablation_config
+from multilift.pipeline.config import configure
+from multilift.pipeline.layout import CONF_DIR
 from multilift.report.ablation import REPORTS
-from multilift.run import CONF_DIR, configure
 
 ABLATIONS = sorted(p.stem for p in (Path(CONF_DIR) / "ablation").glob("*.yaml"))
 SHRINK = ["train=tiny", "evaluation.episodes=1"]

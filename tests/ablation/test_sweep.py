@@ -14,8 +14,8 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from multilift.ablation import layout
 from multilift.eval import metrics as m
+from multilift.pipeline import layout
 from multilift.report.__main__ import main as report_main
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -148,16 +148,16 @@ def test_host_side_rollout_records_what_the_compiled_one_does(env):
 
 
 def test_bad_nmpc_settings_are_refused_by_name():
-    from multilift.eval.__main__ import configure
+    from multilift.pipeline.evaluation import configure_eval
 
     with pytest.raises(ValueError, match="controller.nodes=0"):
-        configure(["controller=nmpc", "controller.nodes=0"])
+        configure_eval(["controller=nmpc", "controller.nodes=0"])
     with pytest.raises(ValueError, match="controller.nodes=2.5 must be an integer"):
         NmpcConfig(nodes=2.5)
     with pytest.raises(ValueError, match="controller.max_cable_angle_deg"):
         NmpcConfig(max_cable_angle_deg=95.0)
     with pytest.raises(ValueError, match="unknown controller key"):
-        configure(["controller=nmpc", "+controller.horizon=1.0"])
+        configure_eval(["controller=nmpc", "+controller.horizon=1.0"])
     with pytest.raises(ValueError, match="controller=geometric/nmpc needs action_space"):
         full_team_env_config(env_config(team=3, action_space="vel"))
 

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from multilift.eval.__main__ import cli_flags, default_out, main, result_line
+from multilift.eval.__main__ import cli_flags, main
+from multilift.pipeline.evaluation import default_out, result_line
 
 
 def test_help_lists_groups_and_keys(capsys):

@@ -6,22 +6,23 @@ import pytest
 from multilift.envs import env_config
 from multilift.envs.config import Perturbations
 from multilift.eval import metrics as m
-from multilift.eval.__main__ import configure
 from multilift.eval.harness import evaluate_scenario, goal_reference, scenario_env_config
+from multilift.pipeline.evaluation import configure_eval
 from tests.conftest import fast_compile, shipped_scenario
 
 
 def test_eval_terminations_default_physical_and_bad_value_refused():
-    _, _, _, nominal, physical, sc, _ = configure(["controller=geometric", "scenario=failure"])
+    setup = configure_eval(["controller=geometric", "scenario=failure"])
+    nominal, physical, sc = setup.base, setup.env_cfg, setup.scenario
     assert physical.terminations == "physical" and env_config().terminations == "training"
     assert nominal.team.layout == "hardware"  # the baseline's model knows the basket
     assert physical.team.layout == "hardware" and physical.team.floor_contact_mav == 0
     assert physical.sampling.spawn_z_m == (2.0, 2.0) and sc.failed_mav == 0
-    _, _, _, _, training, _, _ = configure(["controller=geometric", "scenario=failure",
-                                            "eval.terminations=training"])
+    training = configure_eval(["controller=geometric", "scenario=failure",
+                               "eval.terminations=training"]).env_cfg
     assert training.terminations == "training"
     with pytest.raises(ValueError, match=r"eval.terminations='gazebo' is not one of"):
-        configure(["controller=geometric", "eval.terminations=gazebo"])
+        configure_eval(["controller=geometric", "eval.terminations=gazebo"])
     with pytest.raises(ValueError, match=r"terminations='gazebo' is not one of"):
         env_config(terminations="gazebo")
 

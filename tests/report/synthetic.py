@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from multilift.ablation import layout
 from multilift.envs.revision import REVISION_FILE, TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.eval.timeseries import TIMESERIES_FILE, error_series
+from multilift.pipeline import layout
 
 PRESET = "gazebo_like"
 

@@ -2,13 +2,15 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import optuna
 import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
 
-from multilift.report.study import CONF_DIR, experiment_config, study_report
+from multilift.pipeline.layout import CONF_DIR
+from multilift.report.study import experiment_config, study_report
 from multilift.tune.study import storage_url, write_study_file
 
 OVERRIDES = ["+tune=reward_weights", "train=tiny", "team=n2", "episode_s=0.1"]
@@ -55,10 +57,9 @@ def test_report_builds_from_a_study_and_its_best_config_composes(study_dir, tmp_
     assert importance["reward.pos_scale"] > importance["reward.act_scale"]
     for png in ("history.png", "importance.png"):
         assert (out / png).stat().st_size > 1000
-    from multilift.run import CONF_DIR as RUN_CONF_DIR  # registers the typed config schemas
+    import multilift.pipeline.config  # noqa: F401  (registers the typed config schemas)
 
-    assert str(CONF_DIR) == RUN_CONF_DIR
-    with initialize_config_dir(config_dir=RUN_CONF_DIR, version_base="1.3"):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         cfg = compose(config_name="config", overrides=[
             "+experiment=tuned_rw", f"hydra.searchpath=[file://{experiments.parent}]"])
     assert cfg.reward.pos_scale == study.best_trial.params["reward.pos_scale"]
@@ -90,7 +91,7 @@ def test_the_report_writes_the_tracked_experiment_config_only_when_asked(study_d
     """Without --write-experiment the package's conf/experiment/ is left alone."""
     from multilift.report.__main__ import main
 
-    tracked = CONF_DIR / "experiment" / "tuned_rw.yaml"
+    tracked = Path(CONF_DIR) / "experiment" / "tuned_rw.yaml"
     assert not tracked.exists()
     main([str(study_dir)])
     assert (study_dir / "report" / "best_trials.md").exists() and not tracked.exists()

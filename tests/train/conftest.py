@@ -6,7 +6,7 @@ import jax
 import numpy as np
 import pytest
 
-from multilift.train import TrainConfig
+from multilift.train.config import TrainConfig
 from tests.train.toy_env import make_toy_env
 
 EPISODE_STEPS = 16

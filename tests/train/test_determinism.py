@@ -11,7 +11,8 @@ from pathlib import Path
 import jax
 import pytest
 
-from multilift.train import TrainConfig, determinism
+from multilift.train import determinism
+from multilift.train.config import TrainConfig
 from multilift.train.logger import TIMING_METRICS
 
 REPO = Path(__file__).resolve().parents[2]
@@ -34,7 +35,8 @@ def test_too_late_is_refused_by_name(monkeypatch):
 
 _RUN = textwrap.dedent("""
     import os, sys
-    from multilift.train import determinism, train
+    from multilift.train.runner import train
+    from multilift.train import determinism
     from tests.train.conftest import tiny
     from tests.train.toy_env import make_toy_env
 

@@ -13,7 +13,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from multilift.train import MAPPO, TrainConfig
+from multilift.train.config import TrainConfig
+from multilift.train.mappo import MAPPO
 from tests.train.conftest import tiny
 
 REPO = Path(__file__).resolve().parents[2]
@@ -179,7 +180,8 @@ def test_training_step_bfloat16(toy_env):
 _TWO_DEVICES = textwrap.dedent("""
     import json, sys
     import jax
-    from multilift.train import MAPPO, train
+    from multilift.train.mappo import MAPPO
+    from multilift.train.runner import train
     from tests.train.conftest import tiny
     from tests.train.toy_env import make_toy_env
 

@@ -1,5 +1,5 @@
 """The run folder's lock: a second process is refused naming the holder; a stale lock is
-taken over; the entry point's run() holds it."""
+taken over; multilift.pipeline.training.train_run holds it."""
 
 import json
 import socket
@@ -8,9 +8,10 @@ import sys
 
 import pytest
 
-from multilift.run import configure, run
+from multilift.pipeline.config import configure
+from multilift.pipeline.training import train_run
 from multilift.train.run_folder import LOCK_FILE, RunFolderError, locked
-from tests.test_run import TINY, _compose
+from tests.test_run import COMMAND, TINY, _compose
 
 
 def _dead_pid() -> int:
@@ -49,5 +50,5 @@ def test_run_takes_the_lock_before_writing(tmp_path):
     configured = configure(_compose(TINY), tmp_path)
     with locked(tmp_path):
         with pytest.raises(RunFolderError, match="is in use by pid"):
-            run(*configured)
+            train_run(configured, COMMAND)
     assert sorted(p.name for p in tmp_path.iterdir()) == []  # nothing written

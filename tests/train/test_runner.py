@@ -10,9 +10,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from multilift.train import MAPPO, TrainingDiverged, load_policy, train
-from multilift.train.checkpoint import Checkpointer, UnreadableCheckpoints
+from multilift.train.checkpoint import Checkpointer, UnreadableCheckpoints, load_policy
 from multilift.train.logger import FIXED_METRICS, TIMING_METRICS
+from multilift.train.mappo import MAPPO
+from multilift.train.runner import TrainingDiverged, train
 from tests.train.conftest import rollout_return, tiny
 from tests.train.toy_env import NaNRewardAfter
 

@@ -15,9 +15,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from multilift.train import MAPPO, TrainingDiverged, train
 from multilift.train.checkpoint import Checkpointer
 from multilift.train.logger import TIMING_METRICS
+from multilift.train.mappo import MAPPO
+from multilift.train.runner import TrainingDiverged, train
 from multilift.train.seeds import SeedsMAPPO, seed_slice, train_seeds
 from tests.train.conftest import tiny
 from tests.train.toy_env import NaNRewardAfter
@@ -142,7 +143,7 @@ _TWO_DEVICES = textwrap.dedent("""
     import json, sys
     import jax
     import numpy as np
-    from multilift.train import MAPPO
+    from multilift.train.mappo import MAPPO
     from multilift.train.seeds import SeedsMAPPO, seed_slice
     from tests.train.conftest import tiny
     from tests.train.toy_env import make_toy_env

@@ -7,7 +7,8 @@ import sys
 import pytest
 from omegaconf import OmegaConf
 
-from multilift.run import _record_run
+from multilift.pipeline.training import record_run
+from multilift.run import launch_command
 from multilift.tune.secrets import STORAGE_ENV, mask, mask_files
 from multilift.tune.study import read_study_file, write_study_file
 
@@ -42,7 +43,7 @@ def test_study_file_records_the_url_masked_and_reopens_from_the_env(tmp_path, mo
 def test_command_and_hydra_records_are_masked(tmp_path, monkeypatch):
     monkeypatch.setattr(sys, "argv", ["multilift/run.py", "-m", "+tune=ppo",
                                       f"hydra.sweeper.storage={URL}"])
-    _record_run(tmp_path, OmegaConf.create({"seed": 0}))
+    record_run(tmp_path, OmegaConf.create({"seed": 0}), launch_command())
     assert MASKED in (tmp_path / "command.txt").read_text()
     hydra = tmp_path / ".hydra"
     hydra.mkdir()

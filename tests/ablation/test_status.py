@@ -1,5 +1,4 @@
-"""Cell states from the files a cell leaves, the status line of each (synthetic folders), and
-the sweep's progress line."""
+"""The status line of each cell (synthetic folders), and the sweep's progress line."""
 
 import logging
 import shutil
@@ -7,36 +6,9 @@ import shutil
 import pytest
 from omegaconf import OmegaConf
 
-from multilift.ablation import layout
 from multilift.ablation.status import SweepStatus, status_lines, sweep_size
-from tests.report.synthetic import PRESET, make_cell, run
-
-
-def test_cell_states_follow_the_files(tmp_path):
-    done = make_cell(tmp_path, "critic", "local", 0, {"setpoint": [run(0.1, 5.0)]})
-    assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.DONE
-    assert layout.cell_state(done, PRESET, ["setpoint", "hover"]) == layout.TRAINED
-    assert layout.missing_scenarios(done, PRESET, ["hover", "setpoint"]) == ["hover"]
-    copied = make_cell(tmp_path / "reports", "critic", "local", 0)
-    (copied / layout.POLICY_DIR).rmdir()  # reports/ keeps no weights: evaluation cannot run
-    assert layout.cell_state(copied, PRESET, ["setpoint"]) == layout.INTERRUPTED
-    assert layout.cell_state(copied, PRESET, []) == layout.DONE
-    (done / layout.SUMMARY_FILE).unlink()  # killed before training finished
-    assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.INTERRUPTED
-    (done / layout.CONFIG_FILE).unlink()
-    assert layout.cell_state(done, PRESET, ["setpoint"]) == layout.NEW
-    failed = make_cell(tmp_path, "critic", "centralized", 0, {"setpoint": []}, error="boom")
-    assert layout.cell_state(failed, PRESET, ["setpoint"]) == layout.FAILED
-    assert layout.find_cells(tmp_path) == sorted([done, failed])
-    assert layout.find_cells(done) == [done]
-
-
-def test_layout_names_match_the_trainer():
-    from multilift.train import runner
-
-    assert layout.SUMMARY_FILE == runner.SUMMARY_FILE
-    assert layout.CHECKPOINT_DIR == runner.CHECKPOINT_DIR
-    assert layout.POLICY_DIR == runner.POLICY_DIR
+from multilift.pipeline import layout
+from tests.report.synthetic import make_cell, run
 
 
 def test_status_has_one_line_per_cell_and_a_count(tmp_path):

@@ -8,15 +8,16 @@ import sys
 import pytest
 from omegaconf import OmegaConf
 
-from multilift import seed_set
+from multilift.pipeline import layout, seeds
+from multilift.run import seed_set_main
 from multilift.train.logger import TIMING_METRICS
-from tests.test_run import TINY, _compose
+from tests.test_run import COMMAND, TINY, _compose
 
 
-@pytest.mark.parametrize("seeds", ["[]", "[0,0]", "[0,1.5]", "[true]"])
-def test_bad_seed_lists_are_refused_by_name(seeds, tmp_path):
+@pytest.mark.parametrize("seed_list", ["[]", "[0,0]", "[0,1.5]", "[true]"])
+def test_bad_seed_lists_are_refused_by_name(seed_list, tmp_path):
     with pytest.raises(ValueError, match=r"seed=.* must be an integer or a non-empty list"):
-        seed_set.seeds_of(_compose(TINY + [f"seed={seeds}"]))
+        seeds.seeds_of(_compose(TINY + [f"seed={seed_list}"]))
 
 
 def test_cli_rejects_a_bad_seed_list_without_traceback(tmp_path):
@@ -31,8 +32,8 @@ def test_cli_rejects_a_bad_seed_list_without_traceback(tmp_path):
 
 
 def test_a_single_seed_is_a_single_run():
-    assert seed_set.seeds_of(_compose(TINY + ["seed=3"])) is None
-    assert seed_set.seeds_of(_compose(TINY + ["seed=[3,1]"])) == [3, 1]
+    assert seeds.seeds_of(_compose(TINY + ["seed=3"])) is None
+    assert seeds.seeds_of(_compose(TINY + ["seed=[3,1]"])) == [3, 1]
 
 
 def test_a_seed_folder_another_process_holds_is_refused_before_anything_is_written(tmp_path):
@@ -42,7 +43,7 @@ def test_a_seed_folder_another_process_holds_is_refused_before_anything_is_writt
     folders = {0: tmp_path / "seed=0", 1: tmp_path / "seed=1"}
     with locked(folders[1]):  # as a second process resuming seed 1 would
         with pytest.raises(RunFolderError, match=r"seed=1 is in use by pid \d+"):
-            seed_set.train_folders(cfg, folders)
+            seeds.train_folders(cfg, folders, COMMAND)
     assert sorted(p.name for p in folders[0].iterdir()) == []  # its lock released, no record
     assert sorted(p.name for p in folders[1].iterdir()) == []
 
@@ -56,7 +57,7 @@ def _metrics(folder):
 @pytest.mark.slow
 def test_seed_set_fans_out_and_resumes_a_partly_finished_set(tmp_path):
     out = tmp_path / "run"
-    results = seed_set.main(_compose(TINY + ["seed=[0,1]"]), out, ["seed=[0,1]"])
+    results = seed_set_main(_compose(TINY + ["seed=[0,1]"]), out, ["seed=[0,1]"], COMMAND)
     assert sorted(results) == [0, 1]
     for seed in (0, 1):
         folder = out / f"seed={seed}"
@@ -64,16 +65,16 @@ def test_seed_set_fans_out_and_resumes_a_partly_finished_set(tmp_path):
         for name in ("command.txt", "git_revision.txt", "hardware.txt", "untrained_eval.json",
                      "metrics.csv", "summary.json", "policy/network.json", "checkpoints"):
             assert (folder / name).exists(), name
-    assert seed_set.seed_folders(out) == [out / "seed=0", out / "seed=1"]
+    assert layout.seed_folders(out) == [out / "seed=0", out / "seed=1"]
     # Seed 1 interrupted after its first iteration; seed 0 finished.
     before = _metrics(out / "seed=1")
     (out / "seed=1" / "summary.json").unlink()
     shutil.rmtree(out / "seed=1" / "checkpoints" / "2")
     resume = [f"resume={out}"]
     cfg = _compose(TINY + resume)
-    assert seed_set.seeds_of(cfg) == [0, 1]
+    assert seeds.seeds_of(cfg) == [0, 1]
     finished = (out / "seed=0" / "metrics.csv").read_text()
-    results = seed_set.main(cfg, tmp_path / "unused", resume)
+    results = seed_set_main(cfg, tmp_path / "unused", resume, COMMAND)
     assert list(results) == [1]  # seed 0 left as it was
     assert (out / "seed=0" / "metrics.csv").read_text() == finished
     after = _metrics(out / "seed=1")

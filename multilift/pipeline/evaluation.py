@@ -1,0 +1,223 @@
+"""One scenario evaluation: a policy (or a baseline) on a perturbed plant, into its folder.
+
+`configure_eval` composes `conf/evaluate.yaml` (the `controller`, `eval` and `scenario` groups)
+and validates it into an `EvalSetup`, naming a bad key; `evaluate` runs it and returns the
+summary; `evaluate_run` scores a run folder's policy on one scenario under one preset (what
+ablation cells and tuning trials do). The folder (default `<run>/eval/<preset>/<scenario>`)
+gets metrics.csv, summary.json, timeseries.csv and .png, optionally one MCAP file per
+repetition and rep0.mp4.
+"""
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import jax
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import DictConfig, OmegaConf, open_dict
+
+from multilift.config_types import check_fields, check_value
+from multilift.console import exec_children_only, say
+from multilift.envs import env_config
+from multilift.envs.config import TERMINATION_NAMES, EnvConfig, Perturbations
+from multilift.envs.env import MultiLiftEnv
+from multilift.eval.controllers import Controller, make_controller
+from multilift.eval.harness import (
+    Scenario,
+    evaluate_scenario,
+    scenario_env_config,
+    scenario_nominal_config,
+    write_results,
+    write_video,
+)
+from multilift.eval.video import GL_BACKENDS, find_gl_backend
+from multilift.hardware import hardware
+from multilift.pipeline.config import env_config_from, plain
+from multilift.pipeline.layout import CONF_DIR, CONFIG_FILE, NETWORK_FILE, POLICY_DIR, eval_dir
+from multilift.train.config import check_seed
+from multilift.train.run_folder import check_writable
+
+
+def compose_eval(overrides: Sequence[str] = (), **values) -> tuple[DictConfig, str]:
+    """The composed `evaluate` config and `preset`, the name of the chosen `eval` option.
+
+    `overrides` are Hydra overrides (group choices such as `scenario=hover`); `values` are
+    merged into the result as plain keys (`run=Path(...)`, `scenario={"duration_s": 5.0}`),
+    so no value needs quoting for Hydra's override grammar."""
+    def composed():
+        cfg = compose(config_name="evaluate", overrides=list(overrides),
+                      return_hydra_config=True)
+        preset = cfg.hydra.runtime.choices["eval"]
+        with open_dict(cfg):
+            del cfg["hydra"]
+        return cfg, preset
+
+    if GlobalHydra.instance().is_initialized():  # inside a running app (ablation cell, trial)
+        cfg, preset = composed()
+    else:
+        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+            cfg, preset = composed()
+    plain_values = {k: str(v) if isinstance(v, Path) else v for k, v in values.items()}
+    return OmegaConf.merge(cfg, plain_values), preset
+
+
+class EvalSetup(NamedTuple):
+    """One validated evaluation: config, run folder (or None), controller, nominal task, the
+    perturbed env config, scenario, preset name and output folder."""
+
+    cfg: DictConfig
+    folder: Path | None
+    controller: Controller
+    base: EnvConfig
+    env_cfg: EnvConfig
+    scenario: Scenario
+    preset: str
+    out: Path
+
+
+def default_out(folder: Path | None, controller: str, preset: str, scenario: str) -> Path:
+    """`<run>/eval/<preset>/<scenario>` for a policy (as an ablation cell lays it out),
+    `runs/<controller>/<preset>/<scenario>` for a baseline."""
+    if controller == "policy":
+        return eval_dir(folder, preset, scenario)
+    return Path("runs") / controller / preset / scenario
+
+
+def _check_values(cfg: DictConfig) -> None:
+    """The evaluation's own keys (seed, repetitions, video and MCAP settings), by name."""
+    check_seed("seed", cfg.seed)
+    for key, hint in (("repetitions", int), ("video_width", int), ("video_height", int),
+                      ("video_fps", float), ("mcap", bool), ("video", bool)):
+        check_value(key, cfg[key], hint)
+    if int(cfg.repetitions) < 1:
+        raise ValueError(f"repetitions={cfg.repetitions} must be >= 1")
+    for key in ("video_width", "video_height", "video_fps"):
+        if not cfg[key] > 0:
+            raise ValueError(f"{key}={cfg[key]!r} must be > 0")
+
+
+def _scenario(cfg: DictConfig) -> Scenario:
+    sc = plain(cfg.scenario)
+    allowed = {f.name for f in dataclasses.fields(Scenario)}
+    if set(sc) - allowed:
+        raise ValueError(f"unknown scenario key(s) {sorted(set(sc) - allowed)}; allowed: "
+                         f"{sorted(allowed)}")
+    check_fields("scenario.", Scenario, sc)
+    return Scenario(**sc)
+
+
+def _perturbations(cfg: DictConfig) -> tuple[Perturbations, str]:
+    """The preset's Perturbations and its termination set."""
+    pert = plain(cfg.eval)
+    check_fields("eval.", Perturbations, pert)
+    pert["wind_mean_m_s"] = tuple(pert["wind_mean_m_s"])
+    terminations = pert.pop("terminations")
+    if terminations not in TERMINATION_NAMES:
+        raise ValueError(f"eval.terminations={terminations!r} is not one of "
+                         f"{list(TERMINATION_NAMES)}")
+    return Perturbations(**pert), terminations
+
+
+def configure_eval(overrides: Sequence[str] = (), **values) -> EvalSetup:
+    """Compose (compose_eval) and validate one evaluation; raises ValueError naming a bad key."""
+    cfg, preset = compose_eval(overrides, **values)
+    folder = None if OmegaConf.is_missing(cfg, "run") else Path(cfg.run)
+    policy_dir = folder and (folder / POLICY_DIR if (folder / POLICY_DIR / NETWORK_FILE).exists()
+                             else folder)
+    controller = make_controller(plain(cfg.controller), policy_dir)
+    if folder is None and controller.needs_run:
+        raise ValueError("run=<run or policy folder> is required")
+    if folder is not None and (not (folder / CONFIG_FILE).exists() or (
+            controller.needs_run and not (policy_dir / NETWORK_FILE).exists())):
+        raise ValueError(f"run={str(folder)!r} holds no {CONFIG_FILE} and "
+                         f"{POLICY_DIR}/{NETWORK_FILE}")
+    _check_values(cfg)
+    scenario = _scenario(cfg)
+    perturbations, terminations = _perturbations(cfg)
+    base = env_config_from(OmegaConf.load(folder / CONFIG_FILE)) if folder else env_config()
+    base = scenario_nominal_config(base, scenario)
+    env_cfg = scenario_env_config(controller.observe(base), scenario, perturbations,
+                                  terminations)
+    out = Path(cfg.out) if cfg.out else default_out(folder, controller.name, preset,
+                                                     scenario.name)
+    return EvalSetup(cfg, folder, controller, base, env_cfg, scenario, preset, out)
+
+
+SHOWN = ("eval/pos_rmse_m", "eval/att_rmse_deg", "eval/final_pos_m", "eval/final_att_deg",
+         "eval/crashed", "eval/time_to_target_s", "eval/oscillation_m")
+# What an undefined mean (no repetition has a finite value) means, per metric.
+UNDEFINED = {"eval/time_to_target_s": "never reached"}
+
+
+def result_line(title: str, summary: dict) -> str:
+    """`<title>: pos_rmse_m=0.123+-0.045, ...` of a scenario summary (means +- std); a metric
+    with no finite value says why (`time_to_target_s=never reached`) instead of nan+-nan."""
+    def shown(key):
+        mean, std = summary[key], summary.get(key + "_std", float("nan"))
+        if math.isnan(mean):
+            return UNDEFINED.get(key, "n/a (every repetition crashed)")
+        return f"{mean:.3f}" if math.isnan(std) else f"{mean:.3f}+-{std:.3f}"
+
+    return f"[multilift.eval] {title}: " + ", ".join(
+        f"{k.split('/')[1]}={shown(k)}" for k in SHOWN if k in summary)
+
+
+def _changed_fields(obj) -> dict:
+    """Fields of a dataclass that differ from their defaults (what a config file set)."""
+    def default(f):
+        return f.default_factory() if f.default is dataclasses.MISSING else f.default
+
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+            or getattr(obj, f.name) != default(f)}
+
+
+def _video(out: Path, series: dict, env: MultiLiftEnv, cfg: DictConfig) -> None:
+    backend = find_gl_backend()
+    if backend is None:
+        say(f"[multilift.eval] no OpenGL backend could render (tried MUJOCO_GL or "
+            f"{list(GL_BACKENDS)}): no video. Install Mesa's EGL (libegl1, libegl-mesa0) or "
+            f"OSMesa (libosmesa6), or pass video=false.")
+        return
+    with exec_children_only():  # the ffmpeg encoder runs as a subprocess
+        path = write_video(out, series, env.team_model.mj_model, backend,
+                           width=int(cfg.video_width), height=int(cfg.video_height),
+                           fps=float(cfg.video_fps))
+    say(f"[multilift.eval] video ({backend}): {path}")
+
+
+def evaluate(setup: EvalSetup) -> dict:
+    """Run one validated evaluation into setup.out; returns its summary (summary.json).
+
+    The output folder is checked writable before the rollouts (RunFolderError)."""
+    cfg, scenario = setup.cfg, setup.scenario
+    check_writable(setup.out)
+    env = MultiLiftEnv(setup.env_cfg)
+    policy = setup.controller.build(env, setup.base)
+    say(f"[multilift.eval] {scenario.name}: compiling and running {cfg.repetitions} "
+        f"repetitions under eval={setup.preset} ...")
+    series, rows = evaluate_scenario(env, policy, scenario, int(cfg.repetitions), int(cfg.seed))
+    meta = {"run": str(setup.folder), "repetitions": int(cfg.repetitions), "seed": int(cfg.seed),
+            "controller": plain(cfg.controller), "scenario_config": _changed_fields(scenario),
+            "perturbations": plain(cfg.eval), "hardware": hardware(), "jax": jax.__version__}
+    if hasattr(policy, "summary"):  # e.g. the NMPC's solve times, iterations and fallbacks
+        meta["controller_stats"] = policy.summary()
+    summary = write_results(setup.out, scenario, series, rows, meta, mcap=bool(cfg.mcap))
+    if cfg.video:
+        _video(setup.out, series, env, cfg)
+    say(result_line(f"{scenario.name} x{cfg.repetitions}", summary))
+    return summary
+
+
+def evaluate_run(run_dir: Path, scenario: str, preset: str, duration_s: float | None = None,
+                 **values) -> dict:
+    """Score the policy of run_dir on one scenario (conf/scenario/) under one preset
+    (conf/eval/), for `duration_s` (None: the scenario's own); `values` set other keys of
+    conf/evaluate.yaml (repetitions, seed, mcap, video, out). ValueError names a bad key."""
+    if duration_s is not None:
+        values["scenario"] = {"duration_s": duration_s}
+    return evaluate(configure_eval([f"scenario={scenario}", f"eval={preset}"], run=run_dir,
+                                   **values))
