@@ -8,8 +8,12 @@ import dataclasses
 from collections.abc import Callable
 from pathlib import Path
 
+from multilift.baselines.config import GeometricGains, NmpcConfig
+from multilift.baselines.geometric import full_team_env_config, make_geometric_controller
+from multilift.baselines.nmpc import NmpcController
 from multilift.config_types import typed_config
 from multilift.envs.config import EnvConfig
+from multilift.train.checkpoint import load_policy
 
 
 @dataclasses.dataclass(frozen=True)
@@ -24,17 +28,12 @@ class Controller:
 
 def _policy(options: dict, policy_dir: Path | None) -> Controller:
     def build(env, nominal):
-        from multilift.train.checkpoint import load_policy
-
         return load_policy(policy_dir, env)
 
     return Controller("policy", lambda cfg: cfg, build, needs_run=True)
 
 
 def _geometric(options: dict, policy_dir: Path | None) -> Controller:
-    from multilift.baselines.config import GeometricGains
-    from multilift.baselines.geometric import full_team_env_config, make_geometric_controller
-
     gains = typed_config(GeometricGains, options, "controller")
 
     def build(env, nominal):  # the model is the nominal team, not the scenario's plant
@@ -44,14 +43,9 @@ def _geometric(options: dict, policy_dir: Path | None) -> Controller:
 
 
 def _nmpc(options: dict, policy_dir: Path | None) -> Controller:
-    from multilift.baselines.config import NmpcConfig
-    from multilift.baselines.geometric import full_team_env_config
-
     cfg = typed_config(NmpcConfig, options, "controller")
 
     def build(env, nominal):  # host side (IPOPT): the harness steps the env around it
-        from multilift.baselines.nmpc import NmpcController
-
         return NmpcController(env, nominal.team, cfg)
 
     return Controller("nmpc", full_team_env_config, build, needs_run=False)

@@ -28,10 +28,17 @@ import jax
 import numpy as np
 
 import multilift.quiet  # noqa: F401  (third-party start-up noise off)
-from multilift.baselines.geometric import full_team_env_config
+from multilift.baselines.geometric import full_team_env_config, make_geometric_controller
+from multilift.baselines.nmpc import NmpcController
+from multilift.envs import env_config
+from multilift.envs.env import MultiLiftEnv
+from multilift.eval.episodes import rollout
+from multilift.eval.references import setpoint
 from multilift.export.numpy_policy import NETWORK_FILE, load_numpy_policy
 from multilift.export.onnx_policy import OnnxPolicy, export_onnx
 from multilift.hardware import hardware
+from multilift.train.checkpoint import load_policy, save_policy
+from multilift.train.networks import ActorSpec, make_actor
 
 POLICY = Path("reports/policies/paper_accbr_partial_h3/policy")
 PAPER_NMPC_MS = {3: 78.0, 5: 174.0, 6: 267.0}  # the paper (docs/metrics.md "Scenarios")
@@ -51,9 +58,6 @@ def median_call_s(fn, arg, calls: int) -> float:
 
 def policy_folder(n: int, tmp: Path) -> Path:
     """The committed actor for N = 3; the same architecture with random weights otherwise."""
-    from multilift.train.checkpoint import save_policy
-    from multilift.train.networks import ActorSpec, make_actor
-
     spec = ActorSpec.from_dict(json.loads((POLICY / NETWORK_FILE).read_text()))
     if n == spec.num_agents:
         return POLICY
@@ -68,10 +72,6 @@ def policy_folder(n: int, tmp: Path) -> Path:
 
 def geometric_step_s(n: int, calls: int) -> float:
     """Time of one centralized control step for N MAVs (jitted geometric cascade)."""
-    from multilift.baselines.geometric import make_geometric_controller
-    from multilift.envs import env_config
-    from multilift.envs.env import MultiLiftEnv
-
     env = MultiLiftEnv(full_team_env_config(env_config(team=n)))
     state = jax.jit(env.reset)(jax.random.PRNGKey(0))
     return median_call_s(make_geometric_controller(env), state.obs["actor"], calls)
@@ -83,12 +83,6 @@ SETPOINT_M, SETPOINT_YAW_DEG = (0.5, 0.0, 0.0), 30.0
 def nmpc_step_s(n: int, steps: int) -> tuple[float, float, float]:
     """(median, 90th percentile, fallback fraction) of the NMPC's time per control step for N
     MAVs over `steps` closed-loop steps of a setpoint from hover (the cold first solve left out)."""
-    from multilift.baselines.nmpc import NmpcController
-    from multilift.envs import env_config
-    from multilift.envs.env import MultiLiftEnv
-    from multilift.eval.episodes import rollout
-    from multilift.eval.references import setpoint
-
     env = MultiLiftEnv(full_team_env_config(env_config(team=n, sampling={
         "spawn_xy_m": 0.0, "spawn_z_m": (1.0, 1.0), "spawn_yaw_deg": 0.0})))
     controller = NmpcController(env)
@@ -103,8 +97,6 @@ def nmpc_step_s(n: int, steps: int) -> tuple[float, float, float]:
 
 def study(teams, calls: int, nmpc_steps: int) -> list[dict]:
     """Rows of the compute table (milliseconds)."""
-    from multilift.train.checkpoint import load_policy
-
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n in teams:
