@@ -28,9 +28,15 @@ LAYERS = (
 )
 
 # Imports inside functions that stay, and why: (importer, imported) -> reason.
+# A listed import runs when its function is called, after every module has loaded, so it is
+# left out of the cycle check.
+_NO_JAX = "envs.config imports no JAX (the report reads it): the registries load on first use"
 LAZY = {
     ("multilift.envs", "multilift.envs.env"):
         "make_env loads brax and MJX only once the config is valid; the package imports no JAX",
+    ("multilift.envs.config", "multilift.control.adapters"): _NO_JAX,
+    ("multilift.envs.config", "multilift.envs.observations"): _NO_JAX,
+    ("multilift.envs.config", "multilift.envs.terminations"): _NO_JAX,
 }
 
 ROOT = Path(multilift.__file__).resolve().parent
@@ -93,7 +99,8 @@ def violations(root: Path = ROOT) -> list[str]:
         layer, unit = unit_of(name)
         graph[name] = set()
         for target, lazy, line in imports(name, path, modules):
-            graph[name].add(target)
+            if (name, target) not in LAZY:
+                graph[name].add(target)
             where = f"{path.relative_to(root.parent)}:{line}"
             target_layer, target_unit = unit_of(target)
             if target_unit != unit and target_layer >= layer:
