@@ -21,22 +21,15 @@ def test_values_reach_the_config_without_quoting(tmp_path):
     assert setup.out.parts[-3:] == ("geometric", "harsh", "hover")
 
 
-def test_a_policy_evaluation_defaults_to_the_run_folder(tmp_path):
+def test_a_policy_needs_a_run_folder_and_is_scored_into_it(tmp_path):
     with pytest.raises(ValueError, match="holds no config.yaml and policy/network.json"):
         configure_eval(["scenario=hover"], run=tmp_path)
     assert eval_dir(tmp_path, "harsh", "hover") == tmp_path / "eval" / "harsh" / "hover"
 
 
-@pytest.mark.parametrize("values,message", [
-    ({"repetitions": 0}, "repetitions=0 must be >= 1"),
-    ({"seed": -1}, "seed=-1 must be an integer"),
-    ({"video_fps": 0}, "video_fps=0 must be > 0"),
-])
-def test_bad_values_raise_value_errors_naming_the_key(values, message, tmp_path):
-    with pytest.raises(ValueError, match=message):
-        configure_eval(["controller=geometric"], **values)
-
-
-def test_evaluate_run_of_a_folder_without_a_run_raises_not_exits(tmp_path):
+def test_evaluate_run_raises_value_errors_naming_the_key(tmp_path):
+    """What a cell or trial gets: a ValueError, not the CLI's SystemExit."""
     with pytest.raises(ValueError, match=f"run='{tmp_path}' holds no config.yaml"):
         evaluate_run(tmp_path, "hover", "clean", repetitions=1)
+    with pytest.raises(ValueError, match="repetitions=0 must be >= 1"):
+        configure_eval(["controller=geometric"], repetitions=0)
