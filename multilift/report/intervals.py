@@ -1,0 +1,126 @@
+"""95 % intervals over seeds for the verdict rows and the convergence column (numpy + scipy).
+
+A seed is the unit of replication: a trained policy. Repetitions of one policy's evaluation
+differ only in their noise, so intervals are over per-seed means, paired by seed where both
+cells have it (docs/metrics.md, "Verdicts"). With fewer than 2 seeds in a cell, only a
+bootstrap over seed x repetition is left, which measures the evaluation noise, not the spread
+of training.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy import stats
+
+CONFIDENCE = 0.95
+BOOTSTRAP_RESAMPLES = 2000
+BOOTSTRAP_SEED = 0  # fixed: `make report` writes the same numbers every time
+
+PAIRED, WELCH, ONE_SAMPLE, BOOTSTRAP, NONE = (
+    "paired t", "Welch t", "t", "bootstrap seed x repetition", "none")
+
+
+@dataclasses.dataclass(frozen=True)
+class Interval:
+    """A point estimate, its 95 % interval (NaN bounds: none), what went in and how."""
+
+    estimate: float
+    low: float = math.nan
+    high: float = math.nan
+    n: str = ""  # in words: "3 seed pairs", "2 + 3 seeds", "1 + 1 seeds x 10 + 10 repetitions"
+    method: str = NONE
+    count: int = 0  # seeds (one sample), seed pairs, or the smaller cell's seeds
+
+    @property
+    def bounded(self) -> bool:
+        return not (math.isnan(self.low) or math.isnan(self.high))
+
+    def text(self, digits: int, scale: float = 1.0) -> str:
+        """`-0.08 [-0.12, -0.03]`; the estimate alone without an interval; `—` without data."""
+        if math.isnan(self.estimate):
+            return "—"
+        point = f"{self.estimate * scale:+.{digits}f}"
+        if not self.bounded:
+            return point
+        return f"{point} [{self.low * scale:+.{digits}f}, {self.high * scale:+.{digits}f}]"
+
+
+def _t(dof: float) -> float:
+    return float(stats.t.ppf(0.5 + CONFIDENCE / 2, dof))
+
+
+def t_interval(values) -> Interval:
+    """Mean of values [S] ± t(0.975, S - 1) s / sqrt(S), s the sample std (ddof 1)."""
+    x = np.asarray(values, float)
+    x = x[~np.isnan(x)]
+    if x.size == 0:
+        return Interval(math.nan, n="0 seeds")
+    mean = float(x.mean())
+    if x.size < 2:
+        return Interval(mean, n="1 seed", count=1)
+    half = _t(x.size - 1) * float(x.std(ddof=1)) / math.sqrt(x.size)
+    return Interval(mean, mean - half, mean + half, f"{x.size} seeds", ONE_SAMPLE, x.size)
+
+
+def welch_interval(a, b) -> Interval:
+    """mean(a) - mean(b) of two unpaired samples [Sa], [Sb] (Sa, Sb >= 2), Welch's dof."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
+    diff = float(a.mean() - b.mean())
+    n = f"{a.size} + {b.size} seeds"
+    count = min(a.size, b.size)
+    if va + vb == 0:
+        return Interval(diff, diff, diff, n, WELCH, count)
+    dof = (va + vb) ** 2 / (va**2 / (a.size - 1) + vb**2 / (b.size - 1))
+    half = _t(dof) * math.sqrt(va + vb)
+    return Interval(diff, diff - half, diff + half, n, WELCH, count)
+
+
+def _bootstrap_means(per_seed: list[np.ndarray], rng: np.random.Generator) -> np.ndarray:
+    """[BOOTSTRAP_RESAMPLES] means of resampled seeds, each the mean of resampled repetitions."""
+    draws = np.stack([rng.choice(reps, (BOOTSTRAP_RESAMPLES, reps.size)).mean(1)
+                      for reps in per_seed])  # [S, B]
+    pick = rng.integers(0, len(per_seed), (BOOTSTRAP_RESAMPLES, len(per_seed)))  # [B, S]
+    return draws[pick, np.arange(BOOTSTRAP_RESAMPLES)[:, None]].mean(1)
+
+
+def bootstrap_difference(reps_a: list, reps_b: list) -> Interval:
+    """Mean over seeds of per-seed repetition means, cell a minus cell b, with the percentile
+    interval of BOOTSTRAP_RESAMPLES hierarchical resamples (seeds, then each seed's repetitions).
+
+    Args:
+      reps_a, reps_b: per seed, the array [R_s] of that seed's repetition values (no NaN).
+    """
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    a = [np.asarray(r, float) for r in reps_a]
+    b = [np.asarray(r, float) for r in reps_b]
+    diff = float(np.mean([r.mean() for r in a]) - np.mean([r.mean() for r in b]))
+    resampled = _bootstrap_means(a, rng) - _bootstrap_means(b, rng)
+    tail = 100 * (1 - CONFIDENCE) / 2
+    low, high = np.percentile(resampled, [tail, 100 - tail])
+    n = (f"{len(a)} + {len(b)} seeds x {'/'.join(str(r.size) for r in a)} + "
+         f"{'/'.join(str(r.size) for r in b)} repetitions")
+    return Interval(diff, float(low), float(high), n, BOOTSTRAP, min(len(a), len(b)))
+
+
+def seed_difference(a: dict, b: dict, reps_a: dict | None = None,
+                    reps_b: dict | None = None) -> Interval:
+    """Cell a minus cell b from per-seed values {seed: value}.
+
+    Paired t over the seeds both cells have, if there are 2 or more; else Welch t if each cell
+    has 2 or more seeds; else, given per-seed repetition values {seed: [R]}, a bootstrap over
+    seed x repetition; else the difference of the means alone.
+    """
+    common = sorted(set(a) & set(b))
+    if len(common) >= 2:
+        paired = t_interval([a[s] - b[s] for s in common])
+        return dataclasses.replace(paired, n=f"{len(common)} seed pairs", method=PAIRED)
+    if len(a) >= 2 and len(b) >= 2:
+        return welch_interval(list(a.values()), list(b.values()))
+    if not a or not b:
+        return Interval(math.nan, n=f"{len(a)} + {len(b)} seeds")
+    if reps_a and reps_b:
+        return bootstrap_difference([reps_a[s] for s in sorted(a)], [reps_b[s] for s in sorted(b)])
+    return Interval(float(np.mean(list(a.values())) - np.mean(list(b.values()))),
+                    n=f"{len(a)} + {len(b)} seeds", count=min(len(a), len(b)))

@@ -1,0 +1,51 @@
+"""The convergence number (return change over the last 20 % of training) on synthetic cells."""
+
+import math
+
+import pandas as pd
+import pytest
+
+from multilift.ablation.layout import find_cells
+from multilift.report import convergence, results
+from tests.report.synthetic import make_cell
+
+T_975_1 = 12.706205  # Student t, 0.975 quantile, 1 dof
+
+
+def _returns(last_four: list[float]) -> list[float]:
+    """20 logged iterations at 1000, 2000, ... 20000 env steps ending in last_four: the last
+    window (> 18000) holds the last two, the one before (16000, 18000] the two before."""
+    return [1.0] * 16 + last_four
+
+
+def test_window_means_split_by_env_steps_and_skip_blank_rows():
+    steps = [1000 * (i + 1) for i in range(20)]
+    early, late = convergence.window_means(steps, _returns([10.0, 10.0, 12.0, 14.0]))
+    assert (early, late) == (10.0, 13.0)
+    early, late = convergence.window_means(steps, _returns([10.0, math.nan, math.nan, 14.0]))
+    assert (early, late) == (10.0, 14.0)  # no episode ended: not a zero return
+    assert convergence.change_percent(10.0, 13.0) == pytest.approx(30.0)
+    assert convergence.change_percent(-10.0, -9.0) == pytest.approx(10.0)  # a rise, negative
+    assert math.isnan(convergence.change_percent(0.0, 1.0))
+
+
+def test_cell_change_over_seeds_and_the_still_rising_flag(tmp_path):
+    make_cell(tmp_path, "critic", "local", 0, returns=_returns([10.0, 10.0, 12.0, 14.0]))
+    make_cell(tmp_path, "critic", "local", 1, returns=_returns([10.0, 10.0, 10.0, 11.0]))
+    make_cell(tmp_path, "critic", "centralized", 0, returns=_returns([10.0, 10.0, 10.0, 10.1]))
+    curves = results.learning_curves(results.cell_rows(find_cells(tmp_path)))
+    changes = convergence.seed_changes(curves)
+    assert changes.set_index(["cell", "seed"])["change_percent"].to_dict() == pytest.approx(
+        {("centralized", 0): 0.5, ("local", 0): 30.0, ("local", 1): 5.0})
+    # Seeds +30 % and +5 %: mean 17.5, s = 17.678, s / sqrt(2) = 12.5, t(0.975, 1).
+    local = convergence.cell_change(changes, "local")
+    half = T_975_1 * 12.5
+    assert (local.estimate, local.low, local.high) == pytest.approx(
+        (17.5, 17.5 - half, 17.5 + half), abs=1e-4)
+    assert convergence.still_rising(local)
+    assert convergence.change_text(local) == "+17.5 ± 158.8 % (n = 2), **still rising**"
+    flat = convergence.cell_change(changes, "centralized")
+    assert not convergence.still_rising(flat)  # +0.5 %: under the 2 % threshold
+    assert convergence.change_text(flat) == "+0.5 % (n = 1)"
+    assert convergence.change_text(convergence.cell_change(changes, "absent")) == "—"
+    assert convergence.seed_changes(pd.DataFrame()).empty

@@ -1,0 +1,74 @@
+"""The intervals of the verdict rows against hand-computed numbers (t quantiles from tables)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from multilift.report.intervals import (
+    BOOTSTRAP,
+    PAIRED,
+    WELCH,
+    bootstrap_difference,
+    seed_difference,
+    t_interval,
+    welch_interval,
+)
+
+T_975 = {1: 12.706205, 2: 4.302653, 3: 3.182446}  # Student t, 0.975 quantile, by dof
+
+
+def test_t_interval_has_n_minus_1_degrees_of_freedom():
+    # mean 2.5, s = sqrt(5/3) = 1.290994, s / sqrt(4) = 0.645497, t(0.975, 3) = 3.182446.
+    found = t_interval([1.0, 2.0, 3.0, 4.0])
+    half = T_975[3] * 0.645497
+    assert found.estimate == pytest.approx(2.5)
+    assert (found.low, found.high) == pytest.approx((2.5 - half, 2.5 + half), abs=1e-5)
+    assert found.count == 4 and found.n == "4 seeds"
+
+
+def test_t_interval_of_one_seed_has_no_bounds_and_nan_is_left_out():
+    found = t_interval([3.0, math.nan])
+    assert found.estimate == 3.0 and not found.bounded and found.count == 1
+    assert found.text(1) == "+3.0"
+    assert t_interval([]).text(1) == "—"
+
+
+def test_difference_pairs_the_seeds_both_cells_have():
+    a = {0: 1.0, 1: 2.0, 2: 4.0}
+    b = {0: 0.5, 1: 1.0, 2: 3.0, 3: 9.0}  # seed 3 has no partner: left out
+    # d = (0.5, 1.0, 1.0): mean 5/6, s = sqrt(1/12), s / sqrt(3) = 1/6, t(0.975, 2).
+    found = seed_difference(a, b)
+    half = T_975[2] / 6
+    assert found.method == PAIRED and found.n == "3 seed pairs" and found.count == 3
+    assert found.estimate == pytest.approx(5 / 6)
+    assert (found.low, found.high) == pytest.approx((5 / 6 - half, 5 / 6 + half), abs=1e-6)
+    assert found.text(2) == "+0.83 [+0.12, +1.55]"
+
+
+def test_difference_of_disjoint_seeds_is_welch():
+    # va / na = 1/3, vb / nb = (20/3) / 4 = 5/3, se = sqrt(2); Welch dof = 4 / (1/18 + 25/27)
+    # = 4.0755, t(0.975, 4.0755) = 2.756285 (between the table's 2.776 at 4 and 2.571 at 5).
+    found = seed_difference({0: 1.0, 1: 2.0, 2: 3.0}, {3: 2.0, 4: 4.0, 5: 6.0, 6: 8.0})
+    assert found.method == WELCH and found.n == "3 + 4 seeds"
+    half = 2.756285 * math.sqrt(2)
+    assert (found.estimate, found.low, found.high) == pytest.approx((-3, -3 - half, -3 + half),
+                                                                     abs=1e-5)
+    assert welch_interval([1.0, 1.0], [2.0, 2.0]).low == -1.0  # no spread: a point
+
+
+def test_one_seed_each_falls_back_to_a_bootstrap_over_repetitions():
+    # One seed each: repetitions 0..99 against zeros. The bootstrap interval of the mean is
+    # about 49.5 ± 1.96 * 28.866 / sqrt(100) = 49.5 ± 5.66.
+    reps_a, reps_b = {0: np.arange(100.0)}, {0: np.zeros(10)}
+    found = seed_difference({0: 49.5}, {0: 0.0}, reps_a, reps_b)
+    assert found.method == BOOTSTRAP and found.n == "1 + 1 seeds x 100 + 10 repetitions"
+    assert found.estimate == pytest.approx(49.5)
+    assert found.low == pytest.approx(43.84, abs=1.0)
+    assert found.high == pytest.approx(55.16, abs=1.0)
+    again = bootstrap_difference([np.arange(100.0)], [np.zeros(10)])
+    assert (again.low, again.high) == (found.low, found.high)  # fixed seed: same report twice
+    # Without repetitions (a training number of one seed): the difference alone.
+    alone = seed_difference({0: 3.0}, {0: 1.0})
+    assert alone.estimate == 2.0 and not alone.bounded
+    assert math.isnan(seed_difference({}, {0: 1.0}).estimate)
