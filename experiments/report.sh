@@ -11,7 +11,9 @@
 # - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
 #   files of the sweep cells (copied there when the report was first built from the sweep folder,
 #   see experiments/ablations.sh), with a row per committed baseline (reports/baselines/,
-#   N = 3) on each table's scenarios, and notes.md (the reading, by hand) at the end of table.md.
+#   N = 3) on each table's scenarios, and notes.md (the reading, by hand) at the end of table.md;
+#   verdicts.csv, a row per paper claim (multilift/report/claims.py), also under table.md;
+# - reports/README.md: its "Verdicts" section, from every reports/<ablation>/verdicts.csv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-python3}
@@ -37,3 +39,4 @@ done
   --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like_layout_default
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_f32_52M.md \
   --policy reports/policies/paper_f32_52M/eval/gazebo_like
+"$PY" -m multilift.report.verdicts --reports reports  # README.md's "Verdicts" from the tables

@@ -15,7 +15,7 @@ import pandas as pd
 from multilift.ablation import layout
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
-from multilift.report import results
+from multilift.report import convergence, results, verdicts
 from multilift.report.baselines import Baseline, plant_of, same_plant
 from multilift.report.figures import FIGURES, FigureData
 from multilift.report.paper import SOURCE, paper_result
@@ -71,6 +71,7 @@ COLUMNS = {
     "final": ("final pos / att", _final),
     "return": ("return", lambda s, c: fmt(*value(s, c, m.RETURN), digits=1)),
 }
+CHANGE = "train/return_change_pct"  # table.csv: convergence.change_percent, mean over seeds
 RUN_METRICS = (m.POS_RMSE, m.ATT_RMSE, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.CRASH_TIME,
                m.OSCILLATION, m.TIME_TO_TARGET, m.GROUND_CONTACTS, m.RETURN)
 
@@ -114,6 +115,7 @@ class _Pooled:
 
     held: pd.DataFrame
     scenarios: dict[str, pd.DataFrame]
+    changes: pd.DataFrame  # convergence.seed_changes of the training return
 
     @classmethod
     def of(cls, done: pd.DataFrame, scenarios, baselines: list[Baseline]) -> "_Pooled":
@@ -121,7 +123,8 @@ class _Pooled:
                                              *(b.runs(s) for b in baselines)], ignore_index=True))
                 for s in scenarios}
         return cls(pooled(done, results.HELD_OUT),
-                   {s: pooled(frame, RUN_METRICS) for s, frame in runs.items()})
+                   {s: pooled(frame, RUN_METRICS) for s, frame in runs.items()},
+                   convergence.seed_changes(results.learning_curves(done)))
 
 
 def _scenario_texts(stats: _Pooled, key: str, spec: AblationReport, with_paper,
@@ -141,6 +144,7 @@ def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
     steps = group["env_steps"].dropna()
     held_pos = value(stats.held, cell, m.FINAL_POS_ERR)
     row = [cell, _seeds_text(group), f"{int(steps.max()):,}" if len(steps) else "—",
+           convergence.change_text(convergence.cell_change(stats.changes, cell)),
            f"{fmt(*held_pos)} m / {fmt(*value(stats.held, cell, m.FINAL_ATT_ERR), digits=1)} "
            "deg" if held_pos[2] else "—", _percent(stats.held, cell, m.SURVIVAL)]
     row += _scenario_texts(stats, cell, spec, with_paper, lambda s: paper_result(name, cell, s))
@@ -160,6 +164,10 @@ def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
            "env_steps": steps.max() if len(steps) else None,
            "trained_on": " + ".join(results.train_hardware(group)),
            "evaluated_on": " + ".join(results.eval_hardware(group))}
+    change = convergence.cell_change(stats.changes, cell)
+    row.update({CHANGE: change.estimate, f"{CHANGE}_low": change.low,
+                f"{CHANGE}_high": change.high, f"{CHANGE}_n": change.count,
+                "train/still_rising": convergence.still_rising(change)})
     row.update(_statistics(stats, cell, [("held_out", stats.held, results.HELD_OUT)]))
     return {**row, **_paper_csv(name, cell, stats.scenarios)}
 
@@ -219,13 +227,14 @@ def tables(name: str, rows: pd.DataFrame, spec: AblationReport,
     order = cell_order({*rows["cell"], *spec.order}, spec.order)
     stats = _Pooled.of(rows[rows["state"] == layout.DONE], scenarios, list(baselines))
     with_paper = [s for s in scenarios if any(paper_result(name, c, s) for c in order)]
-    header = [spec.axis, "seeds", "env steps", "held-out final err", "held-out survival"]
+    header = [spec.axis, "seeds", "env steps", "return change, last 20 % (± 95 % CI)",
+              "held-out final err", "held-out survival"]
     for s in scenarios:
         header += [f"{s}: {COLUMNS[k][0]}" for k in spec.shown]
         header += [f"{s}: paper"] if s in with_paper else []
     groups = {cell: rows[rows["cell"] == cell] for cell in order}
     md = [_markdown_row(name, c, g, stats, spec, with_paper) for c, g in groups.items()]
-    md += [[b.label(), "—", "—", "—", "—", *_scenario_texts(stats, b.key, spec, with_paper)]
+    md += [[b.label(), "—", "—", "—", "—", "—", *_scenario_texts(stats, b.key, spec, with_paper)]
            for b in baselines]
     csv = [_csv_row(name, c, g, stats) for c, g in groups.items()]
     csv += [_baseline_csv_row(b, stats) for b in baselines]
@@ -287,6 +296,7 @@ def write_report(name: str, rows: pd.DataFrame, out_root: Path,
     kept, baseline_lines = table_baselines(rows, baselines or {})
     md, csv = tables(name, rows, spec, kept)
     csv.to_csv(out / "table.csv", index=False)
+    verdict_files, verdict_md = verdicts.write_verdicts(name, rows, out)
     text = (f"# {name} ablation\n\n{provenance}\n" + "".join(f"{b}\n" for b in baseline_lines)
             + "\nPer scenario: mean ± std over every "
             f"evaluated repetition of every finished seed, under the `{rows['eval'].iloc[0]}` "
@@ -296,10 +306,11 @@ def write_report(name: str, rows: pd.DataFrame, out_root: Path,
             "its repetitions (its team size N beside its name). A seeds entry marked 'old "
             f"definitions' was trained under an earlier task revision than this code's "
             f"({TASK_REVISION}; multilift/envs/revision.py lists the changes): it is to be "
-            "retrained, not compared with cells of the current one.\n\n" + md + "\n"
-            + "".join(f"![{p.stem}]({p.name})\n" for p in figures))
+            f"retrained, not compared with cells of the current one. {convergence.DEFINITION}"
+            "\n\n" + md + "\n" + "".join(f"![{p.stem}]({p.name})\n" for p in figures)
+            + verdict_md)
     notes = out / NOTES_FILE
     if notes.is_file():  # the reading of the results, written by hand; kept across rebuilds
         text += f"\n## Reading ({NOTES_FILE}, by hand)\n\n{notes.read_text().strip()}\n"
     (out / "table.md").write_text(text)
-    return [out / "table.md", out / "table.csv", *figures]
+    return [out / "table.md", out / "table.csv", *verdict_files, *figures]

@@ -16,7 +16,8 @@ from multilift.report.csv_files import read_csv
 from multilift.report.curves import hardware_of
 
 HELD_OUT = (m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN)  # summary.json, noise-free
-CURVES = ("charts/env_steps", "episode/return", "episode/length")
+# The reward terms the paper reads off its critic ablation's curves beside the return.
+CURVES = ("charts/env_steps", "episode/return", "episode/length", "reward/pos", "reward/ori")
 # The agents share one reward, and `episode/return` is one agent's. The authors' skrl logging
 # sums the agents' rewards, so the paper's training curves are on N times our scale.
 TEAM_RETURN = "episode/team_return"
@@ -97,7 +98,7 @@ def scenario_series(rows: pd.DataFrame, scenario: str) -> pd.DataFrame:
 
 
 def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:
-    """env steps, episode return and length of every logged iteration, with cell and seed;
+    """CURVES of every logged iteration, with cell and seed;
     TEAM_RETURN (the return summed over the team's agents) where the team size is known."""
     curves = _concat(rows, lambda r: Path(r.folder) / "metrics.csv", CURVES)
     if curves.empty or "episode/return" not in curves:

@@ -1,0 +1,325 @@
+"""A verdict row per paper claim (multilift/report/claims.py): effect, interval, n, verdict.
+
+The rules (docs/metrics.md, "Verdicts"): a claim is inconclusive when a cell has fewer than
+MIN_SEEDS seeds with a value, a cell has a seed under an older task revision ("old
+definitions"), a cell is still rising (multilift/report/convergence.py; not for a trend
+claim, which is about that change), or the 95 % interval does not decide; else reproduced
+when the interval lies on the claimed side (inside the margin, for "equal"), contradicted when
+it lies on the other (wholly outside the margin, for "equal").
+
+`python -m multilift.report.verdicts [--reports reports]` writes the "Verdicts" section of
+<reports>/README.md from the <ablation>/verdicts.csv files beside it. Never imports jax.
+"""
+
+import argparse
+import dataclasses
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from multilift.ablation import layout
+from multilift.envs.revision import TASK_REVISION
+from multilift.eval import metrics as m
+from multilift.report import convergence, results
+from multilift.report.claims import CLAIMS, Claim
+from multilift.report.intervals import Interval, seed_difference, t_interval
+from multilift.report.tables import markdown, survivors_only
+
+REPRODUCED, CONTRADICTED, INCONCLUSIVE = "reproduced", "contradicted", "inconclusive"
+MIN_SEEDS = 3
+VERDICTS_FILE = "verdicts.csv"  # reports/<ablation>/verdicts.csv
+AS_CLAIMED, AGAINST = "as claimed", "against the claim"
+BEGIN = "<!-- verdicts: written by `python -m multilift.report.verdicts` (make report) -->"
+END = "<!-- /verdicts -->"
+
+# metric -> (label, unit, scale, digits) of its effect.
+UNITS = {
+    m.POS_RMSE: ("pos RMSE", "m", 1, 2), m.ATT_RMSE: ("att RMSE", "deg", 1, 1),
+    m.CRASHED: ("crash rate", "pp", 100, 0), m.OSCILLATION: ("oscillation", "m", 1, 3),
+    m.GROUND_CONTACTS: ("hanging-MAV ground contacts", "", 1, 1),
+    m.RETURN: ("test-time return (one agent's)", "", 1, 2),
+    results.TEAM_RETURN: ("training return (team)", "", 1, 2),
+    "reward/pos": ("position reward per step", "", 1, 5),
+    "reward/ori": ("orientation reward per step", "", 1, 5),
+}
+# NaN for a crashed repetition (survivors_only blanks the RMSEs of files written before).
+SURVIVOR_METRICS = (m.POS_RMSE, m.ATT_RMSE, m.OSCILLATION)
+
+
+@dataclasses.dataclass(frozen=True)
+class Evidence:
+    """What our cells say about one claim."""
+
+    effect: Interval  # a - b (a trend: a's change, in %)
+    seeds: dict  # {cell: seeds with a value}
+    old: tuple[str, ...] = ()  # cells with a seed under an older task revision
+    rising: tuple[str, ...] = ()  # cells still rising (convergence.still_rising)
+    margin: float = math.nan  # "equal": the absolute margin
+    note: str = ""
+    missing: dict = dataclasses.field(default_factory=dict)  # {cell: why it has no value}
+
+
+def reading(direction: str, effect: Interval, margin: float = math.nan) -> str:
+    """What the interval alone says: AS_CLAIMED, AGAINST, or why it does not decide."""
+    if not effect.bounded:
+        return "no interval"
+    low, high = effect.low, effect.high
+    if direction == "equal":
+        if -margin < low and high < margin:
+            return AS_CLAIMED
+        return AGAINST if low > margin or high < -margin else "overlaps the margin"
+    if direction == "greater":
+        low, high = -high, -low
+    if high < 0:
+        return AS_CLAIMED
+    return AGAINST if low > 0 else "contains 0"
+
+
+def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
+    """(verdict, the reasons it is inconclusive; empty otherwise)."""
+    reasons = []
+    fewest = min(evidence.seeds.values())
+    if fewest == 0:
+        empty = [c for c, n in evidence.seeds.items() if n == 0]
+        for why in dict.fromkeys(evidence.missing.get(c, "no data") for c in empty):
+            reasons.append(f"{why}: " + ", ".join(
+                claim.label(c) for c in empty if evidence.missing.get(c, "no data") == why))
+    elif fewest < MIN_SEEDS:
+        reasons.append(f"{fewest} seed{'s' if fewest > 1 else ''}")
+    if evidence.old:
+        reasons.append("old definitions")
+    if evidence.rising and claim.source != "trend":
+        reasons.append("still rising: " + ", ".join(map(claim.label, evidence.rising)))
+    said = reading(claim.direction, evidence.effect, evidence.margin)
+    if said not in (AS_CLAIMED, AGAINST) and fewest:
+        reasons.append(f"interval: {said}")
+    if reasons:
+        return INCONCLUSIVE, reasons
+    return (REPRODUCED if said == AS_CLAIMED else CONTRADICTED), []
+
+
+@dataclasses.dataclass(frozen=True)
+class _Cells:
+    """One ablation's finished seeds, read once for all its claims."""
+
+    done: pd.DataFrame  # results.cell_rows with state DONE
+    curves: pd.DataFrame  # results.learning_curves
+    changes: pd.DataFrame  # convergence.seed_changes
+
+    @classmethod
+    def of(cls, rows: pd.DataFrame) -> "_Cells":
+        done = rows[rows["state"] == layout.DONE]
+        curves = results.learning_curves(done)
+        return cls(done, curves, convergence.seed_changes(curves))
+
+    def old(self, cells) -> tuple[str, ...]:
+        return tuple(c for c in cells
+                     if (self.done.loc[self.done["cell"] == c, "task_revision"]
+                         < TASK_REVISION).any())
+
+    def rising(self, cells) -> tuple[str, ...]:
+        return tuple(c for c in cells
+                     if convergence.still_rising(convergence.cell_change(self.changes, c)))
+
+
+def _per_seed(frame: pd.DataFrame, cell: str, column: str) -> dict[int, np.ndarray]:
+    """{seed: the cell's non-NaN values of column [R]}, seeds without any left out."""
+    out = {}
+    if column in frame:
+        for seed, group in frame[frame["cell"] == cell].groupby("seed", sort=True):
+            values = group[column].dropna().to_numpy(float)
+            if values.size:
+                out[int(seed)] = values
+    return out
+
+
+def _crash_note(runs: pd.DataFrame, claim: Claim) -> str:
+    """`survivors only; crash rate vel 100 %, accbr 0 %` (the crash rates alone for a claim
+    on the crash rate, nothing for a claim on a metric crashes do not blank)."""
+    if claim.metric not in (*SURVIVOR_METRICS, m.CRASHED) or m.CRASHED not in runs:
+        return ""
+    rates = ", ".join(f"{claim.label(c)} "
+                      f"{100 * runs.loc[runs['cell'] == c, m.CRASHED].mean():.0f} %"
+                      for c in (claim.a, claim.b) if (runs["cell"] == c).any())
+    return ("survivors only; " if claim.metric in SURVIVOR_METRICS else "") + (
+        f"crash rate {rates}" if rates else "")
+
+
+def _eval_values(claim: Claim, cells: _Cells) -> tuple[dict, str, dict]:
+    """({cell: {seed: its repetitions' values [R]}}, a note, {cell: why it has no value}) of
+    an eval claim."""
+    runs = results.eval_runs(cells.done, claim.scenario)
+    members = (claim.a, claim.b)
+    if runs.empty:
+        return {}, "", dict.fromkeys(members, f"not evaluated on {claim.scenario}")
+    if claim.metric not in runs:
+        return {}, "", dict.fromkeys(members, f"{claim.metric} not recorded")
+    reps = {c: _per_seed(survivors_only(runs), c, claim.metric) for c in members}
+    missing = {c: "no survivors" if claim.metric in SURVIVOR_METRICS and (runs["cell"] == c).any()
+               else f"not evaluated on {claim.scenario}" for c in members if not reps[c]}
+    return reps, _crash_note(runs, claim), missing
+
+
+def _seed_values(claim: Claim, cells: _Cells, column: str) -> dict:
+    """{cell: {seed: value}} of a training or trend claim: column of convergence.seed_changes."""
+    changes = convergence.seed_changes(cells.curves, claim.metric).dropna(subset=[column])
+    return {c: {int(s): float(v) for s, v in zip(g["seed"], g[column], strict=True)}
+            for c, g in changes.groupby("cell")}
+
+
+def evidence(claim: Claim, cells: _Cells) -> Evidence:
+    """The effect of one claim with its interval, seeds, and the flags of its cells."""
+    members = (claim.a,) if claim.b is None else (claim.a, claim.b)
+    if claim.source == "trend":
+        change = _seed_values(claim, cells, "change_percent").get(claim.a, {})
+        return Evidence(t_interval(list(change.values())), {claim.a: len(change)},
+                        cells.old(members))
+    if claim.source == "eval":
+        reps, note, missing = _eval_values(claim, cells)
+        means = {c: {s: float(v.mean()) for s, v in r.items()} for c, r in reps.items()}
+    else:
+        reps, note, missing, means = {}, "", {}, _seed_values(claim, cells, "late")
+    a, b = means.get(claim.a, {}), means.get(claim.b, {})
+    effect = seed_difference(a, b, reps.get(claim.a), reps.get(claim.b))
+    margin = (claim.margin_percent / 100 * abs(float(np.mean(list(b.values()))))
+              if claim.direction == "equal" and b else math.nan)
+    return Evidence(effect, {claim.a: len(a), claim.b: len(b)}, cells.old(members),
+                    cells.rising(members), margin, note, missing)
+
+
+def quantity(claim: Claim) -> str:
+    """`setpoint: att RMSE (deg)`, `training return (team), mean over the last 10 % of
+    training`."""
+    label, unit = UNITS[claim.metric][:2]
+    unit = f" ({unit})" if unit and claim.source != "trend" else ""
+    if claim.source == "eval":
+        return f"{claim.scenario}: {label}{unit}"
+    window = f"{100 * convergence.WINDOW:.0f} %"
+    if claim.source == "trend":
+        return f"{label}: change, last {window} of training vs the {window} before (%)"
+    return f"{label}{unit}, mean over the last {window} of training"
+
+
+def effect_text(claim: Claim, effect: Interval) -> str:
+    """The effect and its interval in the metric's unit (a trend: in %)."""
+    _, _, scale, digits = UNITS[claim.metric]
+    return effect.text(1) if claim.source == "trend" else effect.text(digits, scale)
+
+
+def verdict_frame(name: str, rows: pd.DataFrame) -> pd.DataFrame:
+    """One row per claim about ablation `name` (verdicts.csv), from its results.cell_rows."""
+    cells = _Cells.of(rows)
+    out = []
+    for claim in (c for c in CLAIMS if c.ablation == name):
+        found = evidence(claim, cells)
+        verdict, reasons = decide(claim, found)
+        effect = found.effect
+        out.append({
+            "ablation": name, "claim": claim.quote, "section": claim.section,
+            "contrast": claim.contrast, "quantity": quantity(claim), "paper": claim.paper,
+            "direction": claim.direction, "margin": found.margin,
+            "claimed": claimed_text(claim, found.margin), "effect": effect.estimate,
+            "low": effect.low, "high": effect.high, "effect_text": effect_text(claim, effect),
+            "n": effect.n, "method": effect.method,
+            "seeds": " / ".join(str(n) for n in found.seeds.values()),
+            "reading": reading(claim.direction, effect, found.margin), "verdict": verdict,
+            "reasons": ", ".join(reasons), "note": found.note})
+    return pd.DataFrame(out)
+
+
+def verdict_text(row) -> str:
+    """`**reproduced**`, or `inconclusive (1 seed, old definitions)`."""
+    if row["verdict"] != INCONCLUSIVE:
+        return f"**{row['verdict']}**"
+    return f"inconclusive ({row['reasons']})"
+
+
+def claimed_text(claim: Claim, margin: float) -> str:
+    """What the paper claims for the effect: `< 0`, `> 0`, `within ±4.1 (10 % of b)`."""
+    if claim.direction == "equal":
+        size = f"±{margin:.3g}" if not math.isnan(margin) else "±"
+        return f"within {size} ({claim.margin_percent:g} % of {claim.label(claim.b)})"
+    return "< 0" if claim.direction == "less" else "> 0"
+
+
+def verdict_table(frame: pd.DataFrame) -> str:
+    """The markdown verdict table under an ablation's table."""
+    header = ["claim (paper)", "quantity", "paper", "effect [95 % interval]", "claimed",
+              "n (method)", "interval alone", "verdict"]
+    rows = [[f"{r['claim']} ({r['section']})", f"{r['contrast']}, {r['quantity']}"
+             + (f"; {r['note']}" if r["note"] else ""), r["paper"], r["effect_text"],
+             r["claimed"], f"{r['n']} ({r['method']})", r["reading"], verdict_text(r)]
+            for _, r in frame.iterrows()]
+    return markdown(header, [[c.replace("|", "/") for c in row] for row in rows])
+
+
+RULES = (f"Verdict rules: the effect is cell a minus cell b over per-seed means (a seed's "
+         f"mean over its repetitions; RMSEs and oscillation over survivors only, the crash "
+         f"rates beside them), with a 95 % t-interval paired by seed where the cells share 2 "
+         f"or more seeds, Welch's t where they share fewer but each has 2 or more, and a "
+         f"bootstrap over seed x repetition where a cell has fewer than 2. **inconclusive** "
+         f"when a cell has fewer than {MIN_SEEDS} seeds, is under an old task revision, is "
+         f"still rising (training return up more than {convergence.RISING_PERCENT:g} % over "
+         f"the last {100 * convergence.WINDOW:.0f} % of training; not for a claim about that "
+         f"change), or when the interval contains 0 (for a claim of no difference: overlaps "
+         f"the margin, a stated % of cell b's mean); **reproduced** when it excludes 0 on the "
+         f"claimed side (lies inside the margin); **contradicted** when it excludes 0 on the "
+         f"other (lies wholly outside the margin). docs/metrics.md, 'Verdicts'.")
+
+
+def write_verdicts(name: str, rows: pd.DataFrame, out: Path) -> tuple[list[Path], str]:
+    """Write out/VERDICTS_FILE for the claims about ablation `name` (results.cell_rows);
+    returns (the files written, the markdown section for its table.md), none without claims."""
+    frame = verdict_frame(name, rows)
+    if frame.empty:
+        return [], ""
+    frame.to_csv(Path(out) / VERDICTS_FILE, index=False)
+    return [Path(out) / VERDICTS_FILE], (f"\n## Verdicts ({VERDICTS_FILE})\n\n{RULES}\n\n"
+                                         + verdict_table(frame))
+
+
+def readme_section(reports: Path) -> str:
+    """The README's verdict lines, one per claim, from every <ablation>/verdicts.csv, under a
+    count of the verdicts."""
+    header = ["ablation", "claim", "contrast, quantity", "effect [95 % interval]", "claimed",
+              "n", "verdict"]
+    rows, verdicts = [], []
+    for name in dict.fromkeys(c.ablation for c in CLAIMS):
+        path = Path(reports) / name / VERDICTS_FILE
+        if not path.exists():
+            rows.append([name, "not reported", "—", "—", "—", "—", "—"])
+            continue
+        for _, r in pd.read_csv(path, keep_default_na=False).iterrows():
+            rows.append([name, r["claim"], f"{r['contrast']}, {r['quantity']}",
+                         r["effect_text"], r["claimed"], r["n"], verdict_text(r)])
+            verdicts.append(r["verdict"])
+    counts = ", ".join(f"{verdicts.count(v)} {v}" for v in (REPRODUCED, CONTRADICTED,
+                                                              INCONCLUSIVE))
+    return (f"{BEGIN}\n{len(verdicts)} claims: {counts}.\n\n{RULES}\n\n"
+            + markdown(header, [[str(c).replace("|", "/") for c in row] for row in rows])
+            + END)
+
+
+def write_readme(readme: Path) -> None:
+    """Replace the section between BEGIN and END of readme with readme_section."""
+    text = Path(readme).read_text()
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{readme}: no verdict section ({BEGIN!r} ... {END!r}) to write")
+    head, rest = text.split(BEGIN, 1)
+    tail = rest.split(END, 1)[1]
+    Path(readme).write_text(head + readme_section(Path(readme).parent) + tail)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m multilift.report.verdicts")
+    parser.add_argument("--reports", type=Path, default=Path("reports"),
+                        help="the folder of README.md and <ablation>/verdicts.csv")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    write_readme(args.reports / "README.md")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,151 @@
+"""Verdict rows: each rule, the numbers of a synthetic sweep, the committed README and tables."""
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from multilift.report import verdicts
+from multilift.report.__main__ import main as report_main
+from multilift.report.claims import CLAIMS, Claim
+from multilift.report.intervals import Interval
+from multilift.report.verdicts import CONTRADICTED, INCONCLUSIVE, REPRODUCED, Evidence, decide
+from tests.report.synthetic import make_cell, run
+
+REPORTS = Path(__file__).resolve().parents[2] / "reports"
+T_975_2 = 4.302653  # Student t, 0.975 quantile, 2 dof
+LESS = Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "less", "p")
+GREATER = Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "greater",
+                "p")
+EQUAL = Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "equal", "p",
+              margin_percent=10.0)
+TREND = Claim("critic", "q", "s", "trend", "reward/pos", "local", None, "less", "p")
+SEEDS = {"local": 3, "centralized": 3}
+
+
+def _evidence(low, high, seeds=SEEDS, **flags) -> Evidence:
+    return Evidence(Interval((low + high) / 2, low, high), seeds, **flags)
+
+
+@pytest.mark.parametrize("claim, low, high, verdict", [
+    (LESS, -2.0, -1.0, REPRODUCED), (LESS, 1.0, 2.0, CONTRADICTED), (LESS, -1.0, 1.0, None),
+    (GREATER, 1.0, 2.0, REPRODUCED), (GREATER, -2.0, -1.0, CONTRADICTED),
+    (GREATER, -1.0, 0.5, None)])
+def test_the_interval_decides_a_directional_claim(claim, low, high, verdict):
+    found, reasons = decide(claim, _evidence(low, high))
+    if verdict is None:
+        assert (found, reasons) == (INCONCLUSIVE, ["interval: contains 0"])
+    else:
+        assert (found, reasons) == (verdict, [])
+
+
+@pytest.mark.parametrize("low, high, verdict, reasons", [
+    (-0.5, 0.5, REPRODUCED, []), (1.5, 2.0, CONTRADICTED, []), (-2.0, -1.5, CONTRADICTED, []),
+    (0.5, 1.5, INCONCLUSIVE, ["interval: overlaps the margin"])])
+def test_a_claim_of_no_difference_reads_the_interval_against_its_margin(low, high, verdict,
+                                                                        reasons):
+    assert decide(EQUAL, _evidence(low, high, margin=1.0)) == (verdict, reasons)
+
+
+def test_too_few_seeds_old_definitions_and_rising_cells_are_inconclusive():
+    assert decide(LESS, _evidence(-2, -1, {"local": 3, "centralized": 2})) == (
+        INCONCLUSIVE, ["2 seeds"])
+    assert decide(LESS, _evidence(-2, -1, {"local": 1, "centralized": 3})) == (
+        INCONCLUSIVE, ["1 seed"])
+    assert decide(LESS, _evidence(-2, -1, old=("local",))) == (INCONCLUSIVE, ["old definitions"])
+    assert decide(LESS, _evidence(-2, -1, rising=("centralized",))) == (
+        INCONCLUSIVE, ["still rising: centralized"])
+    # A claim about the change itself is not undone by the change.
+    trend = Evidence(Interval(-5.0, -8.0, -2.0), {"local": 3}, rising=("local",))
+    assert decide(TREND, trend) == (REPRODUCED, [])
+    empty = Evidence(Interval(float("nan")), {"local": 0, "centralized": 3},
+                     missing={"local": "no survivors"})
+    assert decide(LESS, empty) == (INCONCLUSIVE, ["no survivors: local"])
+
+
+def test_a_claim_names_its_allowed_values():
+    with pytest.raises(ValueError, match="direction='lower': allowed less, greater, equal"):
+        Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "lower", "p")
+    with pytest.raises(ValueError, match="an eval claim needs a scenario"):
+        Claim("critic", "q", "s", "eval", "reward/pos", "local", "centralized", "less", "p")
+    with pytest.raises(ValueError, match="needs a margin"):
+        Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "equal", "p")
+
+
+def _action_space_sweep(root: Path) -> None:
+    """accbr and vel (3 seeds, converged), ctbr crashing, acc under the old definitions."""
+    flat = [1.0] * 16 + [10.0] * 4  # no rise over the last 20 %
+    for seed in range(3):
+        accbr = 0.6 + 0.1 * seed  # seed means 0.6, 0.7, 0.8
+        make_cell(root, "action_space", "accbr", seed,
+                  {"setpoint": [run(accbr - 0.1, 30), run(accbr + 0.1, 30)]}, returns=flat)
+        vel = (0.3, 0.5, 0.4)[seed]  # vel - accbr = -0.3, -0.2, -0.4
+        make_cell(root, "action_space", "vel", seed,  # a crash's RMSE is not the survivors'
+                  {"setpoint": [run(vel, 20), run(9.9, 99, crashed=1.0)]}, returns=flat)
+        make_cell(root, "action_space", "ctbr", seed,
+                  {"setpoint": [run(1.0, 90, crashed=1.0)] * 2}, returns=flat)
+        make_cell(root, "action_space", "acc", seed, {"setpoint": [run(0.5, 80)] * 2},
+                  returns=flat, task_revision=1)
+
+
+def test_verdict_rows_of_a_sweep_in_the_table_csv_and_readme(tmp_path):
+    _action_space_sweep(tmp_path / "sweep")
+    out = tmp_path / "reports"
+    report_main([str(tmp_path / "sweep"), "--out", str(out)])
+    rows = pd.read_csv(out / "action_space" / verdicts.VERDICTS_FILE)
+    assert len(rows) == sum(c.ablation == "action_space" for c in CLAIMS)
+    pos = rows[rows["quantity"] == "setpoint: pos RMSE (m)"].iloc[0]
+    # Paired over seeds 0-2: d = (-0.3, -0.2, -0.4), mean -0.3, s = 0.1, s / sqrt(3).
+    half = T_975_2 * 0.1 / 3 ** 0.5
+    assert (pos["effect"], pos["low"], pos["high"]) == pytest.approx((-0.3, -0.3 - half,
+                                                                      -0.3 + half))
+    assert (pos["n"], pos["method"], pos["verdict"]) == ("3 seed pairs", "paired t", REPRODUCED)
+    assert pos["effect_text"] == "-0.30 [-0.55, -0.05]"
+    assert pos["note"] == "survivors only; crash rate vel 50 %, accbr 0 %"
+    crash = rows[rows["contrast"] == "ctbr - accbr"].iloc[0]
+    assert (crash["effect"], crash["verdict"]) == (1.0, REPRODUCED)  # +100 pp in every seed
+    acc = rows[rows["contrast"] == "acc - accbr"].iloc[0]
+    assert (acc["verdict"], acc["reasons"]) == (INCONCLUSIVE, "old definitions")
+    table = pd.read_csv(out / "action_space" / "table.csv").set_index("cell")
+    assert table.loc["accbr", "train/return_change_pct"] == 0.0
+    assert table.loc["accbr", "train/return_change_pct_n"] == 3
+    assert not table.loc["accbr", "train/still_rising"]
+    text = (out / "action_space" / "table.md").read_text()
+    assert "| accbr | 3/3 | 20,000 | +0.0 ± 0.0 % (n = 3) |" in text
+    assert "## Verdicts (verdicts.csv)" in text
+    assert "| -0.30 [-0.55, -0.05] | < 0 | 3 seed pairs (paired t) | as claimed | " \
+           "**reproduced** |" in text
+    readme = out / "README.md"
+    readme.write_text(f"# Reports\n\n{verdicts.BEGIN}\nstale\n{verdicts.END}\n\nrest\n")
+    verdicts.write_readme(readme)
+    written = readme.read_text()
+    assert "stale" not in written and written.endswith(f"{verdicts.END}\n\nrest\n")
+    assert "| action_space | ACC fails to track the load orientation accurately | acc - accbr, " \
+           "setpoint: att RMSE (deg) |" in written
+    assert "| -0.30 [-0.55, -0.05] | < 0 | 3 seed pairs | **reproduced** |" in written
+    assert "| observation | not reported |" in written
+    assert f"{len(CLAIMS) - len(rows)} claims" not in written  # counts only reported ones
+    assert f"{len(rows)} claims: 3 reproduced" in written
+
+
+def test_a_readme_without_the_markers_is_refused(tmp_path):
+    (tmp_path / "README.md").write_text("# Reports\n")
+    with pytest.raises(SystemExit, match="no verdict section"):
+        verdicts.write_readme(tmp_path / "README.md")
+
+
+def test_committed_readme_and_tables_agree():
+    """reports/README.md's Verdicts section is what the committed verdicts.csv files give,
+    and every claim has its row there: rerun `make report` when this fails."""
+    text = (REPORTS / "README.md").read_text()
+    section = text[text.index(verdicts.BEGIN):text.index(verdicts.END) + len(verdicts.END)]
+    assert section == verdicts.readme_section(REPORTS)
+    for name in dict.fromkeys(c.ablation for c in CLAIMS):
+        rows = pd.read_csv(REPORTS / name / verdicts.VERDICTS_FILE)
+        claims = [c for c in CLAIMS if c.ablation == name]
+        assert list(rows["claim"]) == [c.quote for c in claims], name
+        assert list(rows["section"]) == [c.section for c in claims], name
+        assert list(rows["contrast"]) == [c.contrast for c in claims], name
+        assert list(rows["quantity"]) == [verdicts.quantity(c) for c in claims], name
+        table = (REPORTS / name / "table.md").read_text()
+        assert all(f"| {t} |" in table for t in rows["effect_text"]), name
