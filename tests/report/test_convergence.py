@@ -7,6 +7,7 @@ import pytest
 
 from multilift.ablation.layout import find_cells
 from multilift.report import convergence, results
+from multilift.report.ablation import REPORTS
 from tests.report.synthetic import make_cell
 
 T_975_1 = 12.706205  # Student t, 0.975 quantile, 1 dof
@@ -49,3 +50,8 @@ def test_cell_change_over_seeds_and_the_still_rising_flag(tmp_path):
     assert convergence.change_text(flat) == "+0.5 % (n = 1)"
     assert convergence.change_text(convergence.cell_change(changes, "absent")) == "—"
     assert convergence.seed_changes(pd.DataFrame()).empty
+
+
+def test_every_ablation_draws_its_training_curves():
+    """The figure whose seed band shows the spread that the return change summarises."""
+    assert all("training_curves" in spec.figures for spec in REPORTS.values())
