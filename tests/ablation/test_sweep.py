@@ -118,7 +118,7 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
 def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
     """Killed after the checkpoint of iteration 1 of 2: the rerun trains iteration 2 of both
     seeds from it (the same metrics as uninterrupted, on the CPU), then evaluates. (One seed
-    resumed alone runs a one-seed program: equal to rounding only, tests/test_seed_set.py.)"""
+    resumed alone runs a one-seed program: equal to rounding only, tests/pipeline/test_seeds.py.)"""
     sweep_dir, cells = _copied_cells(sweep, tmp_path)
     uninterrupted = [_metrics(cell) for cell in cells]
     for cell in cells:

@@ -4,7 +4,7 @@ import math
 
 import pandas as pd
 import pytest
-from multilift.ablation.layout import find_cells
+from multilift.pipeline.layout import find_cells
 
 from multilift.report import convergence, results
 from multilift.report.ablation import REPORTS
