@@ -39,8 +39,12 @@ def env_config(
             groups[name] = value
             continue
         groups[name] = typed_config(cls, value, name)
-    return typed_config(EnvConfig, {**overrides, **groups}, "env", prefix="", fixed=dict(
+    cfg = typed_config(EnvConfig, {**overrides, **groups}, "env", prefix="", fixed=dict(
         action_space=action_space, observation=observation, history=history, critic=critic))
+    from multilift.envs.variants import check_variants  # the registries load JAX: after the
+
+    check_variants(cfg)  # JAX-free checks, so that a bad number is named without that wait
+    return cfg
 
 
 def make_env(

@@ -1,11 +1,11 @@
 """Typed environment configuration with early, named validation.
 
-Importing it loads no JAX: the variant registries (action spaces, observation sets, critics,
-termination sets) are read when the first EnvConfig is checked (`variant_names`).
+Importing it loads no JAX. The names of the variants (action spaces, observation sets, critics,
+termination sets) are checked against their registries by `multilift.envs.variants`, which
+`env_config` and the env call.
 """
 
 import dataclasses
-import functools
 import math
 import numbers
 
@@ -16,9 +16,6 @@ from multilift.sim.team import TeamConfig
 # Stacked observations per set when `history` is not given: the paper stacks H = 3 "for
 # partially observable cases" and none (H = 1) for the fully observable global state.
 DEFAULT_HISTORY = {"full": 1, "augmented": 3, "partial": 3}
-# The termination sets' names for a check without JAX (multilift/eval/__main__.py); the test
-# of the env contract compares them with envs/terminations.py TERMINATION_SETS.
-TERMINATION_NAMES = ("training", "physical")
 EVAL_TERMINATIONS = "physical"  # default of `eval.terminations`: a scenario ends on a crash only
 
 # Slack-cable termination threshold per team size (code: 2.0 N for 4 MAVs, 1.6 N for 5). Both
@@ -35,17 +32,6 @@ MAX_SPAWN_PERTURBATION_DEG = 45.0
 def _choice(key: str, value: str, allowed: tuple[str, ...]) -> None:
     if value not in allowed:
         raise ValueError(f"{key}={value!r} is not one of {sorted(allowed)}")
-
-
-@functools.cache
-def variant_names() -> dict[str, tuple[str, ...]]:
-    """The registered variants of each EnvConfig key that picks one, read from the registries."""
-    from multilift.control.adapters import ACTION_SPACES  # JAX: loaded on first use only
-    from multilift.envs.observations import CRITICS, OBSERVATIONS
-    from multilift.envs.terminations import TERMINATION_SETS
-
-    return {"action_space": tuple(ACTION_SPACES), "observation": tuple(OBSERVATIONS),
-            "critic": tuple(CRITICS), "terminations": tuple(TERMINATION_SETS)}
 
 
 def _finite(obj, group: str, skip: tuple[str, ...] = ()) -> None:
@@ -234,8 +220,7 @@ class EnvConfig:
     perturbations: Perturbations = Perturbations()  # evaluation only; all off by default
 
     def __post_init__(self):
-        for key, names in variant_names().items():
-            _choice(key, getattr(self, key), names)
+        _choice("observation", self.observation, tuple(DEFAULT_HISTORY))  # for its default H
         if self.history is None:
             object.__setattr__(self, "history", DEFAULT_HISTORY[self.observation])
         if not isinstance(self.history, int) or self.history < 1:

@@ -47,6 +47,7 @@ from multilift.envs.perturbations import (
 from multilift.envs.rewards import reward_terms, weight_vector
 from multilift.envs.sampling import sample_goal, sample_spawn
 from multilift.envs.terminations import make_terminations
+from multilift.envs.variants import check_variants
 from multilift.sim.physics import build_team_model, mav_wrench_xfrc, spawn_qpos
 from multilift.sim.rotations import quat_from_euler, quat_from_z, quat_mul
 from multilift.sim.statics import hover_mav_forces_n
@@ -58,6 +59,7 @@ class MultiLiftEnv(PipelineEnv):
     """N MAVs carrying one load to a goal pose; actions [N, A] in [-1, 1]."""
 
     def __init__(self, cfg: EnvConfig, mav: MavParams | None = None):
+        check_variants(cfg)  # a config built without env_config (dataclasses.replace)
         team = cfg.team
         self.cfg = cfg
         # Evaluation may integrate finer than the 300 Hz control rate (k physics steps each).

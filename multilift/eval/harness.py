@@ -95,7 +95,7 @@ def scenario_nominal_config(base: EnvConfig, scenario: Scenario) -> EnvConfig:
 def scenario_env_config(base: EnvConfig, scenario: Scenario, pert: Perturbations,
                         terminations: str = EVAL_TERMINATIONS) -> EnvConfig:
     """The evaluation env: the run's task plus the scenario's and the preset's changes, ending
-    on `terminations` (envs.config.TERMINATION_NAMES; default a physical crash)."""
+    on `terminations` (envs.variants.VARIANTS; default a physical crash)."""
     if not -1 <= scenario.model_based_mav < base.team.num_mavs:
         raise ValueError(f"scenario.model_based_mav={scenario.model_based_mav} must be -1 or a "
                          f"MAV index below team.num_mavs={base.team.num_mavs}")

@@ -19,11 +19,12 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from multilift.config_types import check_fields, check_value
+from multilift.config_types import check_value, typed_config
 from multilift.console import exec_children_only, say
 from multilift.envs import env_config
-from multilift.envs.config import TERMINATION_NAMES, EnvConfig, Perturbations
+from multilift.envs.config import EnvConfig, Perturbations
 from multilift.envs.env import MultiLiftEnv
+from multilift.envs.variants import check_variant
 from multilift.eval.controllers import Controller, make_controller
 from multilift.eval.harness import (
     Scenario,
@@ -100,25 +101,16 @@ def _check_values(cfg: DictConfig) -> None:
 
 
 def _scenario(cfg: DictConfig) -> Scenario:
-    sc = plain(cfg.scenario)
-    allowed = {f.name for f in dataclasses.fields(Scenario)}
-    if set(sc) - allowed:
-        raise ValueError(f"unknown scenario key(s) {sorted(set(sc) - allowed)}; allowed: "
-                         f"{sorted(allowed)}")
-    check_fields("scenario.", Scenario, sc)
-    return Scenario(**sc)
+    return typed_config(Scenario, plain(cfg.scenario), "scenario")
 
 
 def _perturbations(cfg: DictConfig) -> tuple[Perturbations, str]:
     """The preset's Perturbations and its termination set."""
     pert = plain(cfg.eval)
-    check_fields("eval.", Perturbations, pert)
-    pert["wind_mean_m_s"] = tuple(pert["wind_mean_m_s"])
     terminations = pert.pop("terminations")
-    if terminations not in TERMINATION_NAMES:
-        raise ValueError(f"eval.terminations={terminations!r} is not one of "
-                         f"{list(TERMINATION_NAMES)}")
-    return Perturbations(**pert), terminations
+    check_value("eval.terminations", terminations, str)
+    check_variant("terminations", terminations)
+    return typed_config(Perturbations, pert, "eval"), terminations
 
 
 def configure_eval(overrides: Sequence[str] = (), **values) -> EvalSetup:

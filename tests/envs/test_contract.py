@@ -1,5 +1,6 @@
 """Every registered variant jits reset and step, with the documented shapes and no NaNs."""
 
+import dataclasses
 import itertools
 
 import jax
@@ -7,9 +8,11 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from multilift.envs import make_env
-from multilift.envs.config import REWARD_TERMS, TERMINATION_NAMES, variant_names
+from multilift.envs import env_config, make_env
+from multilift.envs.config import DEFAULT_HISTORY, REWARD_TERMS
+from multilift.envs.env import MultiLiftEnv
 from multilift.envs.terminations import TERMINATION_CAUSES, TERMINATION_SETS
+from multilift.envs.variants import VARIANTS
 from tests.conftest import quick_jit
 
 ACTION_SIZES = {"accbr": 5, "ctbr": 4, "acc": 3, "vel": 3}
@@ -35,7 +38,7 @@ def _variants():
     (with ACCBR) at 3 MAVs (rigid cables), and the paper's variant at 4 (segmented cables): each
     registered piece at least once. The rest of the product is `slow` (CI time: each variant is
     a fresh compile of ~1 min on a loaded 2-core machine; the pieces are independent modules)."""
-    names = variant_names()
+    names = VARIANTS
     for action_space, observation, n in itertools.product(names["action_space"],
                                                           names["observation"], (3, 4)):
         paper = (action_space, observation) == ("accbr", "partial")
@@ -45,8 +48,16 @@ def _variants():
                            marks=[] if default else [pytest.mark.slow])
 
 
-def test_the_jax_free_termination_names_are_the_registry_s():
-    assert TERMINATION_NAMES == tuple(TERMINATION_SETS)
+def test_variants_are_the_registries_and_each_observation_has_a_default_history():
+    assert VARIANTS["terminations"] == tuple(TERMINATION_SETS)
+    assert sorted(DEFAULT_HISTORY) == sorted(VARIANTS["observation"])
+
+
+def test_a_config_built_around_env_config_is_still_checked_before_compiling():
+    cfg = dataclasses.replace(env_config(3), terminations="gentle")
+    with pytest.raises(ValueError, match=r"terminations='gentle' is not one of \['physical', "
+                                         r"'training'\]"):
+        MultiLiftEnv(cfg)
 
 
 @pytest.mark.parametrize("action_space,observation,n", list(_variants()))

@@ -30,13 +30,11 @@ LAYERS = (
 # Imports inside functions that stay, and why: (importer, imported) -> reason.
 # A listed import runs when its function is called, after every module has loaded, so it is
 # left out of the cycle check.
-_NO_JAX = "envs.config imports no JAX (the report reads it): the registries load on first use"
 LAZY = {
     ("multilift.envs", "multilift.envs.env"):
         "make_env loads brax and MJX only once the config is valid; the package imports no JAX",
-    ("multilift.envs.config", "multilift.control.adapters"): _NO_JAX,
-    ("multilift.envs.config", "multilift.envs.observations"): _NO_JAX,
-    ("multilift.envs.config", "multilift.envs.terminations"): _NO_JAX,
+    ("multilift.envs", "multilift.envs.variants"):
+        "env_config names a bad number before the registries (JAX) load; the package imports none",
 }
 
 ROOT = Path(multilift.__file__).resolve().parent

@@ -4,8 +4,8 @@ import math
 
 import pandas as pd
 import pytest
-from multilift.pipeline.layout import find_cells
 
+from multilift.pipeline.layout import find_cells
 from multilift.report import convergence, results
 from multilift.report.ablation import REPORTS
 from tests.report.synthetic import make_cell
