@@ -17,10 +17,11 @@ VARIANTS: dict[str, tuple[str, ...]] = {
 }
 
 
-def check_variant(key: str, value) -> None:
-    """Raise ValueError naming `key` and its registered variants if `value` is not one."""
+def check_variant(key: str, value, name: str | None = None) -> None:
+    """Raise ValueError naming the config key (`name`, default `key`) and the registered
+    variants of `key` if `value` is not one of them."""
     if value not in VARIANTS[key]:
-        raise ValueError(f"{key}={value!r} is not one of {sorted(VARIANTS[key])}")
+        raise ValueError(f"{name or key}={value!r} is not one of {sorted(VARIANTS[key])}")
 
 
 def check_variants(cfg) -> None:

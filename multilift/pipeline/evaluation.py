@@ -109,7 +109,7 @@ def _perturbations(cfg: DictConfig) -> tuple[Perturbations, str]:
     pert = plain(cfg.eval)
     terminations = pert.pop("terminations")
     check_value("eval.terminations", terminations, str)
-    check_variant("terminations", terminations)
+    check_variant("terminations", terminations, "eval.terminations")
     return typed_config(Perturbations, pert, "eval"), terminations
 
 
