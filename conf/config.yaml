@@ -1,4 +1,4 @@
-# python -m multilift.run [group=option ...]; see README "Usage".
+# python -m multilift.run [group=option ...]; see docs/usage.md.
 # `schema_run` (seed, episode_s), `schema_team`, `schema_train`, `schema_action_space_<name>` and
 # the groups `reward`, `termination`, `sampling` are generated from the typed dataclasses
 # (multilift/pipeline/config.py registers them), so every key exists with its one default; the
@@ -29,7 +29,7 @@ hydra:
       python -m multilift.run [group=option ...] [key=value ...]: train MAPPO, evaluate on
       held-out goals, write a run folder (runs/<date>/<time>/). `-m +ablation=<name>` runs an
       ablation sweep, `-m +tune=<study>` an Optuna study; `controller`, `eval` and `scenario`
-      are the groups of `python -m multilift.eval` (see its --help). README: "Usage".
+      are the groups of `python -m multilift.eval` (see its --help). Documentation: docs/usage.md.
     footer: |-
       Show the composed config without running: python -m multilift.run [overrides] --cfg job
   run:

@@ -9,7 +9,7 @@ defaults:
 run: ???             # required for controller=policy
 repetitions: 10
 seed: 0
-out: null            # default: <run>/eval/<scenario>
+out: null            # default: <run>/eval/<preset>/<scenario> (a baseline: runs/<controller>/<preset>/<scenario>)
 mcap: true
 video: true          # rep0.mp4 of repetition 0 (skipped, with a message, where no OpenGL backend exists)
 video_width: 320

@@ -3,7 +3,7 @@
 # baselines on its task (run= supplies the team and terminations only), seed 0 (the same noise
 # seeds and random goals for all three), MCAP logs off to keep the committed folders small:
 #   policy     10 repetitions -> reports/policies/paper_accbr_partial_h3/eval/gazebo_like/, with
-#              rep0.mp4 of repetition 0 (320x240, 30 fps; README "Videos")
+#              rep0.mp4 of repetition 0 (320x240, 30 fps; docs/evaluation.md "Videos")
 #   geometric  3 repetitions  -> reports/baselines/geometric/gazebo_like/
 #   nmpc       NMPC_REPETITIONS (3; hover 1) -> reports/baselines/nmpc/gazebo_like/; IPOPT runs
 #              on the host (~0.05-0.3 s a 10 ms step on 2 cores), pinned to core CORE (1), niced

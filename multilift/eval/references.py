@@ -1,4 +1,4 @@
-"""Goal references of the evaluation scenarios (docs/metrics.md), pure functions of time.
+"""Goal references of the evaluation scenarios (docs/evaluation.md), pure functions of time.
 
 Pure numpy (no JAX). World frame throughout; positions in metres, quaternions (w, x, y, z).
 Every entry of SCENARIOS maps `(start_pos [3], t [T], **kwargs)` to `(goal_pos [T, 3],

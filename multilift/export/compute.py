@@ -41,7 +41,7 @@ from multilift.train.checkpoint import load_policy, save_policy
 from multilift.train.networks import ActorSpec, make_actor
 
 POLICY = Path("reports/policies/paper_accbr_partial_h3/policy")
-PAPER_NMPC_MS = {3: 78.0, 5: 174.0, 6: 267.0}  # the paper (docs/metrics.md "Scenarios")
+PAPER_NMPC_MS = {3: 78.0, 5: 174.0, 6: 267.0}  # the paper (docs/evaluation.md)
 
 
 def median_call_s(fn, arg, calls: int) -> float:
