@@ -8,7 +8,6 @@ study's persistent compilation cache (in a reward-weight study every program of 
 after the first: the weights are data of the programs, not constants).
 """
 
-import json
 import math
 from pathlib import Path
 
@@ -19,11 +18,10 @@ from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
 from multilift.console import say
+from multilift.pipeline.compiles import compile_log, enable_compilation_cache, record_compiles
 from multilift.pipeline.evaluation import evaluate_run
-from multilift.pipeline.layout import COMPILATION_FILE
 from multilift.train.logger import ITERATION
 from multilift.tune import SWEEPER_TARGET
-from multilift.tune.compiles import compile_log, summarize
 from multilift.tune.objective import Objective
 from multilift.tune.study import open_storage, storage_url
 
@@ -36,7 +34,7 @@ class TuningTrial:
         self.number = number
         self.pruning = sweeper["pruning"]
         if sweeper.get("compilation_cache"):
-            _enable_compilation_cache(sweeper["compilation_cache"])
+            enable_compilation_cache(sweeper["compilation_cache"])
         self._compiles = compile_log()
         self._first_compile = len(self._compiles.compiles)
         self._trial = None
@@ -74,22 +72,12 @@ class TuningTrial:
 
     def record_compiles(self, run_dir: Path) -> None:
         """Write the trial's compiles so far to run_dir/compilation.json and print a line."""
-        record = summarize(self._compiles.compiles[self._first_compile:])
-        (Path(run_dir) / COMPILATION_FILE).write_text(json.dumps(record, indent=2) + "\n")
+        record = record_compiles([run_dir], self._compiles.compiles[self._first_compile:])
         compiled = record["compiled"]
         shown = ", ".join(compiled) if len(compiled) <= 4 else f"{len(compiled)} programs"
         say(f"[multilift] trial {self.number}: {record['cache_hits']} of {record['programs']} "
             f"XLA programs from the persistent compilation cache; compiled afresh in "
             f"{record['compile_s']:.1f} s: {shown or 'none'}")
-
-
-def _enable_compilation_cache(path: str) -> None:
-    """Programs that do not depend on the sampled values compile once per study."""
-    import jax
-
-    jax.config.update("jax_compilation_cache_dir", str(path))
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0)
-    jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
 
 
 def tuning_trial() -> TuningTrial | None:

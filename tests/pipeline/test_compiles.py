@@ -5,7 +5,7 @@ import time
 import jax
 import jax.numpy as jnp
 
-from multilift.tune.compiles import compile_log, summarize
+from multilift.pipeline.compiles import compile_log, enable_compilation_cache, summarize
 
 
 def test_a_program_lowered_again_comes_from_the_persistent_cache():
@@ -26,3 +26,18 @@ def test_a_program_lowered_again_comes_from_the_persistent_cache():
     mine = [c for c in record["compiles"] if c["program"] == "jit(scaled_sum)"]
     assert [c["cache_hit"] for c in mine] == [False, True]
     assert "jit(scaled_sum)" in record["compiled"] and record["cache_hits"] >= 1
+
+
+def test_enabling_the_cache_in_another_folder_moves_it_there(tmp_path):
+    """jax opens its cache once, at the first compile: enable_compilation_cache closes the one
+    this process opened (conftest's) so that the new folder is used from the next compile."""
+    before = jax.config.jax_compilation_cache_dir
+    fresh = float(time.time_ns() % 1_000_003)
+    jax.jit(lambda x: jnp.sum(x - fresh))(jnp.ones(2)).block_until_ready()  # cache opened
+    try:
+        enable_compilation_cache(tmp_path / "cache")
+        jax.jit(lambda x: jnp.sum(x * fresh))(jnp.ones(2)).block_until_ready()
+        assert any((tmp_path / "cache").iterdir())
+    finally:
+        enable_compilation_cache(before)
+    assert jax.config.jax_compilation_cache_dir == before

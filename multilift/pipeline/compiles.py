@@ -2,11 +2,16 @@
 
 JAX reports through `jax.monitoring`: every backend compile ends with a duration event naming
 its program, and a persistent-cache hit records an event inside that compile, before it ends.
-A tuning trial reads the compiles since it started, to show (compilation.json) that trials
-share their programs: only what the sampled values change should compile again.
+A tuning trial (or an ablation job: one cell and its seeds) reads the compiles since it
+started, to show (compilation.json) that they share their programs through the persistent
+cache: only what the sampled values (the cell's setting) change should compile again.
 """
 
+import json
 import threading
+from pathlib import Path
+
+from multilift.pipeline.layout import COMPILATION_FILE
 
 _CACHE_HIT = "/jax/compilation_cache/cache_hits"
 _BACKEND_COMPILE = "/jax/core/compile/backend_compile_duration"
@@ -43,6 +48,29 @@ def summarize(compiles: list[dict]) -> dict:
             "compile_s": sum(c["seconds"] for c in missed),
             "cache_load_s": sum(c["seconds"] for c in compiles if c["cache_hit"]),
             "compiles": compiles}
+
+
+def record_compiles(folders, compiles: list[dict]) -> dict:
+    """Write `summarize(compiles)` to each folder's COMPILATION_FILE; returns it."""
+    record = summarize(compiles)
+    for folder in folders:
+        (Path(folder) / COMPILATION_FILE).write_text(json.dumps(record, indent=2) + "\n")
+    return record
+
+
+def enable_compilation_cache(path) -> None:
+    """Keep every program (however quick to compile) in XLA's persistent cache at `path`.
+
+    A cache this process already opened elsewhere is closed first: jax reads the folder
+    setting only when the cache opens, at the first compile."""
+    import jax
+    from jax.experimental.compilation_cache import compilation_cache
+
+    if jax.config.jax_compilation_cache_dir != str(path):
+        jax.config.update("jax_compilation_cache_dir", str(path))
+        compilation_cache.reset_cache()
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
 
 
 _LOG: CompileLog | None = None
