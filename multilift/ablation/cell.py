@@ -17,9 +17,10 @@ from pathlib import Path
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
-from multilift.ablation.config import RESULT_KEYS, AblationConfig, ablation_config, base_node
+from multilift.ablation.config import AblationConfig, ablation_config, base_node, sweep_settings
 from multilift.console import say
 from multilift.pipeline import layout
+from multilift.pipeline.compiles import compile_log, enable_compilation_cache, record_compiles
 from multilift.pipeline.evaluation import evaluate_run
 from multilift.pipeline.seeds import train_folders
 
@@ -27,25 +28,28 @@ ConfigStore.instance().store(name="schema_ablation", node=base_node(), package="
 
 
 class SweepSettingsChanged(ValueError):
-    """A rerun into a sweep folder made under other `ablation.*` settings (nothing written);
-    `multilift.run` stops the sweep with its message."""
+    """A rerun into a sweep folder made under other `ablation.*` or `train.*` settings (nothing
+    written); `multilift.run` stops the sweep with its message."""
 
 
-def check_sweep_settings(sweep_dir: Path, spec: AblationConfig) -> None:
-    """Raise SweepSettingsChanged when a cell of sweep_dir was made with other RESULT_KEYS
-    (read from its config.yaml) than spec: its numbers would be reported as the new ones'."""
-    new = {k: getattr(spec, k) for k in RESULT_KEYS}
+def check_sweep_settings(sweep_dir: Path, config: dict, job_name: str = "") -> None:
+    """Raise SweepSettingsChanged when a cell of sweep_dir was made with other sweep settings
+    (`sweep_settings` of its config.yaml) than the job's resolved `config`, leaving out the keys
+    that name either folder (job_name: the job's, e.g. a swept `train.lr_actor`): its numbers
+    would be reported as the new ones'."""
+    new = sweep_settings(config)
     for cell in layout.find_cells(sweep_dir):
         if not (cell / layout.CONFIG_FILE).exists():
             continue
-        saved = OmegaConf.load(cell / layout.CONFIG_FILE).get("ablation")
-        old = {k: saved.get(k) for k in RESULT_KEYS} if saved is not None else new
-        if old != new:
-            changed = ", ".join(f"ablation.{k}" for k in RESULT_KEYS if old[k] != new[k])
+        old = sweep_settings(OmegaConf.to_container(OmegaConf.load(cell / layout.CONFIG_FILE)))
+        named = layout.named_keys(cell.name) | layout.named_keys(job_name)
+        changed = [k for k in new if k in old and k not in named and old[k] != new[k]]
+        if changed:
             raise SweepSettingsChanged(
                 f"[multilift.ablation] {sweep_dir} holds cells made with other settings "
-                f"({changed}): the folder's {old} (e.g. {cell.name}), this run's {new}. Use "
-                "another hydra.sweep.dir, or the folder's settings")
+                f"({', '.join(changed)}): the folder's {({k: old[k] for k in changed})} (e.g. "
+                f"{cell.name}), this run's {({k: new[k] for k in changed})}. Train presets "
+                "name no cell folder: use another hydra.sweep.dir, or the folder's settings")
 
 
 def _identity(spec_node: dict, seed: int, overrides: list[str]) -> dict:
@@ -79,10 +83,11 @@ def seed_cells(job_dir: Path, job_seed: int, seeds: int) -> dict[int, Path]:
 
 
 def evaluate_cell(cell_dir: Path, spec: AblationConfig, scenario: str) -> dict:
-    """Score the cell's policy on one scenario under the ablation's preset (no MCAP logs)."""
+    """Score the cell's policy on one scenario under the ablation's preset (no MCAP logs;
+    rep0.mp4 unless ablation.video=false)."""
     return evaluate_run(cell_dir, scenario, spec.eval, spec.scenario_duration_s,
                         repetitions=spec.repetitions, seed=spec.eval_seed, mcap=False,
-                        out=layout.eval_dir(cell_dir, spec.eval, scenario))
+                        video=spec.video, out=layout.eval_dir(cell_dir, spec.eval, scenario))
 
 
 def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str]) -> list[dict]:
@@ -99,7 +104,12 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
         job_dir.mkdir(parents=True, exist_ok=True)
         _record_failure(job_dir, "configure", err)
         return [_record_outcome(job_dir, _identity(node, int(cfg.seed), overrides), "failed")]
-    check_sweep_settings(job_dir.parent, spec)
+    check_sweep_settings(job_dir.parent, {
+        "ablation": node, "train": OmegaConf.to_container(cfg.train, resolve=True)},
+        job_dir.name)
+    if spec.compilation_cache:
+        enable_compilation_cache(job_dir.parent / layout.COMPILATION_CACHE_DIR)
+    first_compile = len(compile_log().compiles)
     records, states = {}, {}
     for seed, cell_dir in cells.items():
         cell_dir.mkdir(parents=True, exist_ok=True)
@@ -123,7 +133,18 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
     for seed, state in states.items():
         outcome = _evaluate(cells[seed], spec, state, trained.get(seed))
         records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)
+    if states:
+        _note_compiles([cells[s] for s in states], compile_log().compiles[first_compile:])
     return [records[s] for s in sorted(records)]
+
+
+def _note_compiles(cell_dirs: list[Path], compiles: list[dict]) -> None:
+    """The job's compiles into each cell's compilation.json, and a line saying how many came
+    from the sweep's cache."""
+    record = record_compiles(cell_dirs, compiles)
+    say(f"[multilift.ablation] {cell_dirs[0].name}: {record['cache_hits']} of "
+        f"{record['programs']} XLA programs from the compilation cache, "
+        f"{record['compile_s']:.1f} s compiling the others")
 
 
 def _train(cfg: DictConfig, command: str, cells: dict[int, Path]) -> dict:

@@ -14,10 +14,13 @@ from multilift.train.config import RUN_ONLY_FIELDS
 # Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting),
 # like the train keys that change neither the update nor the trajectory (checkpoint_every...).
 SWEEP_KEYS = ("seeds", "budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s",
-              "retry_failed")
+              "retry_failed", "video", "compilation_cache")
 # The sweep keys that change a finished cell's numbers: one sweep folder holds one setting of
 # them (seeds and scenarios may grow, retry_failed is bookkeeping, each preset has its folder).
 RESULT_KEYS = ("budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s")
+# Config groups whose option is a sweep-level setting too (`train=tiny` on a CPU): it names no
+# cell folder; a sweep folder holds one training setting (`sweep_settings`).
+SWEEP_GROUPS = ("train",)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,6 +37,10 @@ class AblationConfig:
     eval_seed: int = 0  # the same noise seeds for every cell
     scenario_duration_s: float | None = None  # None: each scenario's own duration
     retry_failed: bool = False  # rerun cells recorded as failed (else they are skipped)
+    video: bool = True  # rep0.mp4 of each evaluation (where an OpenGL backend exists)
+    # XLA's persistent cache in <sweep folder>/jax_cache: cells of one shape (and reruns)
+    # load the programs an earlier cell compiled instead of compiling them again.
+    compilation_cache: bool = True
 
     def __post_init__(self):
         object.__setattr__(self, "cell", str(self.cell))
@@ -62,6 +69,14 @@ class AblationConfig:
                     raise ValueError(f"ablation.{key}: {name!r} is not one of {options}")
 
 
+def sweep_settings(config: dict) -> dict:
+    """The settings of a resolved config that one sweep folder holds one value of, by dotted
+    key: RESULT_KEYS and the train keys that change the update (not RUN_ONLY_FIELDS)."""
+    ablation, train = config.get("ablation") or {}, config.get("train") or {}
+    return {**{f"ablation.{k}": ablation[k] for k in RESULT_KEYS if k in ablation},
+            **{f"train.{k}": v for k, v in train.items() if k not in RUN_ONLY_FIELDS}}
+
+
 def ablation_config(node: dict, conf_dir: Path) -> AblationConfig:
     """Typed, checked AblationConfig of a resolved `ablation` node."""
     spec = typed_config(AblationConfig, node, "ablation")
@@ -86,7 +101,8 @@ def base_node() -> dict:
             "callbacks": {"ablation_status": {
                 "_target_": "multilift.ablation.status.SweepStatus"}},
             "job": {"config": {"override_dirname": {"exclude_keys": [
-                "seed", "resume", "ablation", *(f"ablation.{k}" for k in SWEEP_KEYS),
+                "seed", "resume", "ablation", *SWEEP_GROUPS,
+                *(f"ablation.{k}" for k in SWEEP_KEYS),
                 *(f"train.{k}" for k in RUN_ONLY_FIELDS)]}}},
         },
     }

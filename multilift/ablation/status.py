@@ -7,6 +7,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import OmegaConf
 
+from multilift.ablation.config import SWEEP_GROUPS
 from multilift.console import say
 from multilift.eval import metrics as m
 from multilift.pipeline import layout
@@ -77,6 +78,21 @@ def job_seeds(config) -> str:
     return f"seed={config.get('seed')}"
 
 
+def rename_old_cells(sweep_dir: Path) -> None:
+    """Give cell folders named with a train preset (`...,train=tiny,seed=0`, before presets
+    stopped naming cells) today's name, so that a rerun continues them; SystemExit where both
+    names exist."""
+    for old, new in layout.renamed_cells(sweep_dir, SWEEP_GROUPS).items():
+        if new.exists():
+            raise SystemExit(
+                f"[multilift.ablation] {sweep_dir} holds {old.name!r} and {new.name!r}: the "
+                "same cell since train presets name no cell folder; move one of them out of "
+                "the sweep folder")
+        old.rename(new)
+        say(f"[multilift.ablation] renamed {old.name} -> {new.name} (train presets name no "
+            "cell folder)")
+
+
 class SweepStatus(Callback):
     """Say `cell k of n` as each cell (a job: one configuration, its seeds together) starts;
     print (and write to <sweep>/status.txt) the status of every cell when the sweep ends; then
@@ -85,6 +101,7 @@ class SweepStatus(Callback):
     total: int | None = None  # known where the sweep started in this process (basic launcher)
 
     def on_multirun_start(self, config, **kwargs) -> None:
+        rename_old_cells(Path(config.hydra.sweep.dir))
         self.total = sweep_size(dict(config.hydra.sweeper.get("params") or {}),
                                 list(config.hydra.overrides.task))
 

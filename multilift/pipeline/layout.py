@@ -18,7 +18,10 @@ are defined here. An evaluation folder names its tables as a run folder does.
                                                     seed of a set, an ablation cell)
     <cell>/cell.json                                who the ablation cell is (ablation, cell
           value, seed, overrides, scenarios, preset) and the last invocation's `outcome`
-    <trial>/compilation.json                        a tuning trial's XLA programs, cache hits
+    <trial>/compilation.json                        a tuning trial's (an ablation job's) XLA
+                                                    programs, which came from the cache
+    <sweep>/jax_cache/                              XLA's persistent cache of an ablation's
+                                                    cells (ablation.compilation_cache)
 """
 
 import json
@@ -47,9 +50,10 @@ __all__ = [  # the names imported from lower layers, with those defined here
     "LOCK_FILE", "METRICS_FILE", "NETWORK_FILE", "POLICY_DIR", "REVISION_FILE", "SUMMARY_FILE",
     "TB_DIR", "TIMESERIES_FILE", "TRAIN_CONFIG_FILE", "UNTRAINED_EVAL_FILE", "WEIGHTS_FILE",
     "CONF_DIR", "EVAL_DIR", "SEED_FOLDER",
-    "FAILED_FILE", "CELL_FILE", "COMPILATION_FILE", "NEW", "INTERRUPTED", "TRAINED", "DONE",
-    "FAILED", "read_json", "write_json", "write_failure", "eval_dir", "seed_folders",
-    "missing_scenarios", "cell_state", "latest_checkpoint", "find_cells",
+    "FAILED_FILE", "CELL_FILE", "COMPILATION_FILE", "COMPILATION_CACHE_DIR", "NEW",
+    "INTERRUPTED", "TRAINED", "DONE", "FAILED", "read_json", "write_json", "write_failure",
+    "eval_dir", "seed_folders", "missing_scenarios", "cell_state", "latest_checkpoint",
+    "find_cells", "named_keys", "renamed_cells",
 ]
 
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")  # the Hydra configs (as Hydra: str)
@@ -58,6 +62,7 @@ SEED_FOLDER = "seed={}"  # a seed set's run folder of one seed
 FAILED_FILE = "failed.json"
 CELL_FILE = "cell.json"
 COMPILATION_FILE = "compilation.json"
+COMPILATION_CACHE_DIR = "jax_cache"
 
 NEW, INTERRUPTED, TRAINED, DONE, FAILED = "new", "interrupted", "trained", "done", "failed"
 
@@ -127,3 +132,23 @@ def find_cells(folder: Path) -> list[Path]:
         return [folder]
     return sorted(p for p in folder.iterdir() if (p / CELL_FILE).exists()) if folder.is_dir() \
         else []
+
+
+def named_keys(folder_name: str) -> set[str]:
+    """The override keys a cell folder's name holds (`critic=local,train.lr_actor=0.001,seed=0`
+    -> critic, train.lr_actor, seed)."""
+    return {item.split("=", 1)[0].lstrip("+~") for item in folder_name.split(",") if "=" in item}
+
+
+def renamed_cells(sweep_dir: Path, keys) -> dict[Path, Path]:
+    """{folder: its name today} of the cell folders of sweep_dir named with a `<key>=<value>` of
+    `keys` (Hydra's `override_dirname` from before those keys stopped naming cells)."""
+    renames = {}
+    for cell in (c for c in find_cells(sweep_dir) if c != Path(sweep_dir)):
+        # Hydra joins `key=value` items with ','; a list value keeps its own commas, which the
+        # split and join below leave as they were.
+        items = cell.name.split(",")
+        kept = [i for i in items if i.split("=", 1)[0] not in keys]
+        if len(kept) < len(items):
+            renames[cell] = cell.with_name(",".join(kept))
+    return renames

@@ -6,9 +6,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from multilift.ablation.cell import SweepSettingsChanged, check_sweep_settings, run_cell, seed_cells
-from multilift.ablation.config import ablation_config
 from multilift.pipeline import layout
-from multilift.pipeline.layout import CONF_DIR
 from tests.ablation.test_config import compose_config
 from tests.test_run import COMMAND
 
@@ -29,17 +27,36 @@ def _cell_made_with(sweep_dir, *overrides):
 
 def test_other_budget_in_the_same_sweep_folder_is_refused_by_name(tmp_path):
     made = _cell_made_with(tmp_path, "ablation.budget_env_steps=64")
-    check_sweep_settings(tmp_path, ablation_config(
-        OmegaConf.to_container(made.ablation, resolve=True), CONF_DIR))  # same: accepted
+    check_sweep_settings(tmp_path, OmegaConf.to_container(made, resolve=True))  # same: accepted
     rerun = compose_config([*SWEEP, "ablation.budget_env_steps=128", "seed=1"])
     with pytest.raises(SweepSettingsChanged, match=(
             r"holds cells made with other settings \(ablation.budget_env_steps\): the "
-            r"folder's \{'budget_env_steps': 64.*this run's \{'budget_env_steps': 128")):
+            r"folder's \{'ablation.budget_env_steps': 64\}.*this run's "
+            r"\{'ablation.budget_env_steps': 128\}")):
         run_cell(rerun, tmp_path / "history=1,seed=1", COMMAND, [])
     assert not (tmp_path / "history=1,seed=1").exists()  # nothing written
     other_eval = compose_config([*SWEEP, "ablation.budget_env_steps=64", "ablation.eval_seed=7"])
     with pytest.raises(SweepSettingsChanged, match=r"\(ablation.eval_seed\)"):
         run_cell(other_eval, tmp_path / "history=1,seed=0", COMMAND, [])
+
+
+def test_another_train_preset_in_the_same_sweep_folder_is_refused_by_name(tmp_path):
+    """Train presets name no cell folder, so a `train=default` rerun of a `train=tiny` sweep
+    would find its cells done: refused, naming the train keys that differ."""
+    _cell_made_with(tmp_path)
+    same = compose_config([*SWEEP, "train.checkpoint_every=5"])  # changes no update: accepted
+    check_sweep_settings(tmp_path, OmegaConf.to_container(same, resolve=True))
+    other = compose_config([*SWEEP, "train=default"])
+    with pytest.raises(SweepSettingsChanged, match=(
+            r"other settings \(.*train.num_envs.*\): the folder's \{.*'train.num_envs': 4.*"
+            r"this run's \{.*'train.num_envs': 128.*another hydra.sweep.dir")):
+        run_cell(other, tmp_path / "history=1,seed=0", COMMAND, [])
+    # A swept train key names its cells: other values of it are other cells, not a change.
+    swept = compose_config([*SWEEP, "train.lr_actor=0.0001"])
+    check_sweep_settings(tmp_path, OmegaConf.to_container(swept, resolve=True),
+                         "history=1,train.lr_actor=0.0001,seed=0")
+    with pytest.raises(SweepSettingsChanged, match=r"\(train.lr_actor\)"):
+        check_sweep_settings(tmp_path, OmegaConf.to_container(swept, resolve=True))
 
 
 def test_seed_cells_are_the_job_folder_and_its_siblings():

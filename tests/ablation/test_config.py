@@ -73,6 +73,14 @@ def test_budget_is_one_key_and_defaults_to_the_paper():
             "train.checkpoint_every"} <= set(excluded)
 
 
+def test_train_presets_and_sweep_switches_name_no_cell():
+    cfg = compose_config(["+ablation=critic", "critic=local", "train=tiny", "ablation.video=false",
+                          "ablation.compilation_cache=false", "train.num_envs=8"],
+                         hydra_config=True)
+    assert cfg.hydra.job.override_dirname == "critic=local,train.num_envs=8"
+    assert cfg.ablation.video is False and cfg.ablation.compilation_cache is False
+
+
 @pytest.mark.parametrize("change,message", [
     ({"scenarios": ["setpoint", "loop"]}, r"ablation.scenarios: 'loop' is not one of \["),
     ({"eval": "gazebo"}, "ablation.eval: 'gazebo' is not one of"),
@@ -81,6 +89,8 @@ def test_budget_is_one_key_and_defaults_to_the_paper():
     ({"scenarios": []}, "ablation.scenarios is empty"),
     ({"scenario_duration_s": 0}, "ablation.scenario_duration_s=0"),
     ({"repeats": 3}, r"unknown ablation key\(s\) \['repeats'\]"),
+    ({"video": "no"}, "ablation.video='no' must be true or false"),
+    ({"compilation_cache": 1}, "ablation.compilation_cache=1 must be true or false"),
 ])
 def test_bad_ablation_settings_are_refused_by_name(change, message):
     node = {"name": "critic", "cell": "local", "scenarios": ["setpoint"], **change}

@@ -46,12 +46,12 @@ def test_sweep_size_counts_the_jobs_of_params_and_command_line():
     assert sweep_size({"seed": "range(1)"}, ["history=1,0"]) == 2
 
 
-def test_each_cell_says_where_the_sweep_is(caplog):
+def test_each_cell_says_where_the_sweep_is(caplog, tmp_path):
     """An ablation job is one cell value with its seeds trained together: `k of n` counts the
     values (the seeds are no sweep axis), and the line names the seeds the job trains."""
     status = SweepStatus()
     status.on_multirun_start(OmegaConf.create({"hydra": {
-        "sweeper": {"params": {"critic": "centralized,local"}},
+        "sweeper": {"params": {"critic": "centralized,local"}}, "sweep": {"dir": str(tmp_path)},
         "overrides": {"task": ["+ablation=critic", "history=1,3", "ablation.seeds=3"]}}}))
     job = OmegaConf.create({"seed": 0, "ablation": {"seeds": 3}, "hydra": {"job": {
         "num": 2, "override_dirname": "critic=local,history=3"}}})
@@ -62,3 +62,26 @@ def test_each_cell_says_where_the_sweep_is(caplog):
     assert caplog.messages == [
         "[multilift.ablation] cell 3 of 4: critic=local,history=3, seeds 0-2",
         "[multilift.ablation] cell 1 of 4: defaults, seed=1"]
+
+
+def test_cells_named_with_a_train_preset_get_todays_name_when_the_sweep_starts(tmp_path,
+                                                                               caplog):
+    """Before presets stopped naming cells, `train=tiny` was part of the folder name: a rerun
+    renames such folders (their files unchanged), so it continues them."""
+    old = make_cell(tmp_path, "action_space", "acc", 0)
+    old = old.rename(tmp_path / "action_space=acc,train.actor_hidden=[16,16],train=tiny,seed=0")
+    kept = make_cell(tmp_path, "action_space", "vel", 0)
+    new = tmp_path / "action_space=acc,train.actor_hidden=[16,16],seed=0"
+    assert layout.renamed_cells(tmp_path, ("train",)) == {old: new}
+    start = OmegaConf.create({"hydra": {"sweep": {"dir": str(tmp_path)}, "sweeper": {"params": {
+        "action_space": "acc,vel"}}, "overrides": {"task": ["+ablation=action_space"]}}})
+    with caplog.at_level(logging.INFO, logger="multilift"):
+        SweepStatus().on_multirun_start(start)
+    assert layout.find_cells(tmp_path) == sorted([new, kept])
+    assert layout.read_json(new / layout.CELL_FILE)["cell"] == "acc"
+    assert f"renamed {old.name} -> {new.name}" in caplog.text
+    SweepStatus().on_multirun_start(start)  # nothing left to rename
+    shutil.copytree(new, old)  # both names: the same cell twice, refused naming both
+    with pytest.raises(SystemExit, match=r"holds 'action_space=acc,train.actor_hidden=\[16,16\],"
+                                         r"train=tiny,seed=0' and 'action_space=acc,"):
+        SweepStatus().on_multirun_start(start)
