@@ -58,7 +58,7 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     import jax
     from hydra import compose, initialize_config_dir
 
-    from multilift.eval.mcap_log import read_mcap_counts
+    from multilift.eval.mcap_log import read_mcap_counts, read_topic
     from multilift.pipeline.layout import CONF_DIR
     from multilift.train.checkpoint import save_policy
     from multilift.train.networks import ActorSpec, make_actor
@@ -92,12 +92,9 @@ def test_eval_cli_runs_a_perturbed_scenario(tmp_path):
     counts = read_mcap_counts(out / "repetition_00.mcap")
     assert counts["/meta"] == 1 and 1 <= counts["/load/pose"] <= 30
     assert counts["/perturbation"] == counts["/load/pose"]
-    from mcap.reader import make_reader
-
-    with open(out / "repetition_00.mcap", "rb") as f:
-        thrusts = [json.loads(msg.data)["thrusts"] for _, _, msg in
-                   make_reader(f).iter_messages(topics=["/rotor_thrusts"])]
-    assert np.allclose(thrusts[-1][0], 0.0)  # MAV 0 lost power at 0.1 s
+    thrusts = [m["thrusts"] for m in read_topic(out / "repetition_00.mcap",
+                                                "/mav0/rotor_thrusts")]
+    assert np.allclose(thrusts[-1], 0.0)  # MAV 0 lost power at 0.1 s
     with pytest.raises(SystemExit, match="configuration error"):
         eval_main([f"run={tmp_path}", "scenario=nonexistent"])
     with pytest.raises(SystemExit, match="repetitions=0"):

@@ -1,8 +1,12 @@
-"""MCAP log of one evaluation repetition: JSON messages, Foxglove well-known schemas for poses.
+"""MCAP log of one evaluation repetition: JSON messages, Foxglove well-known schemas.
 
 Foxglove opens the file without plugins: poses and `/tf` use `foxglove.PoseInFrame` and
-`foxglove.FrameTransforms`; the rest use small `multilift.*` JSON schemas. Quaternions are
-(w, x, y, z) in the series and (x, y, z, w) in the file, as Foxglove expects.
+`foxglove.FrameTransforms`, `/scene` a `foxglove.SceneUpdate` (MAVs, load, goal and cables for
+the 3D panel); the rest use small `multilift.*` JSON schemas. The schemas are Foxglove's by
+name and field (the Foxglove SDK, a 54 MB native library, writes the same fields in protobuf).
+Quaternions are (w, x, y, z) in the series and (x, y, z, w) in the file, as Foxglove expects.
+`LAYOUT` (Foxglove: Layouts, Import from file) opens a file on the 3D scene beside plots of the
+load's errors, rotor thrusts and cable tensions.
 """
 
 import json
@@ -12,9 +16,18 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
+from multilift.eval.metrics import attitude_error_deg, position_error
+
 WORLD_FRAME = "world"
 PERTURBATION_PREFIX = "perturbation/"
+LAYOUT = Path(__file__).with_name("foxglove_layout.json")  # package data
 _NS_PER_S = 1_000_000_000
+# Marker sizes of the 3D scene (m): for the eye, not the plant's geometry.
+MAV_MARKER_M = 0.25
+LOAD_MARKER_M = 0.2
+CABLE_LINE_M = 0.01
+_RGBA = {"mav": (0.2, 0.45, 0.9, 1.0), "load": (0.95, 0.55, 0.1, 1.0),
+         "goal": (0.2, 0.8, 0.3, 0.35), "cable": (0.3, 0.3, 0.3, 1.0)}
 
 # Axis names of each series; a named axis must agree across series, an int is a fixed width.
 SERIES_SHAPES = {
@@ -40,6 +53,7 @@ _TIME = {
     },
 }
 _XYZ = {axis: {"type": "number"} for axis in "xyz"}
+_UNUSED_PRIMITIVES = ("arrows", "cylinders", "triangles", "texts", "models")
 _VECTOR3 = {"title": "foxglove.Vector3", "type": "object", "properties": _XYZ}
 _QUATERNION = {
     "title": "foxglove.Quaternion",
@@ -60,6 +74,40 @@ _FRAME_TRANSFORM = {
 }
 
 
+_COLOR = {"title": "foxglove.Color", "type": "object",
+          "properties": {c: {"type": "number"} for c in "rgba"}}
+_POSE = {"title": "foxglove.Pose", "type": "object",
+         "properties": {"position": _VECTOR3, "orientation": _QUATERNION}}
+_DURATION = {**_TIME, "title": "duration"}
+
+
+def _primitive(title: str, **fields) -> dict:
+    return {"type": "array", "items": {"title": title, "type": "object", "properties": fields}}
+
+
+_SCENE_ENTITY = {
+    "title": "foxglove.SceneEntity",
+    "type": "object",
+    "properties": {
+        "timestamp": _TIME, "frame_id": {"type": "string"}, "id": {"type": "string"},
+        "lifetime": _DURATION, "frame_locked": {"type": "boolean"},
+        "metadata": _primitive("foxglove.KeyValuePair", key={"type": "string"},
+                               value={"type": "string"}),
+        "cubes": _primitive("foxglove.CubePrimitive", pose=_POSE, size=_VECTOR3, color=_COLOR),
+        "spheres": _primitive("foxglove.SpherePrimitive", pose=_POSE, size=_VECTOR3,
+                              color=_COLOR),
+        "lines": _primitive(
+            "foxglove.LinePrimitive", type={"type": "integer", "enum": [0, 1, 2]}, pose=_POSE,
+            thickness={"type": "number"}, scale_invariant={"type": "boolean"},
+            points={"type": "array", "items": _VECTOR3}, color=_COLOR,
+            colors={"type": "array", "items": _COLOR},
+            indices={"type": "array", "items": {"type": "integer"}}),
+        # Kinds multilift does not draw, present and empty (Foxglove reads every list).
+        **{kind: {"type": "array"} for kind in _UNUSED_PRIMITIVES},
+    },
+}
+
+
 def _stamped(title: str, description: str, **fields) -> dict:
     return {
         "title": title,
@@ -76,11 +124,7 @@ SCHEMAS = {
         "properties": {
             "timestamp": _TIME,
             "frame_id": {"type": "string"},
-            "pose": {
-                "title": "foxglove.Pose",
-                "type": "object",
-                "properties": {"position": _VECTOR3, "orientation": _QUATERNION},
-            },
+            "pose": _POSE,
         },
     },
     "foxglove.FrameTransforms": {
@@ -88,12 +132,21 @@ SCHEMAS = {
         "type": "object",
         "properties": {"transforms": {"type": "array", "items": _FRAME_TRANSFORM}},
     },
+    "foxglove.SceneUpdate": {
+        "title": "foxglove.SceneUpdate",
+        "type": "object",
+        "properties": {"deletions": {"type": "array"},
+                       "entities": {"type": "array", "items": _SCENE_ENTITY}},
+    },
+    "multilift.TrackingError": _stamped(
+        "multilift.TrackingError", "Load against goal: position error m, attitude error deg",
+        position_m={"type": "number"}, attitude_deg={"type": "number"}),
     "multilift.Vector3Stamped": _stamped("multilift.Vector3Stamped", "World-frame velocity, m/s",
                                          **_XYZ),
     "multilift.Actions": _stamped("multilift.Actions", "Policy action [N MAVs][A]",
                                   actions={"type": "array", "items": _NUMBERS}),
-    "multilift.RotorThrusts": _stamped("multilift.RotorThrusts", "Rotor thrusts [N MAVs][4], N",
-                                       thrusts={"type": "array", "items": _NUMBERS}),
+    "multilift.RotorThrusts": _stamped("multilift.RotorThrusts", "One MAV's rotor thrusts [4], N",
+                                       thrusts=_NUMBERS),
     "multilift.CableTensions": _stamped("multilift.CableTensions", "Cable tensions [N MAVs], N",
                                         tensions=_NUMBERS),
     "multilift.Perturbation": _stamped(
@@ -134,7 +187,11 @@ def _validated(series: dict[str, np.ndarray]) -> dict[str, list]:
             raise ValueError(f"series {key!r} holds NaN or inf, which JSON cannot carry")
     if (arrays["t"] < 0).any():
         raise ValueError("series 't' holds negative times; MCAP log times are unsigned")
-    return {k: a.tolist() for k, a in arrays.items()}
+    lists = {k: a.tolist() for k, a in arrays.items()}
+    lists["position_error"] = position_error(arrays["load_pos"], arrays["goal_pos"]).tolist()
+    lists["attitude_error"] = attitude_error_deg(arrays["load_quat"],
+                                                 arrays["goal_quat"]).tolist()
+    return lists
 
 
 def _nanoseconds(t: float) -> int:
@@ -165,6 +222,43 @@ def _bodies(s: dict[str, list], k: int) -> dict[str, tuple[list, list]]:
     }
 
 
+def _color(name: str) -> dict:
+    return dict(zip("rgba", _RGBA[name], strict=True))
+
+
+def _marker(pos: list, quat: list, size_m: float, color: str) -> dict:
+    """A cube or sphere primitive of edge (diameter) size_m at a world pose."""
+    return {"pose": {"position": _xyz(pos), "orientation": _xyzw(quat)},
+            "size": _xyz([size_m] * 3), "color": _color(color)}
+
+
+def _entity(stamp: dict, name: str, **primitives) -> dict:
+    """A world-frame foxglove.SceneEntity (replaced by the next with its id: no lifetime)."""
+    entity = {"timestamp": stamp, "frame_id": WORLD_FRAME, "id": name,
+              "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": False, "metadata": [],
+              "cubes": [], "spheres": [], "lines": []}
+    return {**entity, **dict.fromkeys(_UNUSED_PRIMITIVES, []), **primitives}
+
+
+def _scene(s: dict[str, list], k: int, stamp: dict) -> dict:
+    """The foxglove.SceneUpdate of step k: MAVs, load, goal, and each cable as a straight line
+    from its MAV to the load's centre."""
+    load, goal = (s["load_pos"][k], s["load_quat"][k]), (s["goal_pos"][k], s["goal_quat"][k])
+    cables = [_xyz(p) for mav in s["mav_pos"][k] for p in (mav, load[0])]
+    no_turn = [1.0, 0.0, 0.0, 0.0]
+    return {"deletions": [], "entities": [
+        _entity(stamp, "load", cubes=[_marker(*load, LOAD_MARKER_M, "load")]),
+        _entity(stamp, "goal", cubes=[_marker(*goal, LOAD_MARKER_M, "goal")]),
+        _entity(stamp, "mavs", spheres=[
+            _marker(p, q, MAV_MARKER_M, "mav")
+            for p, q in zip(s["mav_pos"][k], s["mav_quat"][k], strict=True)]),
+        _entity(stamp, "cables", lines=[{
+            "type": 2, "pose": {"position": _xyz([0.0] * 3), "orientation": _xyzw(no_turn)},
+            "thickness": CABLE_LINE_M, "scale_invariant": False, "points": cables,
+            "color": _color("cable"), "colors": [], "indices": []}]),
+    ]}
+
+
 def _step_messages(s: dict[str, list], k: int) -> dict[str, dict]:
     """Topic -> message of step k."""
     stamp = _stamp(s["t"][k])
@@ -182,8 +276,12 @@ def _step_messages(s: dict[str, list], k: int) -> dict[str, dict]:
     for i, vel in enumerate(s["mav_vel"][k]):
         msgs[f"/mav{i}/velocity"] = {"timestamp": stamp, **_xyz(vel)}
     msgs["/actions"] = {"timestamp": stamp, "actions": s["action"][k]}
-    msgs["/rotor_thrusts"] = {"timestamp": stamp, "thrusts": s["rotor_thrust"][k]}
+    for i, thrusts in enumerate(s["rotor_thrust"][k]):  # per MAV: Foxglove paths index once
+        msgs[f"/mav{i}/rotor_thrusts"] = {"timestamp": stamp, "thrusts": thrusts}
     msgs["/cable_tensions"] = {"timestamp": stamp, "tensions": s["tension"][k]}
+    msgs["/tracking_error"] = {"timestamp": stamp, "position_m": s["position_error"][k],
+                               "attitude_deg": s["attitude_error"][k]}
+    msgs["/scene"] = _scene(s, k, stamp)
     perturbations = {key.removeprefix(PERTURBATION_PREFIX): s[key][k]
                      for key in s if key.startswith(PERTURBATION_PREFIX)}
     if perturbations:
@@ -197,10 +295,13 @@ def _schema_name(topic: str) -> str:
         return "foxglove.PoseInFrame"
     if topic.endswith("/velocity"):
         return "multilift.Vector3Stamped"
+    if topic.endswith("/rotor_thrusts"):
+        return "multilift.RotorThrusts"
     return {
         "/tf": "foxglove.FrameTransforms",
+        "/scene": "foxglove.SceneUpdate",
+        "/tracking_error": "multilift.TrackingError",
         "/actions": "multilift.Actions",
-        "/rotor_thrusts": "multilift.RotorThrusts",
         "/cable_tensions": "multilift.CableTensions",
         "/perturbation": "multilift.Perturbation",
         "/meta": "multilift.Meta",
@@ -250,7 +351,9 @@ def write_mcap(path: Path, series: dict[str, np.ndarray], meta: dict | None = No
       series: `t` [T] s; `load_pos`, `goal_pos` [T, 3]; `load_quat`, `goal_quat` [T, 4]
         (w, x, y, z); `mav_pos`, `mav_vel` [T, N, 3]; `mav_quat` [T, N, 4]; `action` [T, N, A];
         `rotor_thrust` [T, N, 4] N; `tension` [T, N] N; optional `perturbation/<name>` [T, k],
-        published together on `/perturbation`.
+        published together on `/perturbation`. Per step: `/<body>/pose` and `/tf` (body: load,
+        goal, mav<i>), `/mav<i>/velocity`, `/mav<i>/rotor_thrusts`, `/actions`,
+        `/cable_tensions`, `/tracking_error` (load against goal) and `/scene` (the 3D markers).
       meta: JSON-able facts (scenario, seed, hardware...), one `/meta` message at time 0.
 
     Returns:

@@ -1,10 +1,15 @@
-"""MCAP log writer: round trip on synthetic series, Foxglove schema names, input validation."""
+"""MCAP log writer: round trip on synthetic series, Foxglove schema names, the shipped Foxglove
+layout's topics and fields, input validation."""
+
+import json
+import re
 
 import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from multilift.eval.mcap_log import read_mcap_counts, read_topic, write_mcap
+from multilift.eval.mcap_log import LAYOUT, read_mcap_counts, read_topic, write_mcap
+from multilift.eval.metrics import attitude_error_deg, position_error
 
 T, N, A = 50, 3, 5
 DT_S = 0.02
@@ -48,9 +53,10 @@ def logged(tmp_path_factory):
 
 def test_counts_per_topic(logged):
     _, path, counts = logged
-    per_step = ["/load/pose", "/goal/pose", "/tf", "/actions", "/rotor_thrusts",
-                "/cable_tensions", "/perturbation"]
-    per_step += [f"/mav{i}/{kind}" for i in range(N) for kind in ("pose", "velocity")]
+    per_step = ["/load/pose", "/goal/pose", "/tf", "/actions", "/cable_tensions",
+                "/perturbation", "/tracking_error", "/scene"]
+    per_step += [f"/mav{i}/{kind}" for i in range(N)
+                 for kind in ("pose", "velocity", "rotor_thrusts")]
     expected = {topic: T for topic in per_step} | {"/meta": 1}
     assert counts == expected
     assert read_mcap_counts(path) == expected
@@ -89,6 +95,8 @@ def test_custom_topics_decode(logged):
     assert read_topic(path, "/meta") == [{"meta": META}]
     assert read_topic(path, "/actions")[k]["actions"] == series["action"][k].tolist()
     assert read_topic(path, "/cable_tensions")[k]["tensions"] == series["tension"][k].tolist()
+    assert read_topic(path, "/mav1/rotor_thrusts")[k]["thrusts"] == \
+        series["rotor_thrust"][k, 1].tolist()
     vel = read_topic(path, "/mav2/velocity")[k]
     assert [vel[a] for a in "xyz"] == series["mav_vel"][k, 2].tolist()
     values = read_topic(path, "/perturbation")[k]["values"]
@@ -107,6 +115,67 @@ def test_schema_names(logged):
     poses = ["/load/pose", "/goal/pose"] + [f"/mav{i}/pose" for i in range(N)]
     assert {schema[topic].name for topic in poses} == {"foxglove.PoseInFrame"}
     assert schema["/tf"].name == "foxglove.FrameTransforms"
+    assert schema["/scene"].name == "foxglove.SceneUpdate"
+
+
+def test_tracking_error_is_the_metrics_error(logged):
+    series, path, _ = logged
+    errors = read_topic(path, "/tracking_error")
+    assert [e["position_m"] for e in errors] == pytest.approx(
+        position_error(series["load_pos"], series["goal_pos"]))
+    assert [e["attitude_deg"] for e in errors] == pytest.approx(
+        attitude_error_deg(series["load_quat"], series["goal_quat"]))
+
+
+def test_scene_draws_the_team_load_goal_and_cables(logged):
+    series, path, _ = logged
+    k = 11
+    entities = {e["id"]: e for e in read_topic(path, "/scene")[k]["entities"]}
+    assert set(entities) == {"load", "goal", "mavs", "cables"}
+    assert {e["frame_id"] for e in entities.values()} == {"world"}
+    centre = entities["load"]["cubes"][0]["pose"]["position"]
+    assert [centre[a] for a in "xyz"] == series["load_pos"][k].tolist()
+    spheres = entities["mavs"]["spheres"]
+    assert [[s["pose"]["position"][a] for a in "xyz"] for s in spheres] == \
+        series["mav_pos"][k].tolist()
+    (cables,) = entities["cables"]["lines"]
+    assert cables["type"] == 2  # LINE_LIST: one segment per pair of points
+    points = [[p[a] for a in "xyz"] for p in cables["points"]]
+    assert points[0::2] == series["mav_pos"][k].tolist()
+    assert points[1::2] == [series["load_pos"][k].tolist()] * N
+    for entity in entities.values():  # Foxglove reads every primitive list
+        assert all(isinstance(entity[kind], list) for kind in (
+            "arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models"))
+
+
+def _value(message: dict, path: str):
+    """A Foxglove message path's value below its topic (`.field[0].other[2]`)."""
+    for field, index in re.findall(r"\.(\w+)((?:\[\d+\])*)", path):
+        message = message[field]
+        for i in re.findall(r"\[(\d+)\]", index):
+            message = message[int(i)]
+    return message
+
+
+def test_the_shipped_layout_shows_topics_and_fields_the_file_has(logged):
+    """Every panel of foxglove_layout.json reads a topic the file holds (plots: a number at
+    each path; the 3D panel: its topics, and a frame /tf names to follow)."""
+    _, path, _ = logged
+    layout = json.loads(LAYOUT.read_text())
+    counts = read_mcap_counts(path)
+    panels = dict(layout["configById"])
+    scene = panels.pop("3D!team")
+    assert set(scene["topics"]) <= set(counts)
+    frames = {tf["child_frame_id"] for tf in read_topic(path, "/tf")[0]["transforms"]}
+    assert scene["followTf"] in frames and scene["fixedFrame"] == "world"
+    series = [s["value"] for panel in panels.values() for s in panel["paths"]]
+    assert len(series) == 2 + 4 + N
+    for value in series:
+        topic, fields = re.match(r"(/[\w/]+?)(\..*)", value).groups()
+        assert topic in counts, value
+        assert isinstance(_value(read_topic(path, topic)[0], fields), float), value
+    panel_ids = set(re.findall(r'"(\w+![\w]+)"', json.dumps(layout["layout"])))
+    assert panel_ids == set(layout["configById"])  # every configured panel is placed
 
 
 @pytest.mark.parametrize("perturbed", [True, False])
