@@ -1,12 +1,16 @@
 """Report of an Optuna study folder: best trials, history, importances, the best config.
 
 Reads the study through its storage (study.json names it); pandas, matplotlib and Optuna only,
-no JAX. Parameter importances use Optuna's PED-ANOVA evaluator, which needs no scikit-learn
-(Optuna's default fANOVA evaluator does).
+no JAX. The figures are Optuna's own (optuna.visualization.matplotlib). Parameter importances
+use Optuna's PED-ANOVA evaluator, which needs no scikit-learn (Optuna's default fANOVA
+evaluator does).
 """
 
+import contextlib
 import math
+import re
 import textwrap
+import warnings
 from pathlib import Path
 
 import matplotlib
@@ -16,6 +20,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import optuna  # noqa: E402
 import pandas as pd  # noqa: E402
 import yaml  # noqa: E402
+from optuna.visualization.matplotlib import (  # noqa: E402
+    plot_optimization_history,
+    plot_param_importances,
+)
 
 from multilift.pipeline.layout import CONF_DIR, HARDWARE_FILE  # noqa: E402
 from multilift.report.curves import hardware_of  # noqa: E402
@@ -66,24 +74,53 @@ def trial_hardware(study_dir: Path, table: pd.DataFrame) -> list[str]:
                               for line in hardware_of(study_dir / n).splitlines()))
 
 
-def history_plot(table: pd.DataFrame, objective: list[str], directions: list[str],
-                 path: Path, title: str) -> Path:
-    """Each objective per completed trial, with the best value so far."""
-    done = table[table["state"] == "COMPLETE"]
-    fig, axes = plt.subplots(1, len(objective), figsize=(5 * len(objective), 3.6), squeeze=False)
-    for ax, name, direction in zip(axes[0], objective, directions, strict=True):
-        best = done[name].cummin() if direction == "minimize" else done[name].cummax()
-        ax.plot(done["trial"], done[name], "o", ms=4, alpha=0.6, label="trial")
-        ax.step(done["trial"], best, where="post", color="C3", label="best so far")
-        ax.set_xlabel("trial")
-        ax.set_ylabel(f"{name} ({direction})")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(textwrap.fill(title, 12 * len(objective) + 48), fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+def _signed_target(study: optuna.Study, i: int):
+    """Objective i as an importance target, negated where maximised (PED-ANOVA ranks what it
+    takes to reach *low* targets)."""
+    sign = 1.0 if study.directions[i] == optuna.study.StudyDirection.MINIMIZE else -1.0
+    return lambda t: sign * t.values[i]
+
+
+def figure_name(stem: str, objective: list[str], name: str) -> str:
+    """`<stem>.png` of a single-objective study, else `<stem>_<objective>.png` per objective."""
+    if len(objective) == 1:
+        return f"{stem}.png"
+    return f"{stem}_{re.sub(r'[^0-9A-Za-z]+', '_', name).strip('_')}.png"
+
+
+def _save_optuna(ax, path: Path, title: str) -> Path:
+    """Save an Optuna figure under the study's title (in place of Optuna's own)."""
+    for loc in ("left", "right"):
+        ax.set_title("", loc=loc)
+    ax.set_title(textwrap.fill(title, 60), fontsize=10)
+    ax.figure.savefig(path, dpi=120, bbox_inches="tight")  # Optuna's legend sits outside
+    plt.close(ax.figure)
     return path
+
+
+def history_plots(study: optuna.Study, objective: list[str], out: Path, title: str
+                  ) -> list[Path]:
+    """Optuna's optimization history of each objective: every trial and, of a single-objective
+    study, the best value so far (Optuna draws none for one objective of several)."""
+    paths = []
+    for i, name in enumerate(objective):
+        target = None if len(objective) == 1 else (lambda t, i=i: t.values[i])
+        direction = study.directions[i].name.lower()
+        with _optuna_quiet():
+            ax = plot_optimization_history(study, target=target,
+                                           target_name=f"{name} ({direction})")
+        paths.append(_save_optuna(ax, out / figure_name("history", objective, name), title))
+    return paths
+
+
+@contextlib.contextmanager
+def _optuna_quiet():
+    """Without the warnings Optuna gives on every call: optuna.visualization.matplotlib is
+    experimental; PED-ANOVA ranks low targets (_signed_target negates maximised ones)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        warnings.filterwarnings("ignore", "PedAnovaImportanceEvaluator computes the importan")
+        yield
 
 
 IMPORTANCE_DECIMALS = 6
@@ -95,26 +132,24 @@ def importances(study: optuna.Study, objective: list[str]) -> pd.DataFrame | Non
     if len(done) < MIN_TRIALS_FOR_IMPORTANCE:
         return None
     evaluator = optuna.importance.PedAnovaImportanceEvaluator()
-    columns = {}
-    for i, (name, direction) in enumerate(zip(objective, study.directions, strict=True)):
-        # PED-ANOVA ranks what it takes to reach *low* targets: negate maximised objectives.
-        sign = 1.0 if direction == optuna.study.StudyDirection.MINIMIZE else -1.0
-        columns[name] = optuna.importance.get_param_importances(
-            study, evaluator=evaluator, target=lambda t, i=i, sign=sign: sign * t.values[i])
+    with _optuna_quiet():
+        columns = {name: optuna.importance.get_param_importances(
+            study, evaluator=evaluator, target=_signed_target(study, i))
+            for i, name in enumerate(objective)}
     return pd.DataFrame(columns).rename_axis("param")
 
 
-def importance_plot(frame: pd.DataFrame, path: Path, title: str) -> Path:
-    """Horizontal bars of the importances (one group of bars per objective)."""
-    fig, ax = plt.subplots(figsize=(6.5, 0.45 * len(frame) + 1.5))
-    frame.iloc[::-1].plot.barh(ax=ax)
-    ax.set_xlabel("importance (PED-ANOVA, normalised)")
-    ax.grid(alpha=0.3, axis="x")
-    ax.set_title(textwrap.fill(title, 60), fontsize=10)  # fits the figure's width
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+def importance_plots(study: optuna.Study, objective: list[str], out: Path, title: str
+                     ) -> list[Path]:
+    """Optuna's bars of the PED-ANOVA importances of each objective (those of importances())."""
+    paths = []
+    for i, name in enumerate(objective):
+        with _optuna_quiet():
+            ax = plot_param_importances(
+                study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(),
+                target=_signed_target(study, i), target_name=name)
+        paths.append(_save_optuna(ax, out / figure_name("importance", objective, name), title))
+    return paths
 
 
 def experiment_config(overrides: list[str], groups: set[str]) -> dict:
@@ -186,12 +221,12 @@ def study_report(study_dir: Path, experiment_dir: Path | None = None) -> list[Pa
         f"{n} ({d})" for n, d in zip(objective, directions, strict=True)) + "\n\n"
         + _markdown(best) + "\n")
     paths = [out / "trials.csv", out / "best_trials.csv", out / "best_trials.md",
-             history_plot(table, objective, directions, out / "history.png", title)]
+             *history_plots(study, objective, out, title)]
     imp = importances(study, objective)
     if imp is not None:
         # Rounded: PED-ANOVA's sums differ at 1e-16 between runs; the file must not.
         imp.round(IMPORTANCE_DECIMALS).to_csv(out / "importance.csv")
-        paths += [out / "importance.csv", importance_plot(imp, out / "importance.png", title)]
+        paths += [out / "importance.csv", *importance_plots(study, objective, out, title)]
     if experiment_dir is not None and not best.empty:
         paths.append(write_experiment(study, info, experiment_dir))
     return paths

@@ -97,3 +97,30 @@ def test_the_report_writes_the_tracked_experiment_config_only_when_asked(study_d
     assert (study_dir / "report" / "best_trials.md").exists() and not tracked.exists()
     main(["--write-experiment", str(study_dir), "--experiment-dir", str(tmp_path / "experiment")])
     assert (tmp_path / "experiment" / "tuned_rw.yaml").exists() and not tracked.exists()
+
+
+def test_a_two_objective_study_gets_optuna_figures_per_objective_byte_for_byte(tmp_path):
+    """One history and one importance figure per objective (Optuna's plots), the maximised one
+    negated for PED-ANOVA; a rebuild writes the same bytes (`make report` stays stable)."""
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(study_name="two", storage=storage_url(None, tmp_path),
+                                directions=["minimize", "maximize"],
+                                sampler=optuna.samplers.RandomSampler(seed=1))
+    for _ in range(8):
+        trial = study.ask()
+        pos = trial.suggest_float("reward.pos_scale", 0.5, 4.5)
+        act = trial.suggest_float("reward.act_scale", 0.05, 2.0)
+        trial.set_user_attr("overrides", [*OVERRIDES, f"reward.pos_scale={pos!r}"])
+        study.tell(trial, ((pos - 2.0) ** 2, -act))  # survival: best at small act_scale
+    write_study_file(tmp_path, "two", None, ["eval/final_pos_err_m", "eval/survival"],
+                     ["minimize", "maximize"], OVERRIDES)
+    paths = study_report(tmp_path)
+    names = sorted(p.name for p in paths if p.suffix == ".png")
+    assert names == ["history_eval_final_pos_err_m.png", "history_eval_survival.png",
+                     "importance_eval_final_pos_err_m.png", "importance_eval_survival.png"]
+    importance = pd.read_csv(tmp_path / "report" / "importance.csv", index_col="param")
+    assert importance.loc["reward.act_scale", "eval/survival"] > \
+        importance.loc["reward.pos_scale", "eval/survival"]
+    first = {p: p.read_bytes() for p in paths}
+    study_report(tmp_path)
+    assert {p: p.read_bytes() for p in paths} == first
