@@ -28,14 +28,7 @@ from omegaconf import OmegaConf
 from multilift.ablation.config import AblationConfig
 from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.control.adapters import default_scales
-from multilift.envs.config import (
-    EVAL_TERMINATIONS,
-    EnvConfig,
-    Perturbations,
-    RewardWeights,
-    SamplingRanges,
-    TerminationLimits,
-)
+from multilift.envs import config as env
 from multilift.eval.harness import Scenario
 from multilift.run import CONF_DIR
 from multilift.sim.team import TeamConfig
@@ -66,13 +59,13 @@ def _code_defaults(cfg) -> dict:
     """The code's default of every typed key of a composed run or evaluation config."""
     if "controller" in cfg:
         gains = {"geometric": GeometricGains, "nmpc": NmpcConfig}.get(cfg.controller.name)
-        return {"eval": {**_fields(Perturbations), "terminations": EVAL_TERMINATIONS},
+        return {"eval": {**_fields(env.Perturbations), "terminations": env.EVAL_TERMINATIONS},
                 "controller": _fields(gains) if gains else {}, "scenario": _fields(Scenario)}
     return {"team": _fields(TeamConfig), "train": {**_fields(TrainConfig), "gpu_overrides": {}},
-            "reward": _fields(RewardWeights), "termination": _fields(TerminationLimits),
-            "sampling": _fields(SamplingRanges), "ablation": _fields(AblationConfig),
+            "reward": _fields(env.RewardWeights), "termination": _fields(env.TerminationLimits),
+            "sampling": _fields(env.SamplingRanges), "ablation": _fields(AblationConfig),
             "action_space": {"scales": default_scales(cfg.action_space.name)},
-            "episode_s": EnvConfig.episode_s, "seed": TrainConfig.seed}
+            "episode_s": env.EnvConfig.episode_s, "seed": TrainConfig.seed}
 
 
 def _leaves(node, path=()):
