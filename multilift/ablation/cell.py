@@ -7,11 +7,11 @@ other seeds' cells are its siblings `<overrides>,seed=<s>`, so every cell keeps 
 (and the files) it had when each seed was a job of its own.
 
 It gets the composed DictConfig of the job from `multilift.run`, trains through
-`multilift.pipeline.seeds` and evaluates through `multilift.pipeline.evaluation`. Importing it
-registers `schema_ablation` (multilift.ablation.config) in Hydra.
+`multilift.pipeline.seeds` and evaluates through `multilift.pipeline.evaluation`, timing both
+into each cell's timing.json (`multilift.pipeline.timing`). Importing it registers
+`schema_ablation` (multilift.ablation.config) in Hydra.
 """
 
-import datetime
 from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
@@ -20,9 +20,10 @@ from omegaconf import DictConfig, OmegaConf
 from multilift.ablation.config import AblationConfig, ablation_config, base_node, sweep_settings
 from multilift.console import say
 from multilift.pipeline import layout
-from multilift.pipeline.compiles import compile_log, enable_compilation_cache, record_compiles
+from multilift.pipeline.compiles import enable_compilation_cache, record_compiles
 from multilift.pipeline.evaluation import evaluate_run
 from multilift.pipeline.seeds import train_folders
+from multilift.pipeline.timing import Stopwatch, append_run, now, run_record
 
 ConfigStore.instance().store(name="schema_ablation", node=base_node(), package="_global_")
 
@@ -59,8 +60,7 @@ def _identity(spec_node: dict, seed: int, overrides: list[str]) -> dict:
 
 
 def _record_outcome(cell_dir: Path, identity: dict, outcome: str) -> dict:
-    now = datetime.datetime.now().isoformat(timespec="seconds")
-    record = {**identity, "outcome": outcome, "updated": now}
+    record = {**identity, "outcome": outcome, "updated": now()}
     layout.write_json(cell_dir / layout.CELL_FILE, record)
     return record
 
@@ -109,7 +109,7 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
         job_dir.name)
     if spec.compilation_cache:
         enable_compilation_cache(job_dir.parent / layout.COMPILATION_CACHE_DIR)
-    first_compile = len(compile_log().compiles)
+    job, started = Stopwatch(), now()
     records, states = {}, {}
     for seed, cell_dir in cells.items():
         cell_dir.mkdir(parents=True, exist_ok=True)
@@ -128,13 +128,24 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
             state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
         _record_outcome(cell_dir, identity, "running")  # stays so if the process is killed
         states[seed] = state
-    trained = _train(cfg, command, {s: cells[s] for s, state in states.items()
-                           if state in (layout.NEW, layout.INTERRUPTED)})
+    with Stopwatch() as training:
+        trained = _train(cfg, command, {s: cells[s] for s, state in states.items()
+                                        if state in (layout.NEW, layout.INTERRUPTED)})
+    evaluations = {}
     for seed, state in states.items():
-        outcome = _evaluate(cells[seed], spec, state, trained.get(seed))
+        outcome, evaluations[seed] = _evaluate(cells[seed], spec, state, trained.get(seed))
         records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)
     if states:
-        _note_compiles([cells[s] for s in states], compile_log().compiles[first_compile:])
+        _note_compiles([cells[s] for s in states], job.stop().compiles)
+        shared = training.record() if trained else None  # one training for all its seeds
+        for seed in states:
+            append_run(cells[seed], run_record(
+                started, job_dir.name, records[seed]["outcome"], shared, len(trained),
+                evaluations[seed], job.wall_s))
+        evaluated = sum(e["wall_s"] for timed in evaluations.values() for e in timed.values())
+        say(f"[multilift.ablation] {job_dir.name}: {job.wall_s:.0f} s, of which training "
+            f"{training.wall_s:.0f} s ({len(trained)} seeds), evaluation {evaluated:.0f} s "
+            f"({layout.TIMING_FILE})")
     return [records[s] for s in sorted(records)]
 
 
@@ -161,19 +172,21 @@ def _train(cfg: DictConfig, command: str, cells: dict[int, Path]) -> dict:
     return outcomes
 
 
-def _evaluate(cell_dir: Path, spec: AblationConfig, state: str, trained) -> str:
+def _evaluate(cell_dir: Path, spec: AblationConfig, state: str, trained) -> tuple[str, dict]:
     """Evaluate what is missing of a cell (trained unless `trained` is an error, recorded
-    already); returns its outcome."""
+    already); returns its outcome and {scenario: `Stopwatch.record()`} of those it ran."""
     if isinstance(trained, Exception):
         if not (cell_dir / layout.FAILED_FILE).exists():
             _record_failure(cell_dir, "train", trained)
-        return "failed"
-    scenario = None
-    try:
-        for scenario in layout.missing_scenarios(cell_dir, spec.eval, spec.scenarios):
+        return "failed", {}
+    timed = {}
+    for scenario in layout.missing_scenarios(cell_dir, spec.eval, spec.scenarios):
+        watch = Stopwatch()
+        try:
             evaluate_cell(cell_dir, spec, scenario)
-    except Exception as err:  # one failing cell must not stop the sweep
-        _record_failure(cell_dir, f"evaluate {scenario}", err)
-        return "failed"
+        except Exception as err:  # one failing cell must not stop the sweep
+            _record_failure(cell_dir, f"evaluate {scenario}", err)
+            return "failed", {**timed, scenario: watch.stop().record()}
+        timed[scenario] = watch.stop().record()
     done = {layout.NEW: "trained", layout.INTERRUPTED: "resumed", layout.TRAINED: "evaluated"}
-    return done[state]
+    return done[state], timed

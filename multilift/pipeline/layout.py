@@ -20,6 +20,8 @@ are defined here. An evaluation folder names its tables as a run folder does.
           value, seed, overrides, scenarios, preset) and the last invocation's `outcome`
     <trial>/compilation.json                        a tuning trial's (an ablation job's) XLA
                                                     programs, which came from the cache
+    <cell>/timing.json                              an ablation cell's seconds per invocation
+                                                    that worked on it (multilift.pipeline.timing)
     <sweep>/jax_cache/                              XLA's persistent cache of an ablation's
                                                     cells (ablation.compilation_cache)
 """
@@ -50,8 +52,8 @@ __all__ = [  # the names imported from lower layers, with those defined here
     "LOCK_FILE", "METRICS_FILE", "NETWORK_FILE", "POLICY_DIR", "REVISION_FILE", "SUMMARY_FILE",
     "TB_DIR", "TIMESERIES_FILE", "TRAIN_CONFIG_FILE", "UNTRAINED_EVAL_FILE", "WEIGHTS_FILE",
     "CONF_DIR", "EVAL_DIR", "SEED_FOLDER",
-    "FAILED_FILE", "CELL_FILE", "COMPILATION_FILE", "COMPILATION_CACHE_DIR", "NEW",
-    "INTERRUPTED", "TRAINED", "DONE", "FAILED", "read_json", "write_json", "write_failure",
+    "FAILED_FILE", "CELL_FILE", "COMPILATION_FILE", "COMPILATION_CACHE_DIR", "TIMING_FILE",
+    "NEW", "INTERRUPTED", "TRAINED", "DONE", "FAILED", "read_json", "write_json", "write_failure",
     "eval_dir", "seed_folders", "missing_scenarios", "cell_state", "latest_checkpoint",
     "find_cells", "named_keys", "renamed_cells",
 ]
@@ -63,6 +65,7 @@ FAILED_FILE = "failed.json"
 CELL_FILE = "cell.json"
 COMPILATION_FILE = "compilation.json"
 COMPILATION_CACHE_DIR = "jax_cache"
+TIMING_FILE = "timing.json"
 
 NEW, INTERRUPTED, TRAINED, DONE, FAILED = "new", "interrupted", "trained", "done", "failed"
 

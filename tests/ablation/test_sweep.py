@@ -56,6 +56,36 @@ def _metrics(cell: Path) -> pd.DataFrame:
     return pd.read_csv(cell / "metrics.csv").drop(columns=["charts/sps", "charts/wall_time_s"])
 
 
+def _check_timing(done: list[Path], failed: list[Path]) -> None:
+    """timing.json of one job's seed cells: one training shared by both, of which its XLA
+    compiles, each cell's own evaluation per scenario, and the job's wall time around them."""
+    runs = [layout.read_json(cell / layout.TIMING_FILE)["runs"] for cell in done]
+    assert [len(r) for r in runs] == [1, 1]
+    first, second = (r[0] for r in runs)
+    for key in ("started", "job", "train_wall_s", "train_compile_s", "job_wall_s"):
+        assert first[key] == second[key], key  # the job's, shared
+    assert first["job"] == done[0].name and first["seeds_in_program"] == 2
+    assert first["outcome"] == "trained" and first["train_programs"] > 0
+    assert first["train_wall_s"] >= first["train_compile_s"] + first["train_cache_load_s"] > 0
+    evals = []
+    for record in (first, second):  # the second may load the first's programs from the cache
+        (scenario,) = record["eval"].values()
+        assert set(record["eval"]) == {"random_goals"}
+        assert scenario["wall_s"] >= scenario["compile_s"] + scenario["cache_load_s"] >= 0
+        evals.append(scenario["wall_s"])
+        cell = record["cell"]
+        assert cell["train_s"] == pytest.approx(record["train_wall_s"] / 2)
+        assert cell["eval_s"] == pytest.approx(scenario["wall_s"])
+        assert cell["total_s"] == pytest.approx(cell["train_s"] + cell["eval_s"])
+    assert first["eval"]["random_goals"]["compile_s"] > 0  # the first compiles its rollout
+    # The job: its training, then both cells' evaluations, and little else.
+    assert first["train_wall_s"] + sum(evals) <= first["job_wall_s"]
+    assert first["job_wall_s"] == pytest.approx(first["train_wall_s"] + sum(evals), rel=0.05)
+    for cell in failed:  # the configuration failed in training: no evaluation
+        (record,) = layout.read_json(cell / layout.TIMING_FILE)["runs"]
+        assert record["outcome"] == "failed" and record["eval"] == {}
+
+
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     sweep_dir = tmp_path_factory.mktemp("sweep") / "history"
@@ -81,6 +111,7 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
         failure = layout.read_json(failed / layout.FAILED_FILE)
         assert failure["stage"] == "train" and "history=0" in failure["error"]
         assert not (failed / layout.SUMMARY_FILE).exists()
+    _check_timing([cells["1", s] for s in (0, 1)], [cells["0", s] for s in (0, 1)])
     # One program, two seeds: their training differs (own keys) but shares the iterations.
     first, second = (_metrics(cells["1", s]) for s in (0, 1))
     assert len(first) == len(second) and not first.equals(second)
@@ -112,6 +143,7 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
     assert layout.read_json(failed / layout.CELL_FILE)["outcome"].startswith(
         "skipped (failed before")
     assert (done / layout.SUMMARY_FILE).stat().st_mtime_ns == stamp
+    assert len(layout.read_json(done / layout.TIMING_FILE)["runs"]) == 1  # skipped: no run
 
 
 @pytest.mark.slow
@@ -129,6 +161,8 @@ def test_an_interrupted_cell_resumes_from_its_checkpoint(sweep, tmp_path):
     _sweep(sweep_dir)
     for cell, before in zip(cells, uninterrupted, strict=True):
         assert layout.read_json(cell / layout.CELL_FILE)["outcome"] == "resumed"
+        runs = layout.read_json(cell / layout.TIMING_FILE)["runs"]
+        assert [r["outcome"] for r in runs] == ["trained", "resumed"]  # the history kept
         assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
         pd.testing.assert_frame_equal(_metrics(cell), before)  # the same two-seed program
 

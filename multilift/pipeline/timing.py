@@ -1,0 +1,90 @@
+"""Where an ablation job's wall time went: `<cell>/timing.json` of each cell it worked on.
+
+A job trains its seed cells as one program (one per group of equal checkpoint iteration, one
+after the other), then evaluates each cell per scenario. Every invocation that trains or
+evaluates a cell appends one run to its file (a cell skipped as done or failed gets none):
+
+    {"runs": [{"started": ISO time, "job": job folder name, "outcome": cell.json's,
+               "seeds_in_program": seed cells the job trained (0: it trained none),
+               "train_wall_s", "train_compile_s", "train_cache_load_s", "train_programs":
+                   the job's training, shared by its seeds_in_program cells,
+               "eval": {scenario: {"wall_s", "compile_s", "cache_load_s", "programs"}},
+               "job_wall_s": the job, from before its training to its last evaluation,
+               "cell": {"train_s", "train_compile_s", "eval_s", "total_s"}}, ...]}
+
+Seconds are `time.perf_counter` wall time; compile and cache-load seconds are XLA's backend
+compiles of that stage (`multilift.pipeline.compiles`: cache misses vs persistent-cache loads;
+tracing and lowering are in the wall time but in neither). `cell` is this cell's share of the
+run: the job's training over its seeds_in_program (compile and cache loads together as
+train_compile_s), plus its own evaluations (their compiles included), total_s the two summed.
+A killed invocation writes nothing. Importing it imports no JAX (the report reads CELL_KEYS).
+"""
+
+import datetime
+import time
+from pathlib import Path
+
+from multilift.pipeline import layout
+from multilift.pipeline.compiles import compile_log, summarize
+
+CELL_KEYS = ("train_s", "train_compile_s", "eval_s", "total_s")  # timing.json runs' "cell"
+
+
+class Stopwatch:
+    """Wall seconds and the process's XLA compiles from construction to `stop()` (or the end
+    of a `with` block)."""
+
+    def __init__(self):
+        self._log = compile_log()
+        self._first = len(self._log.compiles)
+        self._start = time.perf_counter()
+        self.wall_s: float | None = None
+        self.compiles: list[dict] = []
+
+    def stop(self) -> "Stopwatch":
+        self.wall_s = time.perf_counter() - self._start
+        self.compiles = self._log.compiles[self._first:]
+        return self
+
+    def __enter__(self) -> "Stopwatch":
+        return self
+
+    def __exit__(self, *_) -> None:
+        self.stop()
+
+    def record(self) -> dict:
+        """{"wall_s", "compile_s", "cache_load_s", "programs"} of the stopped block."""
+        compiled = summarize(self.compiles)
+        return {"wall_s": self.wall_s, "compile_s": float(compiled["compile_s"]),
+                "cache_load_s": float(compiled["cache_load_s"]), "programs": compiled["programs"]}
+
+
+def now() -> str:
+    """The local time to the second, as cell.json's `updated`."""
+    return datetime.datetime.now().isoformat(timespec="seconds")
+
+
+def run_record(started: str, job: str, outcome: str, training: dict | None,
+               seeds_in_program: int, evaluations: dict[str, dict], job_wall_s: float) -> dict:
+    """One cell's run of timing.json (the module docstring); training: the job's
+    `Stopwatch.record()` (None: it trained nothing), evaluations: {scenario: record} of the
+    cell's own."""
+    training = training or {"wall_s": 0.0, "compile_s": 0.0, "cache_load_s": 0.0, "programs": 0}
+    share = 1.0 / seeds_in_program if seeds_in_program else 0.0
+    train_s = training["wall_s"] * share
+    eval_s = float(sum(e["wall_s"] for e in evaluations.values()))
+    return {"started": started, "job": job, "outcome": outcome,
+            "seeds_in_program": seeds_in_program,
+            **{f"train_{k}": v for k, v in training.items()},
+            "eval": evaluations, "job_wall_s": job_wall_s,
+            "cell": {"train_s": train_s,
+                     "train_compile_s": (training["compile_s"] + training["cache_load_s"])
+                     * share,
+                     "eval_s": eval_s, "total_s": train_s + eval_s}}
+
+
+def append_run(cell_dir: Path, run: dict) -> None:
+    """Add one run to the cell's timing.json, keeping the earlier ones."""
+    path = Path(cell_dir) / layout.TIMING_FILE
+    runs = (layout.read_json(path) or {}).get("runs", [])
+    layout.write_json(path, {"runs": [*runs, run]})
