@@ -15,7 +15,7 @@ import pandas as pd
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.pipeline import layout
-from multilift.report import convergence, results, verdicts
+from multilift.report import convergence, results, timing, verdicts
 from multilift.report.baselines import Baseline, plant_of, same_plant
 from multilift.report.figures import FIGURES, FigureData
 from multilift.report.paper import SOURCE, paper_result
@@ -148,6 +148,8 @@ def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
            f"{fmt(*held_pos)} m / {fmt(*value(stats.held, cell, m.FINAL_ATT_ERR), digits=1)} "
            "deg" if held_pos[2] else "—", _percent(stats.held, cell, m.SURVIVAL)]
     row += _scenario_texts(stats, cell, spec, with_paper, lambda s: paper_result(name, cell, s))
+    done = group[group["state"] == layout.DONE]
+    row.append(timing.share_text(timing.value_seconds(done), len(done)))
     errors = sorted({e for e in group["error"] if e})
     if errors and not (group["state"] == layout.DONE).any():
         row[2] = "**failed**: " + "; ".join(errors).replace("|", "/")
@@ -168,6 +170,7 @@ def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
     row.update({CHANGE: change.estimate, f"{CHANGE}_low": change.low,
                 f"{CHANGE}_high": change.high, f"{CHANGE}_n": change.count,
                 "train/still_rising": convergence.still_rising(change)})
+    row.update(timing.value_seconds(group[group["state"] == layout.DONE]))
     row.update(_statistics(stats, cell, [("held_out", stats.held, results.HELD_OUT)]))
     return {**row, **_paper_csv(name, cell, stats.scenarios)}
 
@@ -232,10 +235,11 @@ def tables(name: str, rows: pd.DataFrame, spec: AblationReport,
     for s in scenarios:
         header += [f"{s}: {COLUMNS[k][0]}" for k in spec.shown]
         header += [f"{s}: paper"] if s in with_paper else []
+    header.append(timing.HEADER)
     groups = {cell: rows[rows["cell"] == cell] for cell in order}
     md = [_markdown_row(name, c, g, stats, spec, with_paper) for c, g in groups.items()]
-    md += [[b.label(), "—", "—", "—", "—", "—", *_scenario_texts(stats, b.key, spec, with_paper)]
-           for b in baselines]
+    md += [[b.label(), "—", "—", "—", "—", "—", *_scenario_texts(stats, b.key, spec, with_paper),
+            "—"] for b in baselines]
     csv = [_csv_row(name, c, g, stats) for c, g in groups.items()]
     csv += [_baseline_csv_row(b, stats) for b in baselines]
     return markdown(header, md), pd.DataFrame(csv)

@@ -14,6 +14,7 @@ from multilift.eval.timeseries import TIMESERIES_FILE
 from multilift.pipeline import layout
 from multilift.report.csv_files import read_csv
 from multilift.report.curves import hardware_of
+from multilift.report.timing import cell_seconds
 
 HELD_OUT = (m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN)  # summary.json, noise-free
 # The reward terms the paper reads off its critic ablation's curves beside the return.
@@ -52,7 +53,8 @@ def _failure_text(cell: Path) -> str:
 
 
 def cell_rows(cells: list[Path]) -> pd.DataFrame:
-    """One row per cell folder: identity, state, error, budget, held-out metrics, hardware."""
+    """One row per cell folder: identity, state, error, budget, held-out metrics, hardware,
+    seconds (timing.json)."""
     rows = []
     for cell in cells:
         info = layout.read_json(cell / layout.CELL_FILE)
@@ -66,7 +68,7 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
             "error": _failure_text(cell), "env_steps": summary.get("env_steps"),
             "wall_time_s": summary.get("wall_time_s"),
             "num_mavs": num_mavs(cell), "task_revision": recorded_revision(cell),
-            "deterministic": deterministic(cell),
+            "deterministic": deterministic(cell), **cell_seconds(cell),
             **{name: summary.get(name) for name in HELD_OUT},
             "hardware": tuple(hardware_of(cell).splitlines())  # one line per launch
             if (cell / layout.HARDWARE_FILE).exists() else (),

@@ -130,6 +130,8 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
                           / "summary.json").read_text())[m.POS_RMSE] for s in (0, 1)]
     assert table.loc[1, f"random_goals/{m.POS_RMSE}"] == pytest.approx(sum(scored) / 2)
     assert table.loc[0, "seeds_failed"] == 2
+    assert table.loc[1, "time/cells"] == 2 and 0 < table.loc[1, "time/compile_eval_share"] < 1
+    assert (out / "cells" / cells["1", 0].name / layout.TIMING_FILE).exists()
     assert "**failed**" in (out / "table.md").read_text()
     for name in ("training_curves.png", "test_reward.png", "error_vs_time_random_goals.png"):
         assert (out / name).stat().st_size > 5000, name

@@ -1,0 +1,56 @@
+"""Where the wall time of an ablation's cells went (their timing.json, multilift.pipeline.timing):
+the share of compile plus evaluation per cell value (docs/metrics.md).
+
+A seed cell's seconds are its share of every recorded run (`cell` of timing.json) summed; a
+cell without the file, or whose recorded runs trained nothing (made before the file existed),
+has none. A cell value's seconds are the mean over its finished seed cells that have them, and
+its share is (mean training compile + mean evaluation) / mean total, so the shown seconds add
+up to it.
+"""
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from multilift.pipeline import layout
+from multilift.pipeline.timing import CELL_KEYS
+
+COLUMNS = tuple(f"time/{k}" for k in CELL_KEYS)  # table.csv (and cell rows): seconds
+SHARE = "time/compile_eval_share"  # table.csv: (train_compile_s + eval_s) / total_s
+COUNT = "time/cells"  # table.csv: the seed cells the seconds are the mean of
+HEADER = "compile + eval share of wall time"
+
+
+def cell_seconds(cell: Path) -> dict:
+    """{COLUMNS: seconds summed over the cell's recorded runs}, NaN each where it has none."""
+    runs = (layout.read_json(Path(cell) / layout.TIMING_FILE) or {}).get("runs", [])
+    if not any(run["seeds_in_program"] for run in runs):
+        return dict.fromkeys(COLUMNS, math.nan)
+    return {f"time/{k}": sum(run["cell"][k] for run in runs) for k in CELL_KEYS}
+
+
+def value_seconds(done: pd.DataFrame) -> dict:
+    """COLUMNS (means), SHARE and COUNT over the finished seed cells of one cell value that
+    have seconds (`cell_rows` with the COLUMNS of `cell_seconds`)."""
+    recorded = done.dropna(subset=[f"time/{k}" for k in CELL_KEYS]) if len(done) else done
+    if recorded.empty:
+        return {**dict.fromkeys(COLUMNS, math.nan), SHARE: math.nan, COUNT: 0}
+    means = {c: float(recorded[c].mean()) for c in COLUMNS}
+    overhead = means["time/train_compile_s"] + means["time/eval_s"]
+    share = overhead / means["time/total_s"] if means["time/total_s"] > 0 else math.nan
+    return {**means, SHARE: share, COUNT: len(recorded)}
+
+
+def _seconds(value: float) -> str:
+    return f"{value:.0f} s" if value >= 10 else f"{value:.1f} s"
+
+
+def share_text(seconds: dict, finished: int) -> str:
+    """`12 % (compile 30 s + eval 10 s of 333 s, n = 3)` of `value_seconds`; `not recorded`
+    where `finished` seed cells have none, `—` where none finished."""
+    if not seconds[COUNT]:
+        return "not recorded" if finished else "—"
+    return (f"{100 * seconds[SHARE]:.0f} % (compile {_seconds(seconds['time/train_compile_s'])}"
+            f" + eval {_seconds(seconds['time/eval_s'])} of "
+            f"{_seconds(seconds['time/total_s'])}, n = {seconds[COUNT]})")
