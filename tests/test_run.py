@@ -236,3 +236,9 @@ def test_cli_help_lists_the_user_groups():
     assert groups["team"] == "n2, n3, n4, n5, n6, n7, n8"
     assert not any("base" in options for options in groups.values()), groups
     assert "Failed to import" not in proc.stdout + proc.stderr
+
+
+def test_train_seed_is_refused_in_favour_of_the_run_seed(tmp_path):
+    """The schema mirrors TrainConfig's seed under train.; setting it would be ignored."""
+    with pytest.raises(ValueError, match=r"train.seed is set by the run's top-level key"):
+        configure(_compose(TINY + ["train.seed=3"]), tmp_path)

@@ -16,7 +16,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
 from multilift.baselines.config import GeometricGains, NmpcConfig
-from multilift.config_types import check_fields, check_value
+from multilift.config_types import check_value, typed_config
 from multilift.console import say
 from multilift.control.adapters import ACTION_SPACES, default_scales
 from multilift.envs import env_config
@@ -88,18 +88,9 @@ def plain(node) -> dict:
     return OmegaConf.to_container(node, resolve=True) if node is not None else {}
 
 
-# The env groups of a run config and the dataclasses that type their keys.
-TYPED_GROUPS = {"team": TeamConfig, "reward": RewardWeights, "termination": TerminationLimits,
-                "sampling": SamplingRanges}
-
-
 def env_config_from(cfg: DictConfig) -> EnvConfig:
-    """Typed EnvConfig of a composed (or saved) run config (raises ValueError naming a bad key)."""
-    for group, cls in TYPED_GROUPS.items():
-        check_fields(f"{group}.", cls, plain(cfg[group]))
-    check_value("episode_s", cfg.episode_s, float)
-    check_value("history", cfg.history, int)
-
+    """Typed EnvConfig of a composed (or saved) run config (raises ValueError naming a bad key:
+    env_config checks every group's keys and types)."""
     return env_config(
         team=plain(cfg.team),
         action_space=cfg.action_space.name,
@@ -121,13 +112,11 @@ def train_config_from(cfg: DictConfig, on_gpu: bool) -> TrainConfig:
     if on_gpu and gpu:
         say(f"[multilift] accelerator found: scaling the preset up with {gpu}")
         values.update(gpu)
-    allowed = {f.name for f in dataclasses.fields(TrainConfig)}
-    unknown = sorted(set(values) - allowed)
-    if unknown:
-        raise ValueError(f"unknown train key(s) {unknown}; allowed: {sorted(allowed)}")
-    check_fields("train.", TrainConfig, values)
-    values["seed"] = cfg.seed  # TrainConfig checks it (an integer in the uint32 range)
-    return TrainConfig(**values)
+    # The seed is the run's top-level key (`seed=`); the schema's train.seed only mirrors the
+    # default. TrainConfig checks it (an integer in the uint32 range).
+    if values.pop("seed", TrainConfig.seed) != TrainConfig.seed:
+        raise ValueError("train.seed is set by the run's top-level key: use seed=<n>")
+    return typed_config(TrainConfig, values, "train", fixed={"seed": cfg.seed})
 
 
 # Keys a resumed run may change on the command line (budget, bookkeeping, evaluation).
