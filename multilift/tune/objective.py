@@ -8,6 +8,10 @@ A trial's metrics come either from the run's held-out goal evaluation (`summary.
   metrics: {eval/pos_rmse_m: minimize, eval/att_rmse_deg: minimize}   # each one objective
   weights: null   # or {metric: weight}: one objective, sum(weight * metric) minimised,
                   #    with the maximised metrics entering negated
+
+An RMSE is over the whole scenario, so only survivors have one: a trial whose repetitions all
+crashed reports none, and takes `no_survivors` (the largest error a flight can have) for it, so
+that the sampler learns the region is bad instead of losing the trial.
 No Hydra, no JAX.
 """
 
@@ -45,6 +49,10 @@ class Objective:
     eval: str = "gazebo_like"  # perturbation preset (conf/eval/) of the scenario evaluation
     repetitions: int = 8
     seed: int = 0
+    # What a survivors-only metric counts when every repetition crashed: the worst flight, the
+    # position error at the training bounds (5 m) and the largest attitude error (180 deg).
+    no_survivors: dict[str, float] = dataclasses.field(
+        default_factory=lambda: {m.POS_RMSE: 5.0, m.ATT_RMSE: 180.0})
 
     def __post_init__(self):
         if not self.metrics:
@@ -59,6 +67,10 @@ class Objective:
             if missing:
                 raise ValueError(f"objective.weights and objective.metrics must name the same "
                                  f"metrics; not in both: {missing}")
+        for name, value in self.no_survivors.items():
+            _check_metric(name)
+            if not math.isfinite(float(value)):
+                raise ValueError(f"objective.no_survivors.{name}={value!r} must be finite")
         if int(self.repetitions) < 1:
             raise ValueError(f"objective.repetitions={self.repetitions} must be >= 1")
 
@@ -77,11 +89,18 @@ class Objective:
         missing = sorted(set(self.metrics) - set(metrics))
         if missing:
             raise ValueError(f"the trial reported no {missing}; it has {sorted(metrics)}")
-        for name in self.metrics:
-            if not math.isfinite(float(metrics[name])):
-                raise ValueError(f"objective metric {name}={metrics[name]} is not finite")
+        values = {name: self._value(name, metrics) for name in self.metrics}
         if self.weights is None:
-            return [float(metrics[name]) for name in self.metrics]
+            return list(values.values())
         sign = {"minimize": 1.0, "maximize": -1.0}
-        return [sum(float(w) * sign[self.metrics[n]] * float(metrics[n])
+        return [sum(float(w) * sign[self.metrics[n]] * values[n]
                     for n, w in self.weights.items())]
+
+    def _value(self, name: str, metrics: dict) -> float:
+        value = float(metrics[name])
+        if math.isnan(value) and name in self.no_survivors \
+                and float(metrics.get(m.CRASHED, math.nan)) == 1.0:
+            return float(self.no_survivors[name])
+        if not math.isfinite(value):
+            raise ValueError(f"objective metric {name}={metrics[name]} is not finite")
+        return value

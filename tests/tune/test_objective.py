@@ -50,3 +50,28 @@ def test_missing_metric_is_named():
 def test_bad_objective_config_names_the_key(kwargs, message):
     with pytest.raises(ValueError, match=message):
         Objective(**kwargs)
+
+
+def test_a_trial_without_survivors_counts_the_worst_flight_for_its_rmse():
+    """Every repetition crashed: no whole-scenario RMSE exists; the score stays defined."""
+    o = Objective(metrics={"eval/pos_rmse_m": "minimize", "eval/att_rmse_deg": "minimize",
+                           "eval/crashed": "minimize"},
+                  weights={"eval/pos_rmse_m": 1.0, "eval/att_rmse_deg": 0.0333,
+                           "eval/crashed": 2.0})
+    crashed = {"eval/pos_rmse_m": math.nan, "eval/att_rmse_deg": math.nan, "eval/crashed": 1.0}
+    assert o.values(crashed) == [pytest.approx(5.0 + 0.0333 * 180.0 + 2.0)]
+    # A survivor's flight scores better than any crash-only trial.
+    assert o.values({"eval/pos_rmse_m": 2.0, "eval/att_rmse_deg": 90.0,
+                     "eval/crashed": 0.5}) < o.values(crashed)
+
+
+def test_a_nan_rmse_with_survivors_still_fails_the_trial():
+    o = Objective(metrics={"eval/pos_rmse_m": "minimize"})
+    with pytest.raises(ValueError, match="not finite"):
+        o.values({"eval/pos_rmse_m": math.nan, "eval/crashed": 0.5})
+
+
+def test_no_survivors_values_are_checked_by_name():
+    with pytest.raises(ValueError, match=r"objective.no_survivors.eval/pos_rmse_m=nan"):
+        Objective(metrics={"eval/pos_rmse_m": "minimize"},
+                  no_survivors={"eval/pos_rmse_m": math.nan})
