@@ -1,5 +1,9 @@
 # multilift's Optuna sweeper (multilift/tune/sweeper.py); a study in conf/tune/ selects it and
 # sets study_name and params. Every key can be overridden: hydra.sweeper.n_trials=50 ...
+defaults:
+  - /schema_objective@objective  # Objective's defaults (multilift/tune/objective.py)
+  - _self_
+
 _target_: hydra_plugins.multilift_optuna_sweeper.OptunaSweeper
 _recursive_: false    # the sweeper instantiates sampler and pruner itself (seeding per trial)
 study_name: ???
@@ -17,11 +21,9 @@ pruner: null          # e.g. {_target_: optuna.pruners.MedianPruner, n_startup_t
 pruning:              # the intermediate value a pruner sees: a metrics.csv column each iteration
   metric: episode/return
   direction: maximize
-objective:            # multilift/tune/objective.py
+objective:            # multilift/tune/objective.py; eval (gazebo_like), seed, no_survivors there
   scenario: random_goals  # conf/scenario/ under `eval`; null: the run's held-out goals (summary.json)
-  eval: gazebo_like
   repetitions: 16
-  seed: 0
   metrics:
     eval/pos_rmse_m: minimize
     eval/att_rmse_deg: minimize
