@@ -7,6 +7,7 @@ with each dataclass.
 """
 
 import dataclasses
+import json
 import types
 import typing
 from collections.abc import Collection, Mapping
@@ -113,3 +114,14 @@ def _is_tuple(hint: Any) -> bool:
     if typing.get_origin(hint) in (typing.Union, types.UnionType):
         return any(_is_tuple(a) for a in typing.get_args(hint))
     return hint is tuple or typing.get_origin(hint) is tuple
+
+
+def field_defaults(cls: type) -> dict:
+    """A dataclass's fields and defaults as plain values, "???" (Hydra: must be set) where a
+    field has none: the node a config schema registers."""
+    def default(f):
+        if f.default_factory is not dataclasses.MISSING:
+            return f.default_factory()
+        return "???" if f.default is dataclasses.MISSING else f.default
+
+    return json.loads(json.dumps({f.name: default(f) for f in dataclasses.fields(cls)}))

@@ -16,7 +16,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
 from multilift.baselines.config import GeometricGains, NmpcConfig
-from multilift.config_types import check_value, typed_config
+from multilift.config_types import check_value, field_defaults, typed_config
 from multilift.console import say
 from multilift.control.adapters import ACTION_SPACES, default_scales
 from multilift.envs import env_config
@@ -42,17 +42,6 @@ def _defaults(obj) -> dict:
     return json.loads(json.dumps(dataclasses.asdict(obj)))
 
 
-def _field_defaults(cls) -> dict:
-    """A dataclass's fields and defaults as a plain dict; "???" (Hydra: must be set) where a
-    field has none."""
-    def default(f):
-        if f.default_factory is not dataclasses.MISSING:
-            return f.default_factory()
-        return "???" if f.default is dataclasses.MISSING else f.default
-
-    return json.loads(json.dumps({f.name: default(f) for f in dataclasses.fields(cls)}))
-
-
 def register_schemas() -> None:
     """Put every typed default into Hydra, so each key can be overridden without '+'.
 
@@ -72,7 +61,7 @@ def register_schemas() -> None:
     pert = {k: v for k, v in _defaults(Perturbations()).items()
             if k not in ("failed_mav", "failure_time_s")}  # scenarios own the failure
     cs.store(name="schema_eval", node={**pert, "terminations": EVAL_TERMINATIONS})
-    cs.store(name="schema_scenario", node=_field_defaults(Scenario))
+    cs.store(name="schema_scenario", node=field_defaults(Scenario))
     cs.store(name="schema_geometric", node={"name": "geometric", **_defaults(GeometricGains())})
     cs.store(name="schema_nmpc", node={"name": "nmpc", **_defaults(NmpcConfig())})
 

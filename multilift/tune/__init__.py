@@ -6,12 +6,12 @@ module lives in `multilift/tune/hydra_plugin/hydra_plugins/` and that folder joi
 here (no top-level `hydra_plugins/` in the repo, and the same layout works pip-installed).
 """
 
-import dataclasses
 import sys
 from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
 
+from multilift.config_types import field_defaults
 from multilift.tune.objective import Objective
 
 PLUGIN_PATH = str(Path(__file__).resolve().parent / "hydra_plugin")
@@ -24,14 +24,5 @@ def register_sweeper_plugin() -> None:
     conf/hydra/sweeper/optuna.yaml's `objective`."""
     if PLUGIN_PATH not in sys.path:
         sys.path.append(PLUGIN_PATH)
-    ConfigStore.instance().store(name="schema_objective", node=objective_defaults())
+    ConfigStore.instance().store(name="schema_objective", node=field_defaults(Objective))
 
-
-def objective_defaults() -> dict:
-    """Objective's fields and defaults as plain values ("???" where one must be set)."""
-    def default(f):
-        if f.default_factory is not dataclasses.MISSING:
-            return f.default_factory()
-        return "???" if f.default is dataclasses.MISSING else f.default
-
-    return {f.name: default(f) for f in dataclasses.fields(Objective)}

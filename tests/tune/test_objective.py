@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 from omegaconf import OmegaConf
 
+from multilift.config_types import field_defaults
 from multilift.pipeline.layout import CONF_DIR
-from multilift.tune import objective_defaults
 from multilift.tune.objective import Objective
 
 METRICS = {"eval/pos_rmse_m": 0.4, "eval/att_rmse_deg": 15.0, "eval/survival": 0.75}
@@ -85,7 +85,7 @@ def test_the_sweeper_config_repeats_no_objective_default():
     """conf/hydra/sweeper/optuna.yaml starts from Objective's defaults (schema_objective) and
     sets only what differs; a repeated default would be a second place to change it."""
     own = OmegaConf.to_container(OmegaConf.load(Path(CONF_DIR) / "hydra/sweeper/optuna.yaml"))
-    defaults = objective_defaults()
+    defaults = field_defaults(Objective)
     repeated = [k for k, v in own["objective"].items() if defaults.get(k) == v]
     assert not repeated, repeated
     assert set(own["objective"]) <= set(defaults)
