@@ -25,6 +25,7 @@ from multilift.envs import env_config
 from multilift.envs.config import EnvConfig, Perturbations
 from multilift.envs.env import MultiLiftEnv
 from multilift.envs.variants import check_variant
+from multilift.eval import metrics as m
 from multilift.eval.controllers import Controller, make_controller
 from multilift.eval.harness import (
     Scenario,
@@ -138,10 +139,10 @@ def configure_eval(overrides: Sequence[str] = (), **values) -> EvalSetup:
     return EvalSetup(cfg, folder, controller, base, env_cfg, scenario, preset, out)
 
 
-SHOWN = ("eval/pos_rmse_m", "eval/att_rmse_deg", "eval/final_pos_m", "eval/final_att_deg",
-         "eval/crashed", "eval/time_to_target_s", "eval/oscillation_m")
+SHOWN = (m.POS_RMSE, m.ATT_RMSE, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.TIME_TO_TARGET,
+         m.OSCILLATION)
 # What an undefined mean (no repetition has a finite value) means, per metric.
-UNDEFINED = {"eval/time_to_target_s": "never reached"}
+UNDEFINED = {m.TIME_TO_TARGET: "never reached"}
 
 
 def result_line(title: str, summary: dict) -> str:

@@ -12,11 +12,11 @@ import numpy as np
 import pandas as pd
 
 from multilift.report.intervals import Interval, t_interval
+from multilift.train.logger import ENV_STEPS, EPISODE_RETURN
 
 WINDOW = 0.1  # fraction of a run's env steps in each of the two compared windows
 RISING_PERCENT = 2.0  # a cell whose mean rise over the last window exceeds this is still rising
-RETURN = "episode/return"
-STEPS = "charts/env_steps"
+RETURN, STEPS = EPISODE_RETURN, ENV_STEPS  # the trainer's metrics.csv columns
 DEFINITION = (f"Return change: the mean training return over the last {100 * WINDOW:.0f} % of "
               f"training (env steps) against the {100 * WINDOW:.0f} % before, in % of the "
               f"latter (mean ± 95 % t-interval over seeds, n seeds); **still rising** above "

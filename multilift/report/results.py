@@ -15,10 +15,11 @@ from multilift.pipeline import layout
 from multilift.report.csv_files import read_csv
 from multilift.report.curves import hardware_of
 from multilift.report.timing import cell_seconds
+from multilift.train.logger import ENV_STEPS, EPISODE_LENGTH, EPISODE_RETURN
 
 HELD_OUT = (m.FINAL_POS_ERR, m.FINAL_ATT_ERR, m.SURVIVAL, m.RETURN)  # summary.json, noise-free
 # The reward terms the paper reads off its critic ablation's curves beside the return.
-CURVES = ("charts/env_steps", "episode/return", "episode/length", "reward/pos", "reward/ori")
+CURVES = (ENV_STEPS, EPISODE_RETURN, EPISODE_LENGTH, "reward/pos", "reward/ori")
 # The agents share one reward, and `episode/return` is one agent's. The authors' skrl logging
 # sums the agents' rewards, so the paper's training curves are on N times our scale.
 TEAM_RETURN = "episode/team_return"
@@ -104,11 +105,11 @@ def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:
     """CURVES of every logged iteration, with cell and seed;
     TEAM_RETURN (the return summed over the team's agents) where the team size is known."""
     curves = _concat(rows, lambda r: Path(r.folder) / layout.METRICS_FILE, CURVES)
-    if curves.empty or "episode/return" not in curves:
+    if curves.empty or EPISODE_RETURN not in curves:
         return curves
     sizes = rows.set_index(["cell", "seed"])["num_mavs"]
     team = pd.MultiIndex.from_frame(curves[["cell", "seed"]]).map(sizes.to_dict())
-    return curves.assign(**{TEAM_RETURN: curves["episode/return"] * team.to_numpy(float)})
+    return curves.assign(**{TEAM_RETURN: curves[EPISODE_RETURN] * team.to_numpy(float)})
 
 
 def eval_summaries(rows: pd.DataFrame, scenario: str | None = None) -> list[dict]:
