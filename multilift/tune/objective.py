@@ -69,8 +69,10 @@ class Objective:
                                  f"metrics; not in both: {missing}")
         for name, value in self.no_survivors.items():
             _check_metric(name)
-            if not math.isfinite(float(value)):
-                raise ValueError(f"objective.no_survivors.{name}={value!r} must be finite")
+            if isinstance(value, bool) or not isinstance(value, int | float) \
+                    or not math.isfinite(value):
+                raise ValueError(f"objective.no_survivors.{name}={value!r} must be a finite "
+                                 "number")
         if int(self.repetitions) < 1:
             raise ValueError(f"objective.repetitions={self.repetitions} must be >= 1")
 

@@ -75,10 +75,12 @@ def test_a_nan_rmse_with_survivors_still_fails_the_trial():
         o.values({"eval/pos_rmse_m": math.nan, "eval/crashed": 0.5})
 
 
-def test_no_survivors_values_are_checked_by_name():
-    with pytest.raises(ValueError, match=r"objective.no_survivors.eval/pos_rmse_m=nan"):
+@pytest.mark.parametrize("value", [math.nan, "abc"])
+def test_no_survivors_values_are_checked_by_name(value):
+    with pytest.raises(ValueError, match=r"objective.no_survivors.eval/pos_rmse_m=.* must be a "
+                                         r"finite number"):
         Objective(metrics={"eval/pos_rmse_m": "minimize"},
-                  no_survivors={"eval/pos_rmse_m": math.nan})
+                  no_survivors={"eval/pos_rmse_m": value})
 
 
 def test_the_sweeper_config_repeats_no_objective_default():
