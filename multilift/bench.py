@@ -17,6 +17,7 @@ from pathlib import Path
 
 import jax
 import mujoco
+import pandas as pd
 from omegaconf import OmegaConf
 
 import multilift.quiet  # noqa: F401  (third-party start-up noise off)
@@ -24,6 +25,7 @@ from multilift import constants as c
 from multilift.envs import env_config, make_env
 from multilift.envs.wrappers import TrainingEnv
 from multilift.hardware import hardware
+from multilift.markdown import frame_table
 from multilift.pipeline.layout import CONF_DIR
 from multilift.sim.statics import hover_mav_forces_n
 from multilift.train import determinism
@@ -196,13 +198,9 @@ def write_report(kind: str, rows: list[dict], out: Path, command: str) -> None:
     hw = hardware()
     record = {"hardware": hw, "command": command, "jax": jax.__version__, "rows": rows}
     (out / f"bench_{kind}.json").write_text(json.dumps(record, indent=2))
-    cols = list(rows[0])
     lines = [f"### {kind} — {hw}", "", f"`{command}` (jax {jax.__version__})", "",
-             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in rows:
-        lines.append("| " + " | ".join(f"{v:,.1f}" if isinstance(v, float) else str(v)
-                                        for v in r.values()) + " |")
-    (out / f"bench_{kind}.md").write_text("\n".join(lines) + "\n")
+             frame_table(pd.DataFrame(rows), ",.1f")]
+    (out / f"bench_{kind}.md").write_text("\n".join(lines))
 
 
 def main(argv=None) -> None:

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import jax
 import numpy as np
+import pandas as pd
 
 import multilift.quiet  # noqa: F401  (third-party start-up noise off)
 from multilift.baselines.geometric import full_team_env_config, make_geometric_controller
@@ -37,6 +38,7 @@ from multilift.eval.references import setpoint
 from multilift.export.numpy_policy import NETWORK_FILE, load_numpy_policy
 from multilift.export.onnx_policy import OnnxPolicy, export_onnx
 from multilift.hardware import hardware
+from multilift.markdown import frame_table
 from multilift.train.checkpoint import load_policy, save_policy
 from multilift.train.networks import ActorSpec, make_actor
 
@@ -134,13 +136,9 @@ def write(rows: list[dict], out: Path, command: str) -> None:
     (out / "compute.json").write_text(json.dumps(
         {"hardware": host, "threads": threads, "command": command, "jax": jax.__version__,
          "numpy": np.__version__, "rows": rows}, indent=2) + "\n")
-    cols = list(rows[0])
     lines = [f"### Compute per decision — {host}", "", f"`{command}` (jax {jax.__version__}, "
-             f"numpy {np.__version__}; {threads})", "",
-             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(f"{v:.3f}" if isinstance(v, float) else str(v)
-                                for v in r.values()) + " |" for r in rows]
-    (out / "compute.md").write_text("\n".join(lines) + "\n")
+             f"numpy {np.__version__}; {threads})", "", frame_table(pd.DataFrame(rows), ".3f")]
+    (out / "compute.md").write_text("\n".join(lines))
     n = [r["N"] for r in rows]
     fig, ax = plt.subplots(figsize=(6, 4))
     for key, label in [("policy_numpy_ms", "policy, NumPy (per agent)"),

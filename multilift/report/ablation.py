@@ -14,12 +14,13 @@ import pandas as pd
 
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
+from multilift.markdown import table as markdown
 from multilift.pipeline import layout
 from multilift.report import convergence, results, timing, verdicts
 from multilift.report.baselines import Baseline, plant_of, same_plant
 from multilift.report.figures import FIGURES, FigureData
 from multilift.report.paper import SOURCE, paper_result
-from multilift.report.tables import fmt, markdown, pooled, rmse_or_crash, survivors_only, value
+from multilift.report.tables import fmt, pooled, rmse_or_crash, survivors_only, value
 
 
 @dataclasses.dataclass(frozen=True)

@@ -14,9 +14,10 @@ import sys
 from pathlib import Path
 
 from multilift.eval import metrics as m
+from multilift.markdown import table as markdown
 from multilift.report.baselines import parse_baselines, read_summary, repetition_rows
 from multilift.report.paper import SCENARIO_PAPER
-from multilift.report.tables import fmt, markdown, pooled, rmse_or_crash, survivors_only, value
+from multilift.report.tables import fmt, pooled, rmse_or_crash, survivors_only, value
 
 SCENARIO_ORDER = ("setpoint", "hover", "random_goals", "load_mismatch", "failure",
                   "failure_commands", "heterogeneous", "figure_eight")

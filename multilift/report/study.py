@@ -25,6 +25,7 @@ from optuna.visualization.matplotlib import (  # noqa: E402
     plot_param_importances,
 )
 
+from multilift.markdown import frame_table  # noqa: E402
 from multilift.pipeline.layout import CONF_DIR, HARDWARE_FILE  # noqa: E402
 from multilift.report.curves import hardware_of  # noqa: E402
 from multilift.tune.study import read_study_file  # noqa: E402
@@ -54,14 +55,6 @@ def best_trials(study: optuna.Study, table: pd.DataFrame, objective: list[str]) 
         return done[done["trial"].isin(front)].sort_values(objective[0])
     ascending = study.direction == optuna.study.StudyDirection.MINIMIZE
     return done.sort_values(objective[0], ascending=ascending).head(BEST_ROWS)
-
-
-def _markdown(frame: pd.DataFrame) -> str:
-    cols = [c for c in frame.columns if c != "run_dir"]
-    cell = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(cell(row[c]) for c in cols) + " |" for _, row in frame.iterrows()]
-    return "\n".join(lines)
 
 
 def trial_hardware(study_dir: Path, table: pd.DataFrame) -> list[str]:
@@ -219,7 +212,7 @@ def study_report(study_dir: Path, experiment_dir: Path | None = None) -> list[Pa
         f"{n} {s.lower()}" for s, n in sorted(states.items())) + f") on {hardware}")
     (out / "best_trials.md").write_text(f"# Best trials, {title}\n\nObjective: " + ", ".join(
         f"{n} ({d})" for n, d in zip(objective, directions, strict=True)) + "\n\n"
-        + _markdown(best) + "\n")
+        + frame_table(best.drop(columns="run_dir", errors="ignore"), ".4g"))
     paths = [out / "trials.csv", out / "best_trials.csv", out / "best_trials.md",
              *history_plots(study, objective, out, title)]
     imp = importances(study, objective)

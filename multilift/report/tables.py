@@ -1,4 +1,5 @@
-"""Statistics over runs and seeds, and the text of a markdown table (pandas only)."""
+"""Statistics over runs and seeds, and the text of their table cells (pandas only; the tables
+themselves are written by multilift.markdown)."""
 
 import math
 
@@ -38,13 +39,6 @@ def fmt(mean: float, std: float, n: int, digits: int = 2, scale: float = 1.0) ->
         return "—"
     text = f"{mean * scale:.{digits}f}"
     return f"{text} ± {std * scale:.{digits}f}" if n > 1 else text
-
-
-def markdown(header: list[str], rows: list[list[str]]) -> str:
-    """A GitHub markdown table."""
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
-    return "\n".join(lines) + "\n"
 
 
 def survivors_only(runs: pd.DataFrame) -> pd.DataFrame:

@@ -22,11 +22,12 @@ import pandas as pd
 
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
+from multilift.markdown import table as markdown
 from multilift.pipeline import layout
 from multilift.report import convergence, results
 from multilift.report.claims import CLAIMS, Claim
 from multilift.report.intervals import Interval, seed_difference, t_interval
-from multilift.report.tables import markdown, survivors_only
+from multilift.report.tables import survivors_only
 
 REPRODUCED, CONTRADICTED, INCONCLUSIVE = "reproduced", "contradicted", "inconclusive"
 MIN_SEEDS = 3
@@ -253,7 +254,7 @@ def verdict_table(frame: pd.DataFrame) -> str:
              + (f"; {r['note']}" if r["note"] else ""), r["paper"], r["effect_text"],
              r["claimed"], f"{r['n']} ({r['method']})", r["reading"], verdict_text(r)]
             for _, r in frame.iterrows()]
-    return markdown(header, [[c.replace("|", "/") for c in row] for row in rows])
+    return markdown(header, rows)
 
 
 RULES = (f"Verdict rules: the effect is cell a minus cell b over per-seed means (a seed's "
@@ -299,7 +300,7 @@ def readme_section(reports: Path) -> str:
     counts = ", ".join(f"{verdicts.count(v)} {v}" for v in (REPRODUCED, CONTRADICTED,
                                                               INCONCLUSIVE))
     return (f"{BEGIN}\n{len(verdicts)} claims: {counts}.\n\n{RULES}\n\n"
-            + markdown(header, [[str(c).replace("|", "/") for c in row] for row in rows])
+            + markdown(header, rows)
             + END)
 
 

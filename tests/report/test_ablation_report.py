@@ -12,6 +12,7 @@ from omegaconf import OmegaConf
 
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
+from multilift.markdown import unpadded
 from multilift.report import results
 from multilift.report.__main__ import main as report_main
 from multilift.report.ablation import REPORTS
@@ -103,7 +104,7 @@ def test_every_ablation_report_writes_its_figures(name, tmp_path):
     assert list(table.index) == [*REPORTS[name].order, "failing"]
     not_run = [c for c in REPORTS[name].order if c not in cells]
     assert (table.loc[not_run, "seeds"] == 0).all()
-    rows = {line.split("|")[1].strip(): line for line in (out / "table.md").read_text()
+    rows = {line.split("|")[1].strip(): line for line in unpadded((out / "table.md").read_text())
             .splitlines() if line.startswith("| ")}
     assert all("| not run |" in rows[c] for c in not_run)
     assert "not run" not in rows[cells[0]]

@@ -6,6 +6,7 @@ import pandas as pd
 import pytest
 
 from multilift.eval import metrics as m
+from multilift.markdown import unpadded
 from multilift.report.scenarios import main
 
 
@@ -36,7 +37,7 @@ def test_table_rows_carry_policy_baseline_and_paper(tmp_path):
     _evaluation(geo, "setpoint", [(0.52, None)])
     out = main(["--out", str(tmp_path / "t.md"), "--policy", str(policy),
                 "--baseline", f"geometric={geo}"])
-    lines = out.read_text().splitlines()
+    lines = unpadded(out.read_text()).splitlines()
     setpoint = _line(lines, "setpoint")
     assert "0.44 ± 0.01 m / 20.0 ± 0.0 deg" in setpoint and "| 0.52 m / 20.0 deg |" in setpoint
     assert "0.52 m / 22.93 deg" in setpoint  # the paper's number

@@ -5,6 +5,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from multilift.markdown import unpadded
 from multilift.report import verdicts
 from multilift.report.__main__ import main as report_main
 from multilift.report.claims import CLAIMS, Claim
@@ -110,7 +111,7 @@ def test_verdict_rows_of_a_sweep_in_the_table_csv_and_readme(tmp_path):
     assert table.loc["accbr", "train/return_change_pct"] == 0.0
     assert table.loc["accbr", "train/return_change_pct_n"] == 3
     assert not table.loc["accbr", "train/still_rising"]
-    text = (out / "action_space" / "table.md").read_text()
+    text = unpadded((out / "action_space" / "table.md").read_text())
     assert "| accbr | 3/3 | 20,000 | +0.0 ± 0.0 % (n = 3) |" in text
     assert "## Verdicts (verdicts.csv)" in text
     assert "| -0.30 [-0.55, -0.05] | < 0 | 3 seed pairs (paired t) | as claimed | " \
@@ -118,7 +119,7 @@ def test_verdict_rows_of_a_sweep_in_the_table_csv_and_readme(tmp_path):
     readme = out / "README.md"
     readme.write_text(f"# Reports\n\n{verdicts.BEGIN}\nstale\n{verdicts.END}\n\nrest\n")
     verdicts.write_readme(readme)
-    written = readme.read_text()
+    written = unpadded(readme.read_text())
     assert "stale" not in written and written.endswith(f"{verdicts.END}\n\nrest\n")
     assert "| action_space | ACC fails to track the load orientation accurately | acc - accbr, " \
            "setpoint: att RMSE (deg) |" in written
@@ -147,5 +148,5 @@ def test_committed_readme_and_tables_agree():
         assert list(rows["section"]) == [c.section for c in claims], name
         assert list(rows["contrast"]) == [c.contrast for c in claims], name
         assert list(rows["quantity"]) == [verdicts.quantity(c) for c in claims], name
-        table = (REPORTS / name / "table.md").read_text()
+        table = unpadded((REPORTS / name / "table.md").read_text())
         assert all(f"| {t} |" in table for t in rows["effect_text"]), name
