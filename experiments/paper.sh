@@ -11,7 +11,9 @@
 # (600: the training stops itself, a rerun goes on), EXTRA="key=value ..." (a new run only; the
 # advantage-filter control run paper_filter0_78M was BUDGET=78643200
 # EXTRA="train.advantage_filter=0 train.checkpoint_every=25"), SEEDS (1: seeds 0 .. SEEDS-1
-# train as one program, `seed=[...]`, into RUN/seed=<s>/). DRY_RUN=true prints the command.
+# train as one program, `seed=[...]`, into RUN/seed=<s>/; then, here, `python -m multilift.report
+# RUN --publish reports/policies/<name>` commits the median seed with the others' numbers
+# beside it, docs/usage.md "Seed sets"). DRY_RUN=true prints the command.
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 RUN=${RUN:-runs/paper} BUDGET=${BUDGET:-157286400} LIMIT_S=${LIMIT_S:-600}

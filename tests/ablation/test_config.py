@@ -12,12 +12,15 @@ from multilift.ablation.config import AblationConfig, ablation_config
 from multilift.pipeline.config import configure
 from multilift.pipeline.layout import CONF_DIR
 from multilift.report.ablation import REPORTS
+from multilift.tune import register_sweeper_plugin
 
 ABLATIONS = sorted(p.stem for p in (Path(CONF_DIR) / "ablation").glob("*.yaml"))
 SHRINK = ["train=tiny", "evaluation.episodes=1"]
 
 
 def compose_config(overrides, hydra_config=False):
+    """The config `python -m multilift.run` composes (its Optuna sweeper plugin registered)."""
+    register_sweeper_plugin()
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         return compose(config_name="config", overrides=overrides,
                        return_hydra_config=hydra_config)
