@@ -1,6 +1,7 @@
 """The cells of one configuration (one Hydra multirun job), one per seed: skip those finished,
 train the others' seeds together as one program (`multilift.pipeline.seeds`), resuming the
-interrupted ones, record the failures, and evaluate each on the ablation's scenarios.
+interrupted ones, record the failures, and evaluate them on the ablation's scenarios: per
+scenario, the seeds' policies as one compiled rollout (`evaluate_batch`).
 
 The job's folder (`<overrides>,seed=<job seed>`, the default 0) is the first seed's cell; the
 other seeds' cells are its siblings `<overrides>,seed=<s>`, so every cell keeps the folder
@@ -21,7 +22,7 @@ from multilift.ablation.config import AblationConfig, ablation_config, base_node
 from multilift.console import say
 from multilift.pipeline import layout
 from multilift.pipeline.compiles import enable_compilation_cache, record_compiles
-from multilift.pipeline.evaluation import evaluate_run
+from multilift.pipeline.evaluation import EvalSetup, configure_eval, evaluate_batch, run_values
 from multilift.pipeline.seeds import train_folders
 from multilift.pipeline.timing import Stopwatch, append_run, now, run_record
 
@@ -82,12 +83,14 @@ def seed_cells(job_dir: Path, job_seed: int, seeds: int) -> dict[int, Path]:
     return {s: job_dir.parent / f"{prefix}seed={s}" for s in range(seeds)}
 
 
-def evaluate_cell(cell_dir: Path, spec: AblationConfig, scenario: str) -> dict:
-    """Score the cell's policy on one scenario under the ablation's preset (no MCAP logs;
-    rep0.mp4 unless ablation.video=false)."""
-    return evaluate_run(cell_dir, scenario, spec.eval, spec.scenario_duration_s,
-                        repetitions=spec.repetitions, seed=spec.eval_seed, mcap=False,
-                        video=spec.video, out=layout.eval_dir(cell_dir, spec.eval, scenario))
+def cell_eval_setup(cell_dir: Path, spec: AblationConfig, scenario: str) -> EvalSetup:
+    """The validated evaluation of the cell's policy on one scenario under the ablation's
+    preset (no MCAP logs; rep0.mp4 unless ablation.video=false)."""
+    overrides, values = run_values(scenario, spec.eval, spec.scenario_duration_s,
+                                   repetitions=spec.repetitions, seed=spec.eval_seed, mcap=False,
+                                   video=spec.video,
+                                   out=layout.eval_dir(cell_dir, spec.eval, scenario))
+    return configure_eval(overrides, run=cell_dir, **values)
 
 
 def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str]) -> list[dict]:
@@ -131,9 +134,8 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
     with Stopwatch() as training:
         trained = _train(cfg, command, {s: cells[s] for s, state in states.items()
                                         if state in (layout.NEW, layout.INTERRUPTED)})
-    evaluations = {}
-    for seed, state in states.items():
-        outcome, evaluations[seed] = _evaluate(cells[seed], spec, state, trained.get(seed))
+    outcomes, evaluations = _evaluate({s: cells[s] for s in states}, spec, states, trained)
+    for seed, outcome in outcomes.items():
         records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)
     if states:
         _note_compiles([cells[s] for s in states], job.stop().compiles)
@@ -142,7 +144,8 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
             append_run(cells[seed], run_record(
                 started, job_dir.name, records[seed]["outcome"], shared, len(trained),
                 evaluations[seed], job.wall_s))
-        evaluated = sum(e["wall_s"] for timed in evaluations.values() for e in timed.values())
+        evaluated = sum(e["wall_s"] / e["shared_by"] for timed in evaluations.values()
+                        for e in timed.values())
         say(f"[multilift.ablation] {job_dir.name}: {job.wall_s:.0f} s, of which training "
             f"{training.wall_s:.0f} s ({len(trained)} seeds), evaluation {evaluated:.0f} s "
             f"({layout.TIMING_FILE})")
@@ -172,21 +175,40 @@ def _train(cfg: DictConfig, command: str, cells: dict[int, Path]) -> dict:
     return outcomes
 
 
-def _evaluate(cell_dir: Path, spec: AblationConfig, state: str, trained) -> tuple[str, dict]:
-    """Evaluate what is missing of a cell (trained unless `trained` is an error, recorded
-    already); returns its outcome and {scenario: `Stopwatch.record()`} of those it ran."""
-    if isinstance(trained, Exception):
-        if not (cell_dir / layout.FAILED_FILE).exists():
-            _record_failure(cell_dir, "train", trained)
-        return "failed", {}
-    timed = {}
-    for scenario in layout.missing_scenarios(cell_dir, spec.eval, spec.scenarios):
-        watch = Stopwatch()
+def _evaluate(cells: dict[int, Path], spec: AblationConfig, states: dict[int, str],
+              trained: dict) -> tuple[dict[int, str], dict[int, dict]]:
+    """Evaluate what is missing of each cell (trained unless its `trained` entry is an error,
+    recorded already), per scenario the cells that need it as one program
+    (`evaluate_batch`). Returns {seed: outcome} and {seed: {scenario: `Stopwatch.record()` of
+    the batch it was in, with `shared_by`: the cells of that batch}}. A failure (of one cell's
+    configuration, or of the batch: then every cell of it) fails those cells only; a failed
+    cell is not evaluated further."""
+    failed, timed = set(), {seed: {} for seed in cells}
+    for seed, cell_dir in cells.items():
+        if isinstance(trained.get(seed), Exception):
+            if not (cell_dir / layout.FAILED_FILE).exists():
+                _record_failure(cell_dir, "train", trained[seed])
+            failed.add(seed)
+    missing = {seed: layout.missing_scenarios(cell_dir, spec.eval, spec.scenarios)
+               for seed, cell_dir in cells.items() if seed not in failed}
+    for scenario in spec.scenarios:
+        watch, setups = Stopwatch(), {}
+        for seed in [s for s, todo in missing.items() if scenario in todo and s not in failed]:
+            try:
+                setups[seed] = cell_eval_setup(cells[seed], spec, scenario)
+            except Exception as err:  # one failing cell must not stop the sweep
+                _record_failure(cells[seed], f"evaluate {scenario}", err)
+                failed.add(seed)
+        if not setups:
+            continue
         try:
-            evaluate_cell(cell_dir, spec, scenario)
-        except Exception as err:  # one failing cell must not stop the sweep
-            _record_failure(cell_dir, f"evaluate {scenario}", err)
-            return "failed", {**timed, scenario: watch.stop().record()}
-        timed[scenario] = watch.stop().record()
+            evaluate_batch(list(setups.values()))
+        except Exception as err:
+            for seed in setups:
+                _record_failure(cells[seed], f"evaluate {scenario}", err)
+            failed.update(setups)
+        record = {**watch.stop().record(), "shared_by": len(setups)}
+        for seed in setups:
+            timed[seed][scenario] = record
     done = {layout.NEW: "trained", layout.INTERRUPTED: "resumed", layout.TRAINED: "evaluated"}
-    return done[state], timed
+    return {seed: "failed" if seed in failed else done[states[seed]] for seed in cells}, timed

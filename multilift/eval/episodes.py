@@ -65,10 +65,12 @@ def _advance(env, s, alive, ret, action, t, override, record, mean_wind):
 
 @functools.lru_cache(maxsize=8)
 def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
-                      override: Callable | None, with_reference: bool) -> Callable:
+                      override: Callable | None, with_reference: bool,
+                      policy_axis: bool = False) -> Callable:
     """jit(vmap) of one episode: (params, goal_ref, task, keys [R, 2]) -> (final, series,
     returns). The env's task data (reward weights) are arguments, not constants, so tasks
-    that differ only in them share the program."""
+    that differ only in them share the program. policy_axis: params carry a leading axis [P]
+    (several policies of one network), vmapped too: outputs [P, R, ...]."""
     mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
 
     def one(params, goal_ref, task, key):
@@ -86,7 +88,10 @@ def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
         )
         return state, series, ret
 
-    return jax.jit(jax.vmap(one, in_axes=(None, None, None, 0)))
+    episodes = jax.vmap(one, in_axes=(None, None, None, 0))
+    if policy_axis:
+        episodes = jax.vmap(episodes, in_axes=(0, None, None, None))
+    return jax.jit(episodes)
 
 
 @functools.lru_cache(maxsize=8)
@@ -148,6 +153,32 @@ def rollout(env, policy: Callable, keys, steps: int, goal_ref: dict | None = Non
         return _host_rollout(env, policy, keys, int(steps), goal_ref, record, override)
     apply, params = _as_pure(policy)
     run = _compiled_rollout(env, apply, int(steps), record, override, goal_ref is not None)
+    final, series, returns = run(params, goal_ref, env.task_data, keys)
+    if series is not None:
+        series = {k: np.asarray(v) for k, v in series.items()}
+    return final, series, np.asarray(returns)
+
+
+def rollout_policies(env, policies: list[Policy], keys, steps: int, goal_ref: dict | None = None,
+                     record: bool = True, override: Callable | None = None):
+    """`rollout` of several policies of one network (e.g. the seeds of one configuration) as
+    one compiled program: the policies' weights stacked on a leading axis, every policy on the
+    same len(keys) episodes. Each policy's results equal its own `rollout` to rounding.
+
+    Returns (final states, series dict or None, returns) with a leading axis [P] before [R].
+    ValueError: an empty list, a controller that is not a Policy, or policies of different
+    networks (their apply functions differ)."""
+    if not policies or not all(isinstance(p, Policy) for p in policies):
+        raise ValueError("rollout_policies needs one or more Policy objects (trained networks); "
+                         f"got {[type(p).__name__ for p in policies]}")
+    if len({id(p.apply) for p in policies}) > 1:
+        raise ValueError("rollout_policies: the policies are of different networks (one "
+                         "compiled program serves one network); roll them out one by one")
+    if goal_ref is not None:
+        goal_ref = jax.tree_util.tree_map(jnp.asarray, goal_ref)
+    params = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *[p.params for p in policies])
+    run = _compiled_rollout(env, policies[0].apply, int(steps), record, override,
+                            goal_ref is not None, policy_axis=True)
     final, series, returns = run(params, goal_ref, env.task_data, keys)
     if series is not None:
         series = {k: np.asarray(v) for k, v in series.items()}

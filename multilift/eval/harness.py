@@ -20,7 +20,7 @@ from multilift.config_types import check_keys
 from multilift.control.adapters import AccelerationChain
 from multilift.envs.config import EVAL_TERMINATIONS, EnvConfig, Perturbations
 from multilift.eval import metrics as m
-from multilift.eval.episodes import rollout
+from multilift.eval.episodes import rollout, rollout_policies
 from multilift.eval.mcap_log import write_mcap
 from multilift.eval.plots import plot_scenario
 from multilift.eval.references import SCENARIOS, heterogeneous_offsets
@@ -161,16 +161,37 @@ def model_based_agent(env, scenario: Scenario) -> Callable:
     return override
 
 
+def _scenario_inputs(env, scenario: Scenario, repetitions: int, seed: int) -> dict:
+    """The rollout arguments of a scenario: keys, steps, goal reference, model-based agent."""
+    return {"keys": jax.random.split(jax.random.PRNGKey(seed), repetitions),
+            "steps": scenario.steps, "goal_ref": goal_reference(scenario),
+            "override": model_based_agent(env, scenario) if scenario.model_based_mav >= 0
+            else None}
+
+
 def evaluate_scenario(env, policy: Callable, scenario: Scenario, repetitions: int, seed: int):
     """Run and score; returns (series dict [R, T, ...] with "t" [T], per-repetition rows)."""
-    keys = jax.random.split(jax.random.PRNGKey(seed), repetitions)
-    override = model_based_agent(env, scenario) if scenario.model_based_mav >= 0 else None
-    _, series, returns = rollout(env, policy, keys, scenario.steps, goal_reference(scenario),
-                                 override=override)
-    series["t"] = (np.arange(scenario.steps) + 1) * c.POLICY_DT_S
+    _, series, returns = rollout(env, policy, **_scenario_inputs(env, scenario, repetitions,
+                                                                 seed))
+    return score_scenario(series, returns, scenario)
+
+
+def evaluate_scenario_policies(env, policies: list, scenario: Scenario, repetitions: int,
+                               seed: int) -> list[tuple[dict, list[dict]]]:
+    """evaluate_scenario of several policies of one network (a configuration's seeds) as one
+    compiled rollout, every policy on the same repetitions; one (series, rows) per policy."""
+    _, series, returns = rollout_policies(env, policies, **_scenario_inputs(
+        env, scenario, repetitions, seed))
+    return [score_scenario({k: v[i] for k, v in series.items()}, returns[i], scenario)
+            for i in range(len(policies))]
+
+
+def score_scenario(series: dict, returns, scenario: Scenario) -> tuple[dict, list[dict]]:
+    """(series with "t" [T], per-repetition rows) of one policy's rollout series [R, T, ...]."""
+    series = {**series, "t": (np.arange(scenario.steps) + 1) * c.POLICY_DT_S}
     causes = [k for k in series if k.startswith("termination/")]
     rows = []
-    for r in range(repetitions):
+    for r in range(len(returns)):
         one = {k: v[r] for k, v in series.items() if k != "t"}
         row = m.score_repetition({**one, "t": series["t"], "alive": one["alive"] > 0})
         row[m.RETURN] = float(returns[r])

@@ -30,6 +30,7 @@ from multilift.eval.controllers import Controller, make_controller
 from multilift.eval.harness import (
     Scenario,
     evaluate_scenario,
+    evaluate_scenario_policies,
     scenario_env_config,
     scenario_nominal_config,
     write_results,
@@ -186,13 +187,23 @@ def evaluate(setup: EvalSetup) -> dict:
     """Run one validated evaluation into setup.out; returns its summary (summary.json).
 
     The output folder is checked writable before the rollouts (RunFolderError)."""
-    cfg, scenario = setup.cfg, setup.scenario
     check_writable(setup.out)
     env = MultiLiftEnv(setup.env_cfg)
-    policy = setup.controller.build(env, setup.base)
+    return _run_one(setup, env, setup.controller.build(env, setup.base))
+
+
+def _run_one(setup: EvalSetup, env: MultiLiftEnv, policy) -> dict:
+    """Roll out and write one evaluation; its summary."""
+    cfg, scenario = setup.cfg, setup.scenario
     say(f"[multilift.eval] {scenario.name}: compiling and running {cfg.repetitions} "
         f"repetitions under eval={setup.preset} ...")
     series, rows = evaluate_scenario(env, policy, scenario, int(cfg.repetitions), int(cfg.seed))
+    return _write(setup, env, policy, series, rows)
+
+
+def _write(setup: EvalSetup, env: MultiLiftEnv, policy, series: dict, rows: list[dict]) -> dict:
+    """One evaluation's files (write_results, the video) and its result line; its summary."""
+    cfg, scenario = setup.cfg, setup.scenario
     meta = {"run": str(setup.folder), "repetitions": int(cfg.repetitions), "seed": int(cfg.seed),
             "controller": plain(cfg.controller), "scenario_config": _changed_fields(scenario),
             "perturbations": plain(cfg.eval), "hardware": hardware(), "jax": jax.__version__}
@@ -205,12 +216,61 @@ def evaluate(setup: EvalSetup) -> dict:
     return summary
 
 
+def _batch_key(setup: EvalSetup) -> tuple:
+    """What evaluations must share to run as one program: the env, the scenario, the
+    repetitions and their seed, and a policy controller (a trained network)."""
+    cfg = setup.cfg
+    return (setup.env_cfg, setup.scenario, int(cfg.repetitions), int(cfg.seed),
+            plain(cfg.controller), setup.controller.name == "policy")
+
+
+def evaluate_batch(setups: Sequence[EvalSetup]) -> list[dict]:
+    """Run validated evaluations, those of one env, scenario, repetitions, seed and network
+    (e.g. the seeds of one ablation cell) as one compiled rollout, each into its own folder;
+    returns their summaries in the given order. Each result equals `evaluate(setup)`'s to
+    rounding. Every output folder is checked writable before any rollout."""
+    for setup in setups:
+        check_writable(setup.out)
+    groups: list[tuple[tuple, list[int]]] = []  # by equality: configs hold dicts (unhashable)
+    for i, setup in enumerate(setups):
+        key = _batch_key(setup)
+        match = next((members for k, members in groups if k == key), None)
+        if match is None:
+            groups.append((key, [i]))
+        else:
+            match.append(i)
+    summaries: list[dict | None] = [None] * len(setups)
+    for key, members in groups:
+        first = setups[members[0]]
+        env = MultiLiftEnv(first.env_cfg)
+        policies = [setups[i].controller.build(env, setups[i].base) for i in members]
+        networks = {id(getattr(p, "apply", p)) for p in policies}
+        if not key[-1] or len(members) == 1 or len(networks) > 1:
+            for i, policy in zip(members, policies, strict=True):
+                summaries[i] = _run_one(setups[i], env, policy)
+            continue
+        say(f"[multilift.eval] {first.scenario.name}: compiling and running {key[2]} "
+            f"repetitions of {len(members)} policies as one program under "
+            f"eval={first.preset} ...")
+        results = evaluate_scenario_policies(env, policies, first.scenario, key[2], key[3])
+        for i, policy, (series, rows) in zip(members, policies, results, strict=True):
+            summaries[i] = _write(setups[i], env, policy, series, rows)
+    return summaries
+
+
+def run_values(scenario: str, preset: str, duration_s: float | None = None,
+               **values) -> tuple[list[str], dict]:
+    """configure_eval's (overrides, values) of one run's evaluation on a scenario under a
+    preset for duration_s (None: the scenario's own)."""
+    if duration_s is not None:
+        values["scenario"] = {"duration_s": duration_s}
+    return [f"scenario={scenario}", f"eval={preset}"], values
+
+
 def evaluate_run(run_dir: Path, scenario: str, preset: str, duration_s: float | None = None,
                  **values) -> dict:
     """Score the policy of run_dir on one scenario (conf/scenario/) under one preset
     (conf/eval/), for `duration_s` (None: the scenario's own); `values` set other keys of
     conf/evaluate.yaml (repetitions, seed, mcap, video, out). ValueError names a bad key."""
-    if duration_s is not None:
-        values["scenario"] = {"duration_s": duration_s}
-    return evaluate(configure_eval([f"scenario={scenario}", f"eval={preset}"], run=run_dir,
-                                   **values))
+    overrides, values = run_values(scenario, preset, duration_s, **values)
+    return evaluate(configure_eval(overrides, run=run_dir, **values))

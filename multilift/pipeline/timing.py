@@ -1,14 +1,16 @@
 """Where an ablation job's wall time went: `<cell>/timing.json` of each cell it worked on.
 
 A job trains its seed cells as one program (one per group of equal checkpoint iteration, one
-after the other), then evaluates each cell per scenario. Every invocation that trains or
-evaluates a cell appends one run to its file (a cell skipped as done or failed gets none):
+after the other), then evaluates them per scenario, the cells that need it as one program.
+Every invocation that trains or evaluates a cell appends one run to its file (a cell skipped as
+done or failed gets none):
 
     {"runs": [{"started": ISO time, "job": job folder name, "outcome": cell.json's,
                "seeds_in_program": seed cells the job trained (0: it trained none),
                "train_wall_s", "train_compile_s", "train_cache_load_s", "train_programs":
                    the job's training, shared by its seeds_in_program cells,
-               "eval": {scenario: {"wall_s", "compile_s", "cache_load_s", "programs"}},
+               "eval": {scenario: {"wall_s", "compile_s", "cache_load_s", "programs",
+                                   "shared_by": the seed cells evaluated in that program}},
                "job_wall_s": the job, from before its training to its last evaluation,
                "cell": {"train_s", "train_compile_s", "eval_s", "total_s"}}, ...]}
 
@@ -16,7 +18,8 @@ Seconds are `time.perf_counter` wall time; compile and cache-load seconds are XL
 compiles of that stage (`multilift.pipeline.compiles`: cache misses vs persistent-cache loads;
 tracing and lowering are in the wall time but in neither). `cell` is this cell's share of the
 run: the job's training over its seeds_in_program (compile and cache loads together as
-train_compile_s), plus its own evaluations (their compiles included), total_s the two summed.
+train_compile_s), plus its evaluations, each over the cells that shared its program (their
+compiles included), total_s the two summed.
 A killed invocation writes nothing. Importing it imports no JAX (the report reads CELL_KEYS).
 """
 
@@ -72,7 +75,7 @@ def run_record(started: str, job: str, outcome: str, training: dict | None,
     training = training or {"wall_s": 0.0, "compile_s": 0.0, "cache_load_s": 0.0, "programs": 0}
     share = 1.0 / seeds_in_program if seeds_in_program else 0.0
     train_s = training["wall_s"] * share
-    eval_s = float(sum(e["wall_s"] for e in evaluations.values()))
+    eval_s = float(sum(e["wall_s"] / e.get("shared_by", 1) for e in evaluations.values()))
     return {"started": started, "job": job, "outcome": outcome,
             "seeds_in_program": seeds_in_program,
             **{f"train_{k}": v for k, v in training.items()},

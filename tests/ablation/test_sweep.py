@@ -58,7 +58,8 @@ def _metrics(cell: Path) -> pd.DataFrame:
 
 def _check_timing(done: list[Path], failed: list[Path]) -> None:
     """timing.json of one job's seed cells: one training shared by both, of which its XLA
-    compiles, each cell's own evaluation per scenario, and the job's wall time around them."""
+    compiles, the seeds' evaluation per scenario (one program for both), and the job's wall
+    time around them."""
     runs = [layout.read_json(cell / layout.TIMING_FILE)["runs"] for cell in done]
     assert [len(r) for r in runs] == [1, 1]
     first, second = (r[0] for r in runs)
@@ -67,20 +68,21 @@ def _check_timing(done: list[Path], failed: list[Path]) -> None:
     assert first["job"] == done[0].name and first["seeds_in_program"] == 2
     assert first["outcome"] == "trained" and first["train_programs"] > 0
     assert first["train_wall_s"] >= first["train_compile_s"] + first["train_cache_load_s"] > 0
-    evals = []
-    for record in (first, second):  # the second may load the first's programs from the cache
+    assert first["eval"] == second["eval"]  # both seeds' policies in one evaluation program
+    for record in (first, second):
         (scenario,) = record["eval"].values()
-        assert set(record["eval"]) == {"random_goals"}
+        assert set(record["eval"]) == {"random_goals"} and scenario["shared_by"] == 2
         assert scenario["wall_s"] >= scenario["compile_s"] + scenario["cache_load_s"] >= 0
-        evals.append(scenario["wall_s"])
         cell = record["cell"]
         assert cell["train_s"] == pytest.approx(record["train_wall_s"] / 2)
-        assert cell["eval_s"] == pytest.approx(scenario["wall_s"])
+        assert cell["eval_s"] == pytest.approx(scenario["wall_s"] / 2)
         assert cell["total_s"] == pytest.approx(cell["train_s"] + cell["eval_s"])
-    assert first["eval"]["random_goals"]["compile_s"] > 0  # the first compiles its rollout
-    # The job: its training, then both cells' evaluations, and little else.
-    assert first["train_wall_s"] + sum(evals) <= first["job_wall_s"]
-    assert first["job_wall_s"] == pytest.approx(first["train_wall_s"] + sum(evals), rel=0.05)
+    evaluation = first["eval"]["random_goals"]
+    assert evaluation["compile_s"] > 0  # the batched rollout compiles once
+    # The job: its training, then the seeds' one evaluation, and little else.
+    assert first["train_wall_s"] + evaluation["wall_s"] <= first["job_wall_s"]
+    assert first["job_wall_s"] == pytest.approx(first["train_wall_s"] + evaluation["wall_s"],
+                                                rel=0.05)
     for cell in failed:  # the configuration failed in training: no evaluation
         (record,) = layout.read_json(cell / layout.TIMING_FILE)["runs"]
         assert record["outcome"] == "failed" and record["eval"] == {}
@@ -115,6 +117,7 @@ def test_tiny_sweep_trains_evaluates_records_the_failure_reports_and_skips_on_re
     # One program, two seeds: their training differs (own keys) but shares the iterations.
     first, second = (_metrics(cells["1", s]) for s in (0, 1))
     assert len(first) == len(second) and not first.equals(second)
+    assert "repetitions of 2 policies as one program" in stdout, stdout
     # Progress as each job starts: one job per cell value, its seeds trained together.
     for k, value in ((1, "1"), (2, "0")):
         assert re.search(rf"cell {k} of 2: \S*history={value}\S*, seeds 0-1\n", stdout), stdout

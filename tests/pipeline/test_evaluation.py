@@ -33,3 +33,51 @@ def test_evaluate_run_raises_value_errors_naming_the_key(tmp_path):
         evaluate_run(tmp_path, "hover", "clean", repetitions=1)
     with pytest.raises(ValueError, match="repetitions=0 must be >= 1"):
         configure_eval(["controller=geometric"], repetitions=0)
+
+
+def _policy_run(folder, key: int, obs_size: int = 45):
+    """A run folder with the default task (H = 1) and a random tiny policy of PRNG key `key`."""
+    import jax
+    import numpy as np
+
+    from multilift.train.checkpoint import save_policy
+    from multilift.train.networks import ActorSpec, make_actor
+
+    folder.mkdir(parents=True)
+    (folder / CONFIG_FILE).write_text(OmegaConf.to_yaml(_compose(["history=1"]), resolve=True))
+    spec = ActorSpec(obs_size=obs_size, action_size=5, num_agents=3, hidden=(8,),
+                     activation="elu")
+    params = make_actor(spec).init(jax.random.PRNGKey(key))
+    save_policy(folder / "policy", spec, params, np.zeros(obs_size), np.ones(obs_size))
+    return folder
+
+
+def test_seeds_evaluated_as_one_program_score_as_they_do_alone(tmp_path):
+    """evaluate_batch: two policies of one network in one compiled rollout, each written into
+    its own folder with the metrics its own evaluation gives (to float32 rounding: batched
+    matmuls round differently, ~2e-5 relative here)."""
+    import numpy as np
+    import pandas as pd
+
+    from multilift.eval import metrics as m
+    from multilift.pipeline.evaluation import evaluate, evaluate_batch
+    from tests.conftest import fast_compile
+
+    runs = [_policy_run(tmp_path / f"seed={k}", k) for k in (0, 1)]
+
+    def setup(run, out):
+        return configure_eval(["scenario=hover", "eval=gazebo_like"], run=run, repetitions=2,
+                              seed=3, mcap=False, video=False, scenario={"duration_s": 0.3},
+                              out=out)
+
+    with fast_compile():
+        together = evaluate_batch([setup(r, r / "together") for r in runs])
+        alone = [evaluate(setup(r, r / "alone")) for r in runs]
+    columns = [m.POS_RMSE, m.ATT_RMSE, m.RETURN, m.CRASHED]
+    for run, batched, single in zip(runs, together, alone, strict=True):
+        assert batched["run"] == single["run"] == str(run)
+        rows = [pd.read_csv(run / name / "metrics.csv")[columns] for name in ("together", "alone")]
+        np.testing.assert_allclose(rows[0].to_numpy(), rows[1].to_numpy(), rtol=1e-4, atol=1e-5)
+        assert (run / "together" / "timeseries.csv").exists()
+    first, second = (pd.read_csv(r / "together" / "metrics.csv")[m.RETURN] for r in runs)
+    assert not np.allclose(first, second)  # two policies, not one written twice
