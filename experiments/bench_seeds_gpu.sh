@@ -6,7 +6,10 @@
 #   bash experiments/bench_seeds_gpu.sh a   # 1 and 2 seeds x 4,096 envs; one seed at 4,096, 16,384
 #   bash experiments/bench_seeds_gpu.sh b   # 3 and 4 seeds x 4,096 envs; one seed at 4,096
 #   bash experiments/bench_seeds_gpu.sh c   # b's 3-seed and baseline rows with train.deterministic
-# Rows: $OUT/bench_seeds_<a|b|c>/bench_seeds_gpu[_deterministic].{json,md}. DTYPE=bfloat16
+#   bash experiments/bench_seeds_gpu.sh d   # a cell's evaluation: 1 and 3 seeds as one program
+#                                           # and one by one (setpoint, 20 s, 10 repetitions)
+# Rows: $OUT/bench_seeds_<a|b|c>/bench_seeds_gpu[_deterministic].{json,md}, d's
+# $OUT/bench_seeds_d/bench_eval_gpu.{json,md}. DTYPE=bfloat16
 # times bf16 networks (the 0.90 M / 1.27 M one-seed numbers are bf16 rows).
 # Memory: one paper seed at 4,096 envs compiles to 15.8 GiB of float32 temporaries
 # (reports/benchmarks.md), S seeds to about S times that: 4 seeds need more than JAX's default
@@ -20,8 +23,9 @@ case "${1:-}" in
 a) args=(--seeds 1 2 --seeds-single-envs 4096 16384) ;;
 b) args=(--seeds 3 4 --seeds-single-envs 4096) ;;
 c) args=(--seeds 3 --seeds-single-envs 4096 --deterministic) ;;
+d) common=(--teams --train-envs --memory-teams) args=(--eval-seeds 1 3) ;;
 *)
-  echo "usage: bash experiments/bench_seeds_gpu.sh a|b|c" >&2
+  echo "usage: bash experiments/bench_seeds_gpu.sh a|b|c|d" >&2
   exit 2
   ;;
 esac

@@ -1,4 +1,4 @@
-"""Benchmarks (`make bench`): env throughput and training throughput, written under reports/.
+"""Benchmarks (`make bench`): env, training and evaluation throughput, written under reports/.
 
 Env steps are policy steps (3 physics substeps + the low-level chain each). The ratio's base is
 native MuJoCo (C, float64) on one CPU core of the same host stepping the same model (physics
@@ -22,15 +22,26 @@ from omegaconf import OmegaConf
 
 import multilift.quiet  # noqa: F401  (third-party start-up noise off)
 from multilift import constants as c
+from multilift.config_types import typed_config
 from multilift.envs import env_config, make_env
+from multilift.envs.config import Perturbations
+from multilift.envs.env import MultiLiftEnv
 from multilift.envs.wrappers import TrainingEnv
+from multilift.eval.harness import (
+    Scenario,
+    evaluate_scenario,
+    evaluate_scenario_policies,
+    scenario_env_config,
+)
 from multilift.hardware import hardware
 from multilift.markdown import frame_table
+from multilift.pipeline.evaluation import compose_eval
 from multilift.pipeline.layout import CONF_DIR
 from multilift.sim.statics import hover_mav_forces_n
 from multilift.train import determinism
 from multilift.train.config import TrainConfig
-from multilift.train.mappo import MAPPO
+from multilift.train.mappo import MAPPO, actor_spec
+from multilift.train.networks import make_actor, make_policy_fn
 from multilift.train.seeds import SeedsMAPPO
 
 
@@ -170,6 +181,66 @@ def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
     return out
 
 
+def _eval_inputs(scenario_name: str, duration_s: float, seeds: int):
+    """(env config, scenario, policy weights, network spec) of the evaluation rows: the paper
+    cell's task under the gazebo_like preset on one shipped scenario, `seeds` random
+    paper-network policies."""
+    cfg, _ = compose_eval([f"scenario={scenario_name}", "eval=gazebo_like"])
+    values = OmegaConf.to_container(cfg.scenario, resolve=True)
+    scenario = typed_config(Scenario, {**values, "duration_s": duration_s}, "scenario")
+    pert = OmegaConf.to_container(cfg.eval, resolve=True)
+    terminations = pert.pop("terminations")
+    env_cfg = scenario_env_config(env_config(), scenario,
+                                  typed_config(Perturbations, pert, "eval"), terminations)
+    spec = actor_spec(MultiLiftEnv(env_cfg), TrainConfig())
+    weights = [make_actor(spec).init(jax.random.PRNGKey(k)) for k in range(seeds)]
+    return env_cfg, scenario, weights, spec
+
+
+def eval_seconds(seeds: int, scenario_name: str, duration_s: float, repetitions: int,
+                 repeats: int) -> list[dict]:
+    """Wall seconds of one cell's evaluation of `seeds` policies on one scenario, as a cell
+    runs it: as one compiled rollout (`evaluate_scenario_policies`, one env built) and one
+    policy after another (`evaluate_scenario`, an env built for each, as a cell evaluated its
+    seeds before: each traces its rollout again and finds the compiled program in the cache),
+    each its first call (compile included) and the median of `repeats` later calls (tracing
+    and scoring on the host included)."""
+    env_cfg, scenario, weights, spec = _eval_inputs(scenario_name, duration_s, seeds)
+
+    def together():
+        evaluate_scenario_policies(MultiLiftEnv(env_cfg), [make_policy_fn(spec, w, 0.0, 1.0)
+                                                           for w in weights],
+                                   scenario, repetitions, 0)
+
+    def one_by_one():
+        for w in weights:
+            evaluate_scenario(MultiLiftEnv(env_cfg), make_policy_fn(spec, w, 0.0, 1.0),
+                              scenario, repetitions, 0)
+
+    rows = []
+    for mode, run in (("one program", together), ("one by one", one_by_one)):
+        start = time.perf_counter()
+        run()
+        first = time.perf_counter() - start
+        later = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            run()
+            later.append(time.perf_counter() - start)
+        rows.append({"seeds": seeds, "mode": mode, "scenario": scenario_name,
+                     "duration_s": duration_s, "repetitions": repetitions,
+                     "first_call_s": first, "median_ms": 1e3 * statistics.median(later)})
+        print(f"eval {seeds} seeds {mode}: first {first:.1f} s, then "
+              f"{rows[-1]['median_ms']:,.0f} ms", flush=True)
+    return rows
+
+
+def eval_benchmark(seeds, scenario_name, duration_s, repetitions, repeats) -> list[dict]:
+    """Rows of the evaluation table: eval_seconds for each seed count."""
+    return [row for count in seeds
+            for row in eval_seconds(count, scenario_name, duration_s, repetitions, repeats)]
+
+
 def train_memory(team: int, num_envs: int, microbatches: int) -> dict:
     """The compiled paper `training_step`'s memory (GiB; XLA's buffer assignment, nothing
     run): temporaries (activations, rollout, mini-batches) and the state it takes."""
@@ -244,8 +315,22 @@ def main(argv=None) -> None:
     p.add_argument("--deterministic", action="store_true",
                    help="XLA's deterministic GPU ops (train.deterministic) for every row; the "
                         "rows say so (time it with and without for its cost)")
+    p.add_argument("--eval-seeds", type=int, nargs="*", default=[],
+                   help="seed counts of one cell evaluated as one program and one by one "
+                        "(random paper-network policies), e.g. 1 3")
+    p.add_argument("--eval-scenario", default="setpoint", help="conf/scenario/ of --eval-seeds")
+    p.add_argument("--eval-duration", type=float, default=20.0,
+                   help="seconds of the --eval-seeds scenario (the ablations fly 20)")
+    p.add_argument("--eval-repetitions", type=int, default=10,
+                   help="repetitions per seed of --eval-seeds (the ablations' default)")
     p.add_argument("--out", type=Path, default=Path("reports/bench"))
     args = p.parse_args(argv)
+    scenarios = sorted(f.stem for f in (Path(CONF_DIR) / "scenario").glob("*.yaml"))
+    if args.eval_seeds and (args.eval_scenario not in scenarios or min(args.eval_seeds) < 1
+                            or args.eval_repetitions < 1 or not args.eval_duration > 0):
+        p.error(f"--eval-seeds {args.eval_seeds} (each >= 1), --eval-scenario "
+                f"{args.eval_scenario!r} (one of {scenarios}), --eval-repetitions "
+                f"{args.eval_repetitions} (>= 1), --eval-duration {args.eval_duration} (> 0)")
     if args.train_envs:  # bad --train-dtypes / --train-filters fail now, not after the env rows
         try:
             for dtype, fraction, count, envs in itertools.product(
@@ -290,6 +375,10 @@ def main(argv=None) -> None:
                                args.seeds_microbatches)
         suffix = "_deterministic" if args.deterministic else ""
         write_report(f"seeds_{tag}{suffix}", rows, args.out, command)
+    if args.eval_seeds:
+        rows = eval_benchmark(args.eval_seeds, args.eval_scenario, args.eval_duration,
+                              args.eval_repetitions, args.repeats)
+        write_report(f"eval_{tag}", rows, args.out, command)
     if args.memory_teams:
         rows = memory_benchmark(args.memory_teams, args.memory_envs, args.memory_microbatches)
         write_report(f"memory_{tag}", rows, args.out, command)

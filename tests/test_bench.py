@@ -1,5 +1,7 @@
 """`python -m multilift.bench` refuses bad training-benchmark options before timing anything."""
 
+import json
+
 import pytest
 
 from multilift import bench
@@ -41,3 +43,25 @@ def test_bad_seeds_options_fail_before_any_benchmark(args, key, capsys, tmp_path
     assert exit_info.value.code == 2
     assert key in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("args, key", [
+    (["--eval-seeds", "0"], "--eval-seeds [0] (each >= 1)"),
+    (["--eval-seeds", "2", "--eval-scenario", "moon"], "--eval-scenario 'moon' (one of"),
+    (["--eval-seeds", "2", "--eval-repetitions", "0"], "--eval-repetitions 0 (>= 1)"),
+])
+def test_bad_eval_options_fail_before_any_benchmark(args, key, capsys, tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        bench.main(["--teams", "3", *args, "--memory-teams", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert key in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.slow
+def test_eval_rows_time_one_program_and_one_by_one(tmp_path):
+    bench.main(["--teams", "--memory-teams", "--eval-seeds", "2", "--eval-duration", "0.1",
+                "--eval-repetitions", "1", "--repeats", "1", "--out", str(tmp_path)])
+    rows = json.loads((tmp_path / "bench_eval_cpu.json").read_text())["rows"]
+    assert [(r["seeds"], r["mode"]) for r in rows] == [(2, "one program"), (2, "one by one")]
+    assert all(r["first_call_s"] > 0 and r["median_ms"] > 0 for r in rows)

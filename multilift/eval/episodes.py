@@ -65,12 +65,10 @@ def _advance(env, s, alive, ret, action, t, override, record, mean_wind):
 
 @functools.lru_cache(maxsize=8)
 def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
-                      override: Callable | None, with_reference: bool,
-                      policy_axis: bool = False) -> Callable:
+                      override: Callable | None, with_reference: bool) -> Callable:
     """jit(vmap) of one episode: (params, goal_ref, task, keys [R, 2]) -> (final, series,
     returns). The env's task data (reward weights) are arguments, not constants, so tasks
-    that differ only in them share the program. policy_axis: params carry a leading axis [P]
-    (several policies of one network), vmapped too: outputs [P, R, ...]."""
+    that differ only in them share the program."""
     mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
 
     def one(params, goal_ref, task, key):
@@ -88,9 +86,45 @@ def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
         )
         return state, series, ret
 
-    episodes = jax.vmap(one, in_axes=(None, None, None, 0))
-    if policy_axis:
-        episodes = jax.vmap(episodes, in_axes=(0, None, None, None))
+    return jax.jit(jax.vmap(one, in_axes=(None, None, None, 0)))
+
+
+@functools.lru_cache(maxsize=8)
+def _compiled_policies_rollout(env, apply: Callable, steps: int, record: bool,
+                               override: Callable | None, with_reference: bool,
+                               count: int) -> Callable:
+    """The rollout of `count` policies of one network: (stacked params [P, ...], goal_ref,
+    task, keys [P * R, 2]) -> (final [P * R], series {k: [P * R, T, ...]}, returns [P * R]),
+    episodes policy-major. One scan over time around the batch: each step applies every
+    policy to its own R episodes (a vmap over the weights of the network alone, so R episodes
+    share one weight read) and steps all P * R envs (one vmap). Its lowering is the same text
+    on every trace, which the persistent compilation cache needs to find it again; a vmap over
+    the weights around the whole episode lowered differently from one trace to the next."""
+    mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
+    advance = jax.vmap(lambda s, alive, ret, action, t: _advance(
+        env, s, alive, ret, action, t, override, record, mean_wind),
+        in_axes=(0, 0, 0, 0, None))
+    with_goal = jax.vmap(_with_goal, in_axes=(0, None, None))
+    per_policy = jax.vmap(apply)
+
+    def episodes(stacked, goal_ref, task, keys):
+        states = jax.vmap(lambda key: with_task_data(env.reset(key), task))(keys)
+        batch = keys.shape[0]
+
+        def policy_step(carry, t):
+            s, alive, ret = carry
+            if with_reference:
+                s = with_goal(s, goal_ref, t)
+            obs = s.obs["actor"]
+            actions = per_policy(stacked, obs.reshape(count, batch // count, *obs.shape[1:]))
+            return advance(s, alive, ret, actions.reshape(batch, *actions.shape[2:]), t)
+
+        (states, _, ret), series = jax.lax.scan(
+            policy_step, (states, jnp.ones(batch), jnp.zeros(batch)), jnp.arange(steps))
+        if series is not None:
+            series = jax.tree_util.tree_map(lambda a: jnp.swapaxes(a, 0, 1), series)
+        return states, series, ret
+
     return jax.jit(episodes)
 
 
@@ -176,13 +210,17 @@ def rollout_policies(env, policies: list[Policy], keys, steps: int, goal_ref: di
                          "compiled program serves one network); roll them out one by one")
     if goal_ref is not None:
         goal_ref = jax.tree_util.tree_map(jnp.asarray, goal_ref)
+    count, reps = len(policies), len(keys)
     params = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *[p.params for p in policies])
-    run = _compiled_rollout(env, policies[0].apply, int(steps), record, override,
-                            goal_ref is not None, policy_axis=True)
-    final, series, returns = run(params, goal_ref, env.task_data, keys)
+    run = _compiled_policies_rollout(env, policies[0].apply, int(steps), record, override,
+                                     goal_ref is not None, count)
+    final, series, returns = run(params, goal_ref, env.task_data,
+                                 jnp.tile(jnp.asarray(keys), (count, 1)))
+    split = lambda a: a.reshape(count, reps, *a.shape[1:])  # noqa: E731
+    final = jax.tree_util.tree_map(split, final)
     if series is not None:
-        series = {k: np.asarray(v) for k, v in series.items()}
-    return final, series, np.asarray(returns)
+        series = {k: split(np.asarray(v)) for k, v in series.items()}
+    return final, series, split(np.asarray(returns))
 
 
 def rollout_episodes(env, policy: Callable, num_episodes: int, seed: int, steps: int):

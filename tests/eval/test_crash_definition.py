@@ -58,9 +58,10 @@ def test_failed_mav_hanging_below_the_load_is_no_crash(failure_rollouts):
     series, rows = out["physical"]
     assert rows[0][m.CRASHED] == 0.0 and rows[0]["crash_cause"] == ""
     assert np.isfinite(rows[0][m.POS_RMSE]) and np.isnan(rows[0][m.CRASH_TIME])
-    # The failed MAV fell: it hangs below the load's attachments, powered ones stay above.
-    mav_z, load_z = series["mav_pos"][0, -1, :, 2], series["load_pos"][0, -1, 2]
-    assert mav_z[0] < load_z - 0.5 < mav_z[1:].min()
+    # The failed MAV fell: it drops on its cable to hang below the load, where it swings (so
+    # its lowest point counts, not the last instant), while the powered ones stay above.
+    above = series["mav_pos"][0, :, :, 2] - series["load_pos"][0, :, None, 2]  # [T, N]
+    assert above[:, 0].min() < -0.5 and above[:, 1:].min() > 0.5
     assert rows[0][m.GROUND_CONTACTS] == 0.0  # started 2 m up: it never reaches the floor
 
 
@@ -68,7 +69,10 @@ def test_failed_mav_hanging_below_the_load_is_no_crash(failure_rollouts):
 def test_training_definition_ends_it_on_the_hanging_cable(failure_rollouts):
     sc, out = failure_rollouts
     _, rows = out["training"]
-    assert rows[0][m.CRASHED] == 1.0 and rows[0]["crash_cause"] == "load_cable_angle"
+    # Ended by a cable-angle limit of the hanging cable (which of the two trips first depends
+    # on how it swings), not by contact with the ground.
+    assert rows[0][m.CRASHED] == 1.0
+    assert rows[0]["crash_cause"] in ("load_cable_angle", "cable_mav_angle")
     assert sc.failure_time_s < rows[0][m.CRASH_TIME] < sc.failure_time_s + 1.0
     assert np.isnan(rows[0][m.POS_RMSE])  # a crashed repetition has no whole-flight RMSE
 

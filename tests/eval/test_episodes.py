@@ -1,0 +1,50 @@
+"""Rollouts of several policies of one network as one program (a cell's seeds)."""
+
+import jax
+import jax.numpy as jnp
+import pytest
+
+from multilift.envs.env import MultiLiftEnv
+from multilift.eval import episodes
+from multilift.eval.episodes import rollout_policies
+from multilift.train.networks import ActorSpec, make_actor, make_policy_fn
+
+
+def _policies(env, count, hidden=(8,)):
+    spec = ActorSpec(obs_size=int(env.observation_size["actor"]), action_size=env.action_size,
+                     num_agents=env.num_agents, hidden=hidden, activation="elu")
+    return [make_policy_fn(spec, make_actor(spec).init(jax.random.PRNGKey(k)), 0.0, 1.0)
+            for k in range(count)]
+
+
+def test_the_program_lowers_the_same_on_every_trace():
+    """A new env per evaluation traces the rollout again; the persistent compilation cache
+    finds the compiled program only if the lowering is the same text (a vmap over the weights
+    around the whole episode lowered differently from one trace to the next, and compiled
+    every time)."""
+    from multilift.envs import env_config
+
+    texts = []
+    for _ in range(2):
+        env = MultiLiftEnv(env_config())
+        policies = _policies(env, 2)
+        run = episodes._compiled_policies_rollout(env, policies[0].apply, 2, True, None,
+                                                  False, 2)
+        params = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *[p.params for p in policies])
+        keys = jax.random.split(jax.random.PRNGKey(0), 4)
+        texts.append(run.lower(params, None, env.task_data, keys).as_text())
+    assert texts[0] == texts[1]
+
+
+def test_policies_of_different_networks_or_plain_callables_are_refused():
+    from multilift.envs import env_config
+
+    env = MultiLiftEnv(env_config())
+    keys = jax.random.split(jax.random.PRNGKey(0), 1)
+    mixed = [*_policies(env, 1), *_policies(env, 1, hidden=(4,))]
+    with pytest.raises(ValueError, match="different networks"):
+        rollout_policies(env, mixed, keys, 1)
+    with pytest.raises(ValueError, match="one or more Policy objects"):
+        rollout_policies(env, [lambda obs: obs], keys, 1)
+    with pytest.raises(ValueError, match="one or more Policy objects"):
+        rollout_policies(env, [], keys, 1)
