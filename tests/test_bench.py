@@ -36,21 +36,11 @@ def test_bad_memory_options_fail_before_any_benchmark(args, key, capsys, tmp_pat
     (["--seeds", "0"], "--seeds [0]: seed counts must be >= 1"),
     (["--seeds", "2", "--seeds-envs", "0"], "train.num_envs=0"),
     (["--seeds", "2", "--seeds-dtype", "float16"], "train.network_dtype='float16'"),
-])
-def test_bad_seeds_options_fail_before_any_benchmark(args, key, capsys, tmp_path):
-    with pytest.raises(SystemExit) as exit_info:
-        bench.main(["--teams", "3", *args, "--memory-teams", "--out", str(tmp_path)])
-    assert exit_info.value.code == 2
-    assert key in capsys.readouterr().err
-    assert not any(tmp_path.iterdir())
-
-
-@pytest.mark.parametrize("args, key", [
     (["--eval-seeds", "0"], "--eval-seeds [0] (each >= 1)"),
     (["--eval-seeds", "2", "--eval-scenario", "moon"], "--eval-scenario 'moon' (one of"),
     (["--eval-seeds", "2", "--eval-repetitions", "0"], "--eval-repetitions 0 (>= 1)"),
 ])
-def test_bad_eval_options_fail_before_any_benchmark(args, key, capsys, tmp_path):
+def test_bad_seeds_and_eval_options_fail_before_any_benchmark(args, key, capsys, tmp_path):
     with pytest.raises(SystemExit) as exit_info:
         bench.main(["--teams", "3", *args, "--memory-teams", "--out", str(tmp_path)])
     assert exit_info.value.code == 2
