@@ -75,10 +75,10 @@ def test_hovers_then_reaches_the_setpoint_on_the_clean_plant(flight):
     pos = position_error(s["load_pos"], s["goal_pos"])
     att = attitude_error_deg(s["load_quat"], s["goal_quat"])
     hover = t < HOVER_S
-    # The plant sags ~0.16 m in its first second from the nominal spawn (zero action: 0.17 m);
-    # the controller must catch it and be climbing back before the step.
-    assert pos[hover].max() < 0.2 and att[hover].max() < 2.0
-    assert pos[hover][-1] < pos[hover].max() - 0.01
+    # The spawn is the static equilibrium (task revision 2): the plant barely sags (6 mm
+    # measured), the controller holds it and is coming back before the step.
+    assert pos[hover].max() < 0.02 and att[hover].max() < 2.0
+    assert pos[hover][-1] < pos[hover].max()
     assert pos[-1] < 0.05 and att[-1] < 3.0  # ... and settles on the new goal
     assert np.all(s["tension"][t > 0.1] > 0.5)  # cables stay taut throughout
     assert float(np.abs(s["action"]).max()) < 1.0  # never saturated the adapter

@@ -61,7 +61,7 @@ def test_reward_weight_study_trains_reaches_the_reward_resumes_and_reports(tmp_p
     """3 tiny trials, then a 4th on rerun; each trial's env reward used its sampled weights,
     and every trial after the first took all its XLA programs (the training iteration among
     them) from the study's persistent compilation cache, the 4th in a new process."""
-    from multilift.report.study import study_report
+    from multilift.report.study import figure_name, study_report
 
     args = ["+tune=reward_weights", *TINY, *HELD_OUT]
     sweep(tmp_path, *args, "hydra.sweeper.n_trials=3", timeout=3000)
@@ -90,5 +90,9 @@ def test_reward_weight_study_trains_reaches_the_reward_resumes_and_reports(tmp_p
                 compiles["compiles"]), (t.number, compiles["compiled"])
     study_report(tmp_path, tmp_path / "experiment")
     assert (tmp_path / "experiment" / "tuned_reward_weights.yaml").exists()
-    assert (tmp_path / "report" / "history.png").stat().st_size > 1000
-    assert (tmp_path / "report" / "importance.png").stat().st_size > 1000
+    objective = ["eval/final_pos_err_m", "eval/survival"]  # two: a figure of each
+    for stem in ("history", "importance"):
+        for name in objective:
+            path = tmp_path / "report" / figure_name(stem, objective, name)
+            assert path.stat().st_size > 1000, path
+    assert (tmp_path / "report" / "history_eval_survival.png").exists()
