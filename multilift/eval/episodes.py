@@ -223,6 +223,16 @@ def rollout_policies(env, policies: list[Policy], keys, steps: int, goal_ref: di
     return final, series, split(np.asarray(returns))
 
 
+def _final_errors(env, final, returns):
+    """(final position error (m), final attitude error (rad), survived, return) arrays [...]
+    of rollout final states [..., ...]."""
+    d, goal = final.pipeline_state, final.info["goal"]
+    pos = jnp.linalg.norm(goal["pos"] - d.xpos[..., env.idx.load_body, :], axis=-1)
+    att = quat_angle(goal["quat"], d.xquat[..., env.idx.load_body, :])
+    survived = np.asarray(final.done) == 0  # a crashed episode froze on its done step
+    return np.asarray(pos), np.asarray(att), survived, np.asarray(returns)
+
+
 def rollout_episodes(env, policy: Callable, num_episodes: int, seed: int, steps: int):
     """Final errors of `num_episodes` episodes on goals drawn from `seed`.
 
@@ -231,11 +241,7 @@ def rollout_episodes(env, policy: Callable, num_episodes: int, seed: int, steps:
     """
     keys = jax.random.split(jax.random.PRNGKey(seed), num_episodes)
     final, _, returns = rollout(env, policy, keys, steps, record=False)
-    d, goal = final.pipeline_state, final.info["goal"]
-    pos = jnp.linalg.norm(goal["pos"] - d.xpos[:, env.idx.load_body], axis=-1)
-    att = quat_angle(goal["quat"], d.xquat[:, env.idx.load_body])
-    survived = np.asarray(final.done) == 0  # a crashed episode froze on its done step
-    return np.asarray(pos), np.asarray(att), survived, returns
+    return _final_errors(env, final, returns)
 
 
 def evaluate_policy(env, policy: Callable, num_episodes: int, seed: int,
@@ -243,3 +249,15 @@ def evaluate_policy(env, policy: Callable, num_episodes: int, seed: int,
     """Summary metrics (eval/...) of `policy` over held-out episodes."""
     steps = steps or env.cfg.episode_steps
     return summarize_episodes(*rollout_episodes(env, policy, num_episodes, seed, steps))
+
+
+def evaluate_policies(env, policies: list[Policy], num_episodes: int, seed: int,
+                      steps: int | None = None) -> list[dict[str, float]]:
+    """evaluate_policy of several policies of one network (a seed set's) as one program
+    (`rollout_policies`), every policy on the same held-out episodes; a summary per policy,
+    equal to its own evaluate_policy's to float32 rounding."""
+    keys = jax.random.split(jax.random.PRNGKey(seed), num_episodes)
+    final, _, returns = rollout_policies(env, policies, keys, steps or env.cfg.episode_steps,
+                                         record=False)
+    errors = _final_errors(env, final, returns)  # each [P, E]
+    return [summarize_episodes(*(e[i] for e in errors)) for i in range(len(policies))]

@@ -19,7 +19,14 @@ from omegaconf import DictConfig, OmegaConf
 from multilift.console import say
 from multilift.pipeline import layout
 from multilift.pipeline.config import RunSetup, configure
-from multilift.pipeline.training import build_envs, held_out_eval, prepare_folder, summary_line
+from multilift.pipeline.training import (
+    build_envs,
+    held_out_evals,
+    record_folder,
+    summary_line,
+    untrained_policy,
+    write_untrained,
+)
 from multilift.train.run_folder import locked
 from multilift.train.seeds import check_no_wandb, train_seeds
 
@@ -71,12 +78,16 @@ def _train_group(group: list[RunSetup], command: str) -> list:
     env, training_env = build_envs(group[0])
     train_cfgs = [setup.train_cfg for setup in group]
     say(f"[multilift] seeds {[c.seed for c in train_cfgs]}: compiling 2 programs (the held-out "
-        "evaluation, then the training step of all seeds); on a CPU this takes minutes")
-    untrained = [prepare_folder(setup, env, training_env, command) for setup in group]
+        "evaluation of all seeds, then their training step); on a CPU this takes minutes")
     ev = group[0].cfg.evaluation
+    for setup in group:
+        record_folder(setup, command)
+    blanks = [untrained_policy(training_env, s.train_cfg, s.train_cfg.seed) for s in group]
+    untrained = [write_untrained(setup, score) for setup, score
+                 in zip(group, held_out_evals(env, ev)(blanks), strict=True)]
     outcomes = train_seeds(
         training_env, train_cfgs, [setup.run_dir for setup in group], resume=True,
-        eval_fn=held_out_eval(env, ev), eval_every=int(ev.get("every", 0)))
+        eval_fn=held_out_evals(env, ev), eval_every=int(ev.get("every", 0)))
     for setup, before, outcome in zip(group, untrained, outcomes, strict=True):
         if isinstance(outcome, Exception):
             layout.write_failure(setup.run_dir, "train", outcome)

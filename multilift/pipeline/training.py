@@ -18,7 +18,7 @@ from multilift.envs.env import MultiLiftEnv
 from multilift.envs.revision import record_revision
 from multilift.envs.wrappers import TrainingEnv
 from multilift.eval import metrics as m
-from multilift.eval.episodes import evaluate_policy
+from multilift.eval.episodes import evaluate_policies, evaluate_policy
 from multilift.hardware import hardware
 from multilift.pipeline.config import RunSetup
 from multilift.pipeline.layout import (
@@ -91,17 +91,30 @@ def held_out_eval(env: MultiLiftEnv, ev: DictConfig) -> Callable[[Callable], dic
     return lambda policy: evaluate_policy(env, policy, ev.episodes, ev.seed)
 
 
+def held_out_evals(env: MultiLiftEnv, ev: DictConfig) -> Callable[[list], list[dict]]:
+    """held_out_eval of a seed set's policies as one program: policies -> a dict each."""
+    return lambda policies: evaluate_policies(env, policies, ev.episodes, ev.seed)
+
+
 def prepare_folder(setup: RunSetup, env: MultiLiftEnv, training_env: TrainingEnv,
                    command: str) -> dict:
     """Record the run folder (config, command, revision, hardware) and score the untrained
     policy of the run's seed on the held-out goals (untrained_eval.json); returns that score."""
-    cfg, run_dir, train_cfg = setup.cfg, setup.run_dir, setup.train_cfg
-    record_run(run_dir, cfg, command, resumed=setup.resumed)
-    note_hardware(run_dir)
-    blank = untrained_policy(training_env, train_cfg, train_cfg.seed)
-    untrained = held_out_eval(env, cfg.evaluation)(blank)
-    (run_dir / UNTRAINED_EVAL_FILE).write_text(json.dumps(untrained, indent=2) + "\n")
-    return untrained
+    record_folder(setup, command)
+    blank = untrained_policy(training_env, setup.train_cfg, setup.train_cfg.seed)
+    return write_untrained(setup, held_out_eval(env, setup.cfg.evaluation)(blank))
+
+
+def record_folder(setup: RunSetup, command: str) -> None:
+    """The run folder's records: config, command, revision, hardware."""
+    record_run(setup.run_dir, setup.cfg, command, resumed=setup.resumed)
+    note_hardware(setup.run_dir)
+
+
+def write_untrained(setup: RunSetup, score: dict) -> dict:
+    """The untrained policy's held-out score into untrained_eval.json; returns it."""
+    (setup.run_dir / UNTRAINED_EVAL_FILE).write_text(json.dumps(score, indent=2) + "\n")
+    return score
 
 
 def build_envs(setup: RunSetup) -> tuple[MultiLiftEnv, TrainingEnv]:

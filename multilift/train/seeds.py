@@ -198,8 +198,10 @@ class SeedsRunner:
               eval_every: int = 0) -> float:
         """Run the remaining iterations of every seed; returns this session's wall time (s).
 
-        eval_fn / eval_every as in `multilift.train.runner.Runner.learn`, per seed. The progress
-        bar follows the first seed; every seed logs its own rows (sps: its own env steps/s).
+        eval_fn / eval_every as in `multilift.train.runner.Runner.learn`, but eval_fn takes
+        the list of the seeds' policies and returns a metrics dict per policy (one program
+        for all of them: `multilift.eval.episodes.evaluate_policies`). The progress bar
+        follows the first seed; every seed logs its own rows (sps: its own env steps/s).
         """
         cfg, last = self.cfg, self.cfg.num_iterations
         active = np.ones(len(self.folders), bool)
@@ -217,17 +219,23 @@ class SeedsRunner:
                     self.state, jnp.asarray(active))
                 metrics, health, advanced = jax.device_get((metrics, health, advanced))
                 now = time.perf_counter()
-                paused = 0.0
                 for i, folder in enumerate(self.folders):
-                    if not active[i]:
-                        continue
-                    if not advanced[i]:
+                    if active[i] and not advanced[i]:
                         folder.failure = divergence({k: v[i] for k, v in health.items()},
                                                     iteration, folder.checkpoints.latest())
                         active[i] = False
-                        continue
-                    paused += self._log(folder, i, iteration, metrics, now - tick,
-                                        now - begin, eval_fn, eval_every)
+                evaluated, paused = {}, 0.0
+                if eval_fn is not None and eval_every and iteration % eval_every == 0 \
+                        and iteration != last and active.any():
+                    indices = list(np.flatnonzero(active))
+                    tick_eval = time.perf_counter()
+                    results = eval_fn([self._policy(i) for i in indices])
+                    evaluated = dict(zip(indices, results, strict=True))
+                    paused = time.perf_counter() - tick_eval
+                for i, folder in enumerate(self.folders):
+                    if active[i]:
+                        self._log(folder, i, iteration, metrics, now - tick, now - begin,
+                                  evaluated.get(i, {}))
                 begin += paused
                 if not active.any():
                     break
@@ -250,20 +258,16 @@ class SeedsRunner:
         return seconds
 
     def _log(self, folder: _SeedFolder, index: int, iteration: int, metrics: dict,
-             step_s: float, session_s: float, eval_fn: Callable | None, eval_every: int) -> float:
-        """Log and checkpoint seed `index` after `iteration`; returns the evaluation's time."""
+             step_s: float, session_s: float, evaluation: dict) -> None:
+        """Log (with `evaluation`, the held-out metrics of this iteration, if any) and
+        checkpoint seed `index` after `iteration`."""
         cfg, last = self.cfg, self.cfg.num_iterations
         env_steps = iteration * cfg.steps_per_iteration
         sps = cfg.steps_per_iteration / step_s
         wall = folder.wall_before + session_s
         row = host_metrics({k: v[index] for k, v in metrics.items()}, iteration, env_steps,
                            sps, wall)
-        paused = 0.0
-        if eval_fn is not None and eval_every and iteration % eval_every == 0 \
-                and iteration != last:
-            tick = time.perf_counter()
-            row.update(eval_fn(self._policy(index)))
-            paused = time.perf_counter() - tick
+        row.update(evaluation)
         if iteration % cfg.log_every == 0 or iteration == last:
             folder.log.log(row)
         folder.log.progress(env_steps, sps, row["episode/return"])
@@ -271,7 +275,6 @@ class SeedsRunner:
             folder.checkpoints.save(iteration, seed_slice(self.state, index), {
                 "config": folder.cfg.to_dict(), "iteration": iteration,
                 "env_steps": env_steps, "wall_time_s": wall})
-        return paused
 
     def _policy(self, index: int):
         algo = self.program.algo
@@ -279,23 +282,29 @@ class SeedsRunner:
                               *algo.policy_arrays(seed_slice(self.state, index)))
 
     def export(self, session_s: float, eval_fn: Callable | None) -> list:
-        """Write policy/ and summary.json of every seed that finished; returns, per seed, its
+        """Write policy/ and summary.json of every seed that finished (their final held-out
+        evaluation one program for all, eval_fn as in `learn`); returns, per seed, its
         summary or its `TrainingDiverged`."""
-        algo, outcomes = self.program.algo, []
+        algo = self.program.algo
+        finished = [i for i, f in enumerate(self.folders) if f.failure is None]
+        finals = dict(zip(finished, eval_fn([self._policy(i) for i in finished]), strict=True)) \
+            if eval_fn is not None and finished else {}
+        outcomes = []
         for i, folder in enumerate(self.folders):
             if folder.failure is not None:
                 outcomes.append(folder.failure)
                 continue
             arrays = algo.policy_arrays(seed_slice(self.state, i))
+            scored = (lambda _policy, i=i: finals[i]) if i in finals else None
             outcomes.append(export_run(folder.run_dir, folder.cfg, algo.actor_spec, arrays,
                                        folder.log, self.start, folder.wall_before, session_s,
-                                       self.compile_s, eval_fn))
+                                       self.compile_s, scored))
         return outcomes
 
 
 def train_seeds(env: "TrainingEnv", cfgs: list[TrainConfig], run_dirs: list[Path],
                 resume: bool = False, progress: bool = True,
-                eval_fn: Callable[[Callable], dict] | None = None,
+                eval_fn: Callable[[list], list[dict]] | None = None,
                 eval_every: int = 0) -> list:
     """Train one config at several seeds as one program, seed i into run_dirs[i].
 
@@ -304,7 +313,8 @@ def train_seeds(env: "TrainingEnv", cfgs: list[TrainConfig], run_dirs: list[Path
       run_dirs: one output folder per seed (each gets what `multilift.train.runner.train`
         writes). With resume, all continue from their newest checkpoint, which must be of the
         same iteration for all (or none has one).
-      eval_fn, eval_every, progress: as in `multilift.train.runner.train`, per seed.
+      eval_fn, eval_every, progress: as in `multilift.train.runner.train`, but eval_fn
+        scores a list of policies (the seeds') and returns a metrics dict per policy.
 
     Returns:
       Per seed, its summary dict, or the `TrainingDiverged` that stopped it (its checkpoints

@@ -48,3 +48,21 @@ def test_policies_of_different_networks_or_plain_callables_are_refused():
         rollout_policies(env, [lambda obs: obs], keys, 1)
     with pytest.raises(ValueError, match="one or more Policy objects"):
         rollout_policies(env, [], keys, 1)
+
+
+def test_held_out_scores_of_several_policies_are_each_policys_own():
+    """evaluate_policies (a seed set's held-out evaluation, one program) gives every policy
+    the summary evaluate_policy gives it alone, to float32 rounding."""
+    from multilift.envs import env_config
+    from multilift.eval.episodes import evaluate_policies, evaluate_policy
+    from tests.conftest import fast_compile
+
+    env = MultiLiftEnv(env_config())
+    policies = _policies(env, 2)
+    with fast_compile():
+        together = evaluate_policies(env, policies, 3, 7, steps=4)
+        alone = [evaluate_policy(env, p, 3, 7, steps=4) for p in policies]
+    for a, b in zip(together, alone, strict=True):
+        assert a.keys() == b.keys()
+        assert a == pytest.approx(b, rel=1e-4, abs=1e-6)
+    assert together[0] != together[1]  # two policies, two scores
