@@ -22,20 +22,17 @@ from omegaconf import OmegaConf
 
 import multilift.quiet  # noqa: F401  (third-party start-up noise off)
 from multilift import constants as c
-from multilift.config_types import typed_config
 from multilift.envs import env_config, make_env
-from multilift.envs.config import Perturbations
 from multilift.envs.env import MultiLiftEnv
 from multilift.envs.wrappers import TrainingEnv
 from multilift.eval.harness import (
-    Scenario,
     evaluate_scenario,
     evaluate_scenario_policies,
     scenario_env_config,
 )
 from multilift.hardware import hardware
 from multilift.markdown import frame_table
-from multilift.pipeline.evaluation import compose_eval
+from multilift.pipeline.evaluation import compose_eval, perturbations_from, scenario_from
 from multilift.pipeline.layout import CONF_DIR
 from multilift.sim.statics import hover_mav_forces_n
 from multilift.train import determinism
@@ -185,13 +182,10 @@ def _eval_inputs(scenario_name: str, duration_s: float, seeds: int):
     """(env config, scenario, policy weights, network spec) of the evaluation rows: the paper
     cell's task under the gazebo_like preset on one shipped scenario, `seeds` random
     paper-network policies."""
-    cfg, _ = compose_eval([f"scenario={scenario_name}", "eval=gazebo_like"])
-    values = OmegaConf.to_container(cfg.scenario, resolve=True)
-    scenario = typed_config(Scenario, {**values, "duration_s": duration_s}, "scenario")
-    pert = OmegaConf.to_container(cfg.eval, resolve=True)
-    terminations = pert.pop("terminations")
-    env_cfg = scenario_env_config(env_config(), scenario,
-                                  typed_config(Perturbations, pert, "eval"), terminations)
+    cfg, _ = compose_eval([f"scenario={scenario_name}", "eval=gazebo_like"],
+                          scenario={"duration_s": duration_s})
+    scenario = scenario_from(cfg)
+    env_cfg = scenario_env_config(env_config(), scenario, *perturbations_from(cfg))
     spec = actor_spec(MultiLiftEnv(env_cfg), TrainConfig())
     weights = [make_actor(spec).init(jax.random.PRNGKey(k)) for k in range(seeds)]
     return env_cfg, scenario, weights, spec

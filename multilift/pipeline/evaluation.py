@@ -102,11 +102,12 @@ def _check_values(cfg: DictConfig) -> None:
             raise ValueError(f"{key}={cfg[key]!r} must be > 0")
 
 
-def _scenario(cfg: DictConfig) -> Scenario:
+def scenario_from(cfg: DictConfig) -> Scenario:
+    """The validated Scenario of a composed `evaluate` config."""
     return typed_config(Scenario, plain(cfg.scenario), "scenario")
 
 
-def _perturbations(cfg: DictConfig) -> tuple[Perturbations, str]:
+def perturbations_from(cfg: DictConfig) -> tuple[Perturbations, str]:
     """The preset's Perturbations and its termination set."""
     pert = plain(cfg.eval)
     terminations = pert.pop("terminations")
@@ -129,8 +130,8 @@ def configure_eval(overrides: Sequence[str] = (), **values) -> EvalSetup:
         raise ValueError(f"run={str(folder)!r} holds no {CONFIG_FILE} and "
                          f"{POLICY_DIR}/{NETWORK_FILE}")
     _check_values(cfg)
-    scenario = _scenario(cfg)
-    perturbations, terminations = _perturbations(cfg)
+    scenario = scenario_from(cfg)
+    perturbations, terminations = perturbations_from(cfg)
     base = env_config_from(OmegaConf.load(folder / CONFIG_FILE)) if folder else env_config()
     base = scenario_nominal_config(base, scenario)
     env_cfg = scenario_env_config(controller.observe(base), scenario, perturbations,
