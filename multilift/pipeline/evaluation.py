@@ -219,10 +219,10 @@ def _write(setup: EvalSetup, env: MultiLiftEnv, policy, series: dict, rows: list
 
 def _batch_key(setup: EvalSetup) -> tuple:
     """What evaluations must share to run as one program: the env, the scenario, the
-    repetitions and their seed, and a policy controller (a trained network)."""
+    repetitions and their seed, and the controller (a policy: then also one network)."""
     cfg = setup.cfg
     return (setup.env_cfg, setup.scenario, int(cfg.repetitions), int(cfg.seed),
-            plain(cfg.controller), setup.controller.name == "policy")
+            plain(cfg.controller))
 
 
 def evaluate_batch(setups: Sequence[EvalSetup]) -> list[dict]:
@@ -241,19 +241,20 @@ def evaluate_batch(setups: Sequence[EvalSetup]) -> list[dict]:
         else:
             match.append(i)
     summaries: list[dict | None] = [None] * len(setups)
-    for key, members in groups:
+    for _, members in groups:
         first = setups[members[0]]
+        reps, seed = int(first.cfg.repetitions), int(first.cfg.seed)
         env = MultiLiftEnv(first.env_cfg)
         policies = [setups[i].controller.build(env, setups[i].base) for i in members]
-        networks = {id(getattr(p, "apply", p)) for p in policies}
-        if not key[-1] or len(members) == 1 or len(networks) > 1:
+        one_network = len({id(getattr(p, "apply", p)) for p in policies}) == 1
+        if first.controller.name != "policy" or len(members) == 1 or not one_network:
             for i, policy in zip(members, policies, strict=True):
                 summaries[i] = _run_one(setups[i], env, policy)
             continue
-        say(f"[multilift.eval] {first.scenario.name}: compiling and running {key[2]} "
+        say(f"[multilift.eval] {first.scenario.name}: compiling and running {reps} "
             f"repetitions of {len(members)} policies as one program under "
             f"eval={first.preset} ...")
-        results = evaluate_scenario_policies(env, policies, first.scenario, key[2], key[3])
+        results = evaluate_scenario_policies(env, policies, first.scenario, reps, seed)
         for i, policy, (series, rows) in zip(members, policies, results, strict=True):
             summaries[i] = _write(setups[i], env, policy, series, rows)
     return summaries

@@ -269,14 +269,20 @@ def copy_inputs(rows: pd.DataFrame, dest: Path) -> None:
     no policy), so `make report` rebuilds it from the repository alone."""
     for folder in map(Path, rows["folder"]):
         target = dest / folder.name
-        if folder.resolve() == target.resolve():
-            continue
-        shutil.rmtree(target, ignore_errors=True)  # no stale file (an old failed.json) survives
-        for path in folder.rglob("*"):
-            rel = path.relative_to(folder)
-            if path.is_file() and _kept(rel):
-                (target / rel).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(path, target / rel)
+        if folder.resolve() != target.resolve():
+            copy_small_files(folder, target)
+
+
+def copy_small_files(folder: Path, target: Path, with_policy: bool = False) -> None:
+    """Replace target with a run or cell folder's small files: its records (top-level JSON,
+    CSV, text and YAML files), its evaluations' JSON and CSV files, and policy/ if asked; no
+    checkpoints, events, MCAP or video. No stale file (an old failed.json) survives."""
+    shutil.rmtree(target, ignore_errors=True)
+    for path in Path(folder).rglob("*"):
+        rel = path.relative_to(folder)
+        if path.is_file() and (_kept(rel) or with_policy and rel.parts[0] == layout.POLICY_DIR):
+            (target / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(path, target / rel)
 
 
 def _kept(rel: Path) -> bool:

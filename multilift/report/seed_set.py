@@ -16,7 +16,6 @@ chosen.
 
 import json
 import math
-import shutil
 from pathlib import Path
 
 import pandas as pd
@@ -24,9 +23,10 @@ import pandas as pd
 from multilift.eval import metrics as m
 from multilift.markdown import table
 from multilift.pipeline import layout
+from multilift.report.ablation import copy_small_files
 from multilift.report.curves import compare_curves
 from multilift.report.intervals import t_interval
-from multilift.train.run_folder import CHECKPOINT_DIR, RECORD_FILES, SUMMARY_FILE, TB_DIR
+from multilift.train.run_folder import SUMMARY_FILE
 
 RANK_BY = m.RETURN
 # Held-out columns of the table: (summary key, header, digits, scale).
@@ -107,31 +107,6 @@ def seeds_markdown(rows: pd.DataFrame, chosen: int) -> str:
     return table(header, lines)
 
 
-def _copy_small(src: Path, dest: Path, with_policy: bool) -> None:
-    """A run folder's records (no checkpoints, no TensorBoard events), its evaluations'
-    JSON and CSV files, and policy/ if asked."""
-    shutil.rmtree(dest, ignore_errors=True)
-    skipped = {CHECKPOINT_DIR, TB_DIR} | (set() if with_policy else {layout.POLICY_DIR})
-    for name in RECORD_FILES:
-        path = src / name
-        if name in skipped or not path.exists():
-            continue
-        target = dest / name
-        target.parent.mkdir(parents=True, exist_ok=True)
-        if path.is_dir():
-            shutil.copytree(path, target)
-        else:
-            shutil.copy2(path, target)
-    for path in sorted((src / layout.EVAL_DIR).rglob("*")):
-        if path.is_file() and path.suffix in (".json", ".csv"):
-            target = dest / path.relative_to(src)
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(path, target)
-    failed = src / layout.FAILED_FILE
-    if failed.exists():
-        shutil.copy2(failed, dest / layout.FAILED_FILE)
-
-
 def publish(run: Path, dest: Path) -> list[Path]:
     """Make dest the report folder of the seed set in run (see the module text); returns the
     files written beside the copies (the table and the figure). dest is replaced."""
@@ -141,11 +116,10 @@ def publish(run: Path, dest: Path) -> list[Path]:
     if dest.resolve() in {Path(f).resolve() for f in rows["folder"]} | {run.resolve()}:
         raise SeedSetError(f"--publish {dest} is inside the seed set {run}: choose another folder")
     folders = dict(zip(rows["seed"], map(Path, rows["folder"]), strict=True))
-    _copy_small(folders[chosen], dest, with_policy=True)
+    copy_small_files(folders[chosen], dest, with_policy=True)
     for seed, folder in folders.items():
         if seed != chosen:
-            _copy_small(folder, dest / SEEDS_DIR / layout.SEED_FOLDER.format(seed),
-                        with_policy=False)
+            copy_small_files(folder, dest / SEEDS_DIR / layout.SEED_FOLDER.format(seed))
     written = write_seed_table(rows, chosen, dest)
     finished = [folders[s] for s in rows.loc[rows["status"] == STATUS_FINISHED, "seed"]]
     written += list(compare_curves(finished, dest / CURVES_FILE))
