@@ -1,6 +1,11 @@
 """Orbax checkpoints of the full training state, and the exported policy folder.
 
-run_dir/checkpoints/<iteration>/  full TrainState (+ JSON metadata) for resuming
+run_dir/checkpoints/<iteration>/  full TrainState (+ JSON metadata) for resuming:
+  state/  everything but the env states (networks, optimisers, normalisers, key, iteration)
+  env/    the env states, [num_envs, ...]: most of the bytes (tens of MB at 4,096 envs); a
+          checkpoint without it (copied between machines without it) still resumes, on envs
+          spawned afresh, and the restored state's env_state is then None
+  meta/   JSON: config, iteration, env steps, wall time, layout
 run_dir/unreadable_checkpoints/<iteration>/  a checkpoint that failed to restore, moved aside
 run_dir/policy/                   network.json + weights.npz: the actor, rebuildable from disk alone
 """
@@ -38,6 +43,13 @@ def _with_empty(abstract: Any, saved: dict[str, Any]) -> Any:
 
 
 UNREADABLE_DIR = "unreadable_checkpoints"  # beside the checkpoints folder
+ENV_ITEM = "env"  # the checkpoint item holding the env states
+# Layout 2 keeps the env states in their own item; layout 1 (no "layout" in meta) had one item.
+_LAYOUT_KEY, _LAYOUT = "layout", 2
+
+
+def _without_env(state: Any) -> Any:
+    return state.replace(env_state=None)
 _JSON_FILES = ("_CHECKPOINT_METADATA", "_METADATA", "metadata")  # orbax's JSON files
 
 
@@ -74,22 +86,36 @@ class Checkpointer:
         return self.manager.latest_step()
 
     def save(self, iteration: int, state: Any, meta: dict) -> None:
-        """Write `state` (a pytree of arrays) and JSON `meta` under checkpoints/<iteration>."""
+        """Write `state` (a TrainState) and JSON `meta` under checkpoints/<iteration>."""
         self.manager.save(
             iteration,
-            args=ocp.args.Composite(state=ocp.args.StandardSave(_non_empty(state)),
-                                    meta=ocp.args.JsonSave(meta)),
+            args=ocp.args.Composite(
+                state=ocp.args.StandardSave(_non_empty(_without_env(state))),
+                **{ENV_ITEM: ocp.args.StandardSave(_non_empty(state.env_state))},
+                meta=ocp.args.JsonSave({**meta, _LAYOUT_KEY: _LAYOUT})),
         )
         self.manager.wait_until_finished()
 
     def restore(self, iteration: int, abstract_state: Any) -> tuple[Any, dict]:
-        """(state laid out like `abstract_state`, meta) of a saved iteration."""
-        restored = self.manager.restore(
-            iteration,
-            args=ocp.args.Composite(state=ocp.args.StandardRestore(_non_empty(abstract_state)),
-                                    meta=ocp.args.JsonRestore()),
-        )
-        return _with_empty(abstract_state, restored["state"]), restored["meta"]
+        """(state laid out like `abstract_state`, meta) of a saved iteration; the state's
+        env_state is None where the checkpoint has no env item (see the module docstring)."""
+        meta = self.manager.restore(
+            iteration, args=ocp.args.Composite(meta=ocp.args.JsonRestore()))["meta"]
+        if meta.get(_LAYOUT_KEY) is None:  # layout 1: one item of every leaf
+            restored = self.manager.restore(iteration, args=ocp.args.Composite(
+                state=ocp.args.StandardRestore(_non_empty(abstract_state))))
+            return _with_empty(abstract_state, restored["state"]), meta
+        abstract_rest = _without_env(abstract_state)
+        items = {"state": ocp.args.StandardRestore(_non_empty(abstract_rest))}
+        has_env = (Path(self.manager.directory) / str(iteration) / ENV_ITEM).is_dir()
+        if has_env:
+            items[ENV_ITEM] = ocp.args.StandardRestore(_non_empty(abstract_state.env_state))
+        restored = self.manager.restore(iteration, args=ocp.args.Composite(**items))
+        state = _with_empty(abstract_rest, restored["state"])
+        if has_env:
+            state = state.replace(env_state=_with_empty(abstract_state.env_state,
+                                                        restored[ENV_ITEM]))
+        return state, meta
 
     def restore_newest(self, abstract_state: Any) -> tuple[int, Any, dict]:
         """(iteration, state, meta) of the newest checkpoint that restores.

@@ -385,6 +385,13 @@ class MAPPO:
         """Fresh training state from an integer seed, laid out over the device mesh."""
         return self.init(jax.random.PRNGKey(seed), self.task_data, self.hyper_data)
 
+    def with_fresh_envs(self, state: TrainState, seed: int) -> TrainState:
+        """`state` on envs spawned afresh, as a fresh run spawns them, keyed by `seed` and the
+        state's iteration (for a checkpoint restored without its env states)."""
+        iteration = int(jax.device_get(state.iteration))
+        key = jax.random.fold_in(jax.random.PRNGKey(seed), iteration)
+        return state.replace(env_state=self.init(key, self.task_data, self.hyper_data).env_state)
+
     def abstract_state(self) -> TrainState:
         """Shapes, dtypes and shardings of the state (the restore target of a checkpoint)."""
         shapes = jax.eval_shape(self.init, jax.random.PRNGKey(0), self.task_data,

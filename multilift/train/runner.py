@@ -30,6 +30,11 @@ if TYPE_CHECKING:
 # (compile excluded; a resumed run counts only its own session).
 SUMMARY_SPS = "sps"
 
+# Checkpoint meta and summary.json (where not empty): the iterations at which a resume found no
+# env states in its checkpoint and spawned the envs afresh (from there on the run is no longer
+# bit for bit an uninterrupted one).
+RESPAWNED = "envs_respawned_at"
+
 # Averages over ended episodes: undefined in an iteration where none ended.
 _PER_EPISODE_PREFIXES = ("episode/return", "episode/length", "termination/")
 
@@ -75,6 +80,19 @@ def divergence(health: dict, iteration: int, last_good: int | None) -> TrainingD
                             f"({kept})")
 
 
+def completed(algo: MAPPO, state, meta: dict, seed: int, where: Path) -> tuple:
+    """(restored `state` made whole, the iterations its envs were respawned at): a checkpoint
+    without env states (`multilift.train.checkpoint`) resumes on envs spawned afresh."""
+    respawned = list(meta.get(RESPAWNED, []))
+    if state.env_state is None:
+        state = algo.with_fresh_envs(state, seed)
+        respawned.append(int(meta["iteration"]))
+        print(f"[multilift] {where}: checkpoint {meta['iteration']} holds no env states; "
+              "resuming on envs spawned afresh (no longer bit for bit an uninterrupted run)",
+              flush=True)
+    return state, respawned
+
+
 class Runner:
     """One run folder: restores or starts the training state, iterates, checkpoints, exports."""
 
@@ -87,13 +105,16 @@ class Runner:
         latest = self.checkpoints.latest()
         self.resumed = latest is not None
         self.wall_before = 0.0
+        self.respawned: list[int] = []
         if self.resumed and not resume:
             self.checkpoints.close()
             raise FileExistsError(f"{self.run_dir} already holds checkpoints; pass resume=True "
                                   "or use a new run_dir")
         if self.resumed:
-            _, self.state, meta = self.checkpoints.restore_newest(self.algo.abstract_state())
+            _, state, meta = self.checkpoints.restore_newest(self.algo.abstract_state())
             check_resumable(meta["config"], cfg)
+            self.state, self.respawned = completed(self.algo, state, meta, cfg.seed,
+                                                   self.run_dir)
             self.wall_before = float(meta["wall_time_s"])
         else:
             self.state = self.algo.init_state(cfg.seed)
@@ -152,7 +173,8 @@ class Runner:
                 if iteration % cfg.checkpoint_every == 0 or iteration == last:
                     self.checkpoints.save(iteration, self.state, {
                         "config": cfg.to_dict(), "iteration": iteration,
-                        "env_steps": env_steps, "wall_time_s": wall})
+                        "env_steps": env_steps, "wall_time_s": wall,
+                        RESPAWNED: self.respawned})
         finally:
             log.close()
             self.checkpoints.close()
@@ -182,12 +204,13 @@ class Runner:
         """Write policy/ and summary.json; returns the summary (see `export_run`)."""
         return export_run(self.run_dir, self.cfg, self.algo.actor_spec,
                           self.algo.policy_arrays(self.state), self.log, self.start,
-                          self.wall_before, session_s, self.compile_s, eval_fn)
+                          self.wall_before, session_s, self.compile_s, eval_fn,
+                          respawned=self.respawned)
 
 
 def export_run(run_dir: Path, cfg: TrainConfig, spec, arrays: tuple, log: MetricsLogger,
                start: int, wall_before: float, session_s: float, compile_s: float,
-               eval_fn: Callable | None) -> dict:
+               eval_fn: Callable | None, *, respawned: list[int]) -> dict:
     """Write run_dir/policy/ and run_dir/summary.json of a finished run; returns the summary.
 
     Per-episode averages (`episode/return`, ...) are the last logged iteration's where an
@@ -198,7 +221,8 @@ def export_run(run_dir: Path, cfg: TrainConfig, spec, arrays: tuple, log: Metric
       arrays: (actor params, actor obs mean [Da], actor obs std [Da]) (`MAPPO.policy_arrays`).
       log: the run's (closed) metrics logger; start: the iteration this session started from;
       wall_before: training wall time of earlier sessions; session_s: this session's training
-      seconds (compile excluded); compile_s: this session's compile of the training step.
+      seconds (compile excluded); compile_s: this session's compile of the training step;
+      respawned: the iterations its envs were spawned afresh at (RESPAWNED; `completed`).
     """
     last = cfg.num_iterations
     params, obs_mean, obs_std = arrays
@@ -214,6 +238,8 @@ def export_run(run_dir: Path, cfg: TrainConfig, spec, arrays: tuple, log: Metric
         "compile_s": compile_s,
         SUMMARY_SPS: trained / session_s if trained else None,
     })
+    if respawned:
+        summary[RESPAWNED] = list(respawned)
     if eval_fn is not None:
         summary.update(eval_fn(make_policy_fn(spec, params, obs_mean, obs_std)))
     text = json.dumps(summary, indent=2, default=float) + "\n"

@@ -33,8 +33,10 @@ from multilift.train.mappo import MAPPO, TrainState
 from multilift.train.networks import make_policy_fn
 from multilift.train.run_folder import CHECKPOINT_DIR, TRAIN_CONFIG_FILE
 from multilift.train.runner import (
+    RESPAWNED,
     TrainingDiverged,
     check_resumable,
+    completed,
     divergence,
     export_run,
     host_metrics,
@@ -153,12 +155,14 @@ class _SeedFolder:
                                   "or use a new run_dir")
         self.failure: TrainingDiverged | None = None
         self.wall_before = 0.0
+        self.respawned: list[int] = []
         self.log: MetricsLogger | None = None
 
     def restore(self, algo: MAPPO) -> TrainState:
         state, meta = self.checkpoints.restore(self.latest, algo.abstract_state())
         check_resumable(meta["config"], self.cfg)
         self.wall_before = float(meta["wall_time_s"])
+        state, self.respawned = completed(algo, state, meta, self.cfg.seed, self.run_dir)
         return state
 
 
@@ -274,7 +278,7 @@ class SeedsRunner:
         if iteration % cfg.checkpoint_every == 0 or iteration == last:
             folder.checkpoints.save(iteration, seed_slice(self.state, index), {
                 "config": folder.cfg.to_dict(), "iteration": iteration,
-                "env_steps": env_steps, "wall_time_s": wall})
+                "env_steps": env_steps, "wall_time_s": wall, RESPAWNED: folder.respawned})
 
     def _policy(self, index: int):
         algo = self.program.algo
@@ -298,7 +302,7 @@ class SeedsRunner:
             scored = (lambda _policy, i=i: finals[i]) if i in finals else None
             outcomes.append(export_run(folder.run_dir, folder.cfg, algo.actor_spec, arrays,
                                        folder.log, self.start, folder.wall_before, session_s,
-                                       self.compile_s, scored))
+                                       self.compile_s, scored, respawned=folder.respawned))
         return outcomes
 
 

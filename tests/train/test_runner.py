@@ -8,12 +8,19 @@ import shutil
 import jax
 import jax.numpy as jnp
 import numpy as np
+import orbax.checkpoint as ocp
 import pytest
 
-from multilift.train.checkpoint import Checkpointer, UnreadableCheckpoints, load_policy
+from multilift.train.checkpoint import (
+    ENV_ITEM,
+    Checkpointer,
+    UnreadableCheckpoints,
+    _non_empty,
+    load_policy,
+)
 from multilift.train.logger import FIXED_METRICS, TIMING_METRICS
 from multilift.train.mappo import MAPPO
-from multilift.train.runner import TrainingDiverged, train
+from multilift.train.runner import RESPAWNED, TrainingDiverged, train
 from tests.train.conftest import rollout_return, tiny
 from tests.train.toy_env import NaNRewardAfter
 
@@ -97,11 +104,69 @@ def test_resume_reproduces_the_uninterrupted_run(tmp_path, toy_env):
 
     expected, resumed = _rows(straight / "metrics.csv"), _rows(broken / "metrics.csv")
     assert len(resumed) == 4
+    assert RESPAWNED not in json.loads((broken / "summary.json").read_text())
     assert _without_timing(resumed) == _without_timing(expected)
     a = np.load(straight / "policy" / "weights.npz")
     b = np.load(broken / "policy" / "weights.npz")
     for name in a.files:
         np.testing.assert_array_equal(a[name], b[name])
+
+
+def _assert_trees_equal(a, b):
+    leaves_a, leaves_b = jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b)
+    assert len(leaves_a) == len(leaves_b)
+    for x, y in zip(leaves_a, leaves_b, strict=True):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+
+
+def test_a_checkpoint_without_env_states_resumes_on_fresh_envs(tmp_path, toy_env, capsys):
+    """The env item (most of a checkpoint's bytes) can be left behind: the run resumes on envs
+    spawned afresh, says so, and records the iteration in its checkpoints and summary."""
+    steps = tiny().steps_per_iteration
+    cfg = tiny(total_env_steps=2 * steps, checkpoint_every=1)
+    train(toy_env, cfg, tmp_path, progress=False)
+    algo, checkpoints = MAPPO(toy_env, cfg), Checkpointer(tmp_path / "checkpoints")
+    saved, _ = checkpoints.restore(2, algo.abstract_state())
+    shutil.rmtree(tmp_path / "checkpoints" / "2" / ENV_ITEM)
+    light, meta = checkpoints.restore(2, algo.abstract_state())
+    checkpoints.close()
+    assert light.env_state is None and meta["iteration"] == 2
+    _assert_trees_equal(light, saved.replace(env_state=None))
+    fresh = algo.with_fresh_envs(light, cfg.seed)
+    _assert_trees_equal(fresh.env_state, algo.with_fresh_envs(light, cfg.seed).env_state)
+    assert not np.array_equal(fresh.env_state.obs["actor"], saved.env_state.obs["actor"])
+    first = algo.init_state(cfg.seed).env_state  # keyed by the iteration: not the first spawn
+    assert not np.array_equal(fresh.env_state.obs["actor"], first.obs["actor"])
+
+    capsys.readouterr()
+    summary = train(toy_env, tiny(total_env_steps=3 * steps, checkpoint_every=1), tmp_path,
+                    resume=True, progress=False)
+    assert "checkpoint 2 holds no env states; resuming on envs spawned afresh" in \
+        capsys.readouterr().out
+    assert summary[RESPAWNED] == [2]
+    assert json.loads((tmp_path / "summary.json").read_text())[RESPAWNED] == [2]
+    assert [int(r["charts/iteration"]) for r in _rows(tmp_path / "metrics.csv")] == [1, 2, 3]
+    state, meta = Checkpointer(tmp_path / "checkpoints").restore(3, algo.abstract_state())
+    assert meta[RESPAWNED] == [2] and state.env_state is not None
+    # An exact resume (env states there) keeps the record.
+    again = train(toy_env, tiny(total_env_steps=4 * steps, checkpoint_every=1), tmp_path,
+                  resume=True, progress=False)
+    assert again[RESPAWNED] == [2]
+
+
+def test_a_checkpoint_of_one_item_still_restores(tmp_path, toy_env):
+    """Checkpoints written before the env states had their own item (layout 1) restore."""
+    algo = MAPPO(toy_env, tiny())
+    state = algo.init_state(5)
+    options = ocp.CheckpointManagerOptions(create=True, enable_async_checkpointing=False)
+    manager = ocp.CheckpointManager(tmp_path.absolute(), options=options)
+    manager.save(0, args=ocp.args.Composite(state=ocp.args.StandardSave(_non_empty(state)),
+                                            meta=ocp.args.JsonSave({"iteration": 0})))
+    manager.wait_until_finished()
+    manager.close()
+    restored, meta = Checkpointer(tmp_path).restore(0, algo.abstract_state())
+    assert meta == {"iteration": 0}
+    _assert_trees_equal(restored, state)
 
 
 def test_divergence_stops_with_a_clean_checkpoint(tmp_path, toy_env):

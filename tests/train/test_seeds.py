@@ -15,10 +15,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from multilift.train.checkpoint import Checkpointer
+from multilift.train.checkpoint import ENV_ITEM, Checkpointer
 from multilift.train.logger import TIMING_METRICS
 from multilift.train.mappo import MAPPO
-from multilift.train.runner import TrainingDiverged, train
+from multilift.train.runner import RESPAWNED, TrainingDiverged, train
 from multilift.train.seeds import SeedsMAPPO, seed_slice, train_seeds
 from tests.train.conftest import tiny
 from tests.train.toy_env import NaNRewardAfter
@@ -110,6 +110,15 @@ def test_seed_folders_match_sequential_runs_and_resume(tmp_path, toy_env):
     train_seeds(toy_env, cfgs, dirs, resume=True, progress=False)
     for folder, before in zip(dirs, finished, strict=True):
         assert _rows(folder / "metrics.csv") == before  # bit for bit: same program, same state
+        assert RESPAWNED not in json.loads((folder / "summary.json").read_text())
+
+    # Checkpoints copied without their env states: each seed resumes on envs spawned afresh.
+    for folder in dirs:
+        shutil.rmtree(folder / "checkpoints" / "3" / ENV_ITEM)
+    more = [tiny(seed=s, total_env_steps=4 * steps) for s in SEEDS]
+    outcomes = train_seeds(toy_env, more, dirs, resume=True, progress=False)
+    assert [outcome[RESPAWNED] for outcome in outcomes] == [[3], [3]]
+    assert [len(_rows(folder / "metrics.csv")) for folder in dirs] == [4, 4]
 
 
 @pytest.mark.slow
