@@ -1,15 +1,26 @@
 #!/usr/bin/env bash
 # The five ablations (reports/<ablation>/): every cell trains train=paper for BUDGET env steps
-# (default 26,214,400 = 50 iterations; the paper: 1e9) at SEEDS seeds, then is scored under
-# eval=gazebo_like on its ablation's scenarios (conf/ablation/*.yaml). One GPU, commands of at
-# most ~10 minutes; the published cells ran as
-#   SEEDS=2 RETRY=true PARALLEL=true EXTRA_team_size="train.microbatches=2" bash experiments/ablations.sh
+# (default 201,326,592 = 384 iterations, the converged suite of task revision 2; the paper:
+# 1e9) at SEEDS seeds (default 3, trained as one program), then is scored under eval=gazebo_like
+# on its ablation's scenarios (conf/ablation/*.yaml). One GPU, commands of at most ~10 minutes:
+#   bash experiments/ablations.sh                                 # the suite, repeated until done
+#   ABLATIONS=critic bash experiments/ablations.sh                # one ablation
+# A 3-MAV cell (3 x 201 M env steps) is estimated at ~7-8 min of an H100 at 1.3-1.5 M env
+# steps/s for its three seeds together, the suite's 18 cells at ~2.5 GPU-hours (team sizes 4-6
+# cost more). Its checkpoints stay on the machine: send the same command again at once while
+# it is warm, or the interrupted cell starts over on the next machine. Three seeds of a cell
+# need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and give the
+# team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).
+# The revision-1 cells (26,214,400 steps, 2 seeds) ran as
+#   SEEDS=2 BUDGET=26214400 RETRY=true PARALLEL=true EXTRA_team_size="train.microbatches=2" ...
 # (reports/provenance.md lists each session's command).
 #
 # Resumable: rerun the same command until it prints no "interrupted"/"new" cell. Finished cells
 # are skipped, an interrupted one resumes from its last checkpoint (every 5 iterations), failed
 # ones are skipped unless RETRY=true. Sweeps live in runs/ablations/<ablation>; on a fresh
-# machine they are seeded from the committed reports/<ablation>/cells/.
+# machine they are seeded from the committed reports/<ablation>/cells/ of this code's task
+# revision (multilift.ablation.seed_sweep): cells of an older one are retrained, and the
+# rebuilt report lists only the new ones (replaced, not mixed).
 #
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
@@ -27,8 +38,8 @@ set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-runs/jax_cache}
 export JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
-BUDGET=${BUDGET:-26214400}
-SEEDS=${SEEDS:-2}
+BUDGET=${BUDGET:-201326592}
+SEEDS=${SEEDS:-3}
 RETRY=${RETRY:-false}
 PARALLEL=${PARALLEL:-false}
 LIMIT_S=${LIMIT_S:-540}          # leaves the rest of a 10-minute command for the report
@@ -65,7 +76,7 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
   local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS)) cmd
   sweep_command "$ablation"
   mkdir -p "$dir"
-  if [ -d "reports/$ablation/cells" ]; then cp -rn "reports/$ablation/cells/." "$dir/"; fi
+  python3 -m multilift.ablation.seed_sweep "reports/$ablation/cells" "$dir" 2>&1
   if [ "$left" -le 60 ]; then echo "[ablations] time is up before $ablation"; return; fi
   timeout --signal=INT --kill-after=30 "$left" "${cmd[@]}" 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"

@@ -71,7 +71,7 @@ def test_ablation_settings_reach_only_their_own_sweep():
     assert list(sweeps) == ["+ablation=team_size", "+ablation=critic"]
     team, critic = sweeps["+ablation=team_size"], sweeps["+ablation=critic"]
     assert "ablation.seeds=1" in team and "train.microbatches=2" in team
-    assert "ablation.seeds=2" in critic and "train.microbatches=2" not in critic
+    assert "ablation.seeds=3" in critic and "train.microbatches=2" not in critic
     assert all("ablation.budget_env_steps=1024" in s for s in (team, critic))
     assert "hydra.sweep.dir=runs/ablations/critic" in critic
     after = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()

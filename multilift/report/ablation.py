@@ -266,11 +266,18 @@ def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
 
 def copy_inputs(rows: pd.DataFrame, dest: Path) -> None:
     """Keep the small files a report is built from under dest/<cell folder> (no checkpoints,
-    no policy), so `make report` rebuilds it from the repository alone."""
-    for folder in map(Path, rows["folder"]):
+    no policy), so `make report` rebuilds it from the repository alone; cells of dest that
+    are not among the rows (an older task revision's, left out of a new sweep) are removed,
+    so that dest holds exactly the table's cells."""
+    folders = list(map(Path, rows["folder"]))
+    for folder in folders:
         target = dest / folder.name
         if folder.resolve() != target.resolve():
             copy_small_files(folder, target)
+    names = {folder.name for folder in folders}
+    for stale in layout.find_cells(dest) if dest.is_dir() else []:
+        if stale.name not in names:
+            shutil.rmtree(stale)
 
 
 def copy_small_files(folder: Path, target: Path, with_policy: bool = False) -> None:

@@ -222,6 +222,27 @@ def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path)
     assert "- XLA deterministic ops (`train.deterministic`): on for 1 of 2 cells" in text
 
 
+def test_a_new_sweep_replaces_the_committed_cells_of_an_older_revision(tmp_path):
+    """The report's cells/ holds exactly the table's cells: one of an older task revision,
+    left out of the new sweep (multilift.ablation.seed_sweep), does not survive its report."""
+    old = tmp_path / "old"
+    for cell in ("centralized", "local"):
+        make_cell(old, "critic", cell, 1, {"setpoint": [run(0.5, 50)]}, held_out=HELD,
+                  task_revision=None)
+    report_main([str(old), "--out", str(tmp_path / "reports")])
+    cells = tmp_path / "reports" / "critic" / "cells"
+    assert sorted(p.name for p in cells.iterdir()) == [
+        "critic=centralized,seed=1", "critic=local,seed=1"]
+    new = tmp_path / "new"
+    make_cell(new, "critic", "centralized", 0, {"setpoint": [run(0.1, 10)]}, held_out=HELD)
+    report_main([str(new), "--out", str(tmp_path / "reports")])
+    assert [p.name for p in cells.iterdir()] == ["critic=centralized,seed=0"]
+    table = pd.read_csv(tmp_path / "reports" / "critic" / "table.csv").set_index("cell")
+    assert table.loc["local", "seeds"] == 0  # not run: no longer the old cell's numbers
+    report_main([str(cells), "--out", str(tmp_path / "reports")])  # `make report` keeps them
+    assert [p.name for p in cells.iterdir()] == ["critic=centralized,seed=0"]
+
+
 def test_training_curves_carry_the_return_summed_over_the_team(tmp_path):
     sweep = tmp_path / "sweep"
     make_cell(sweep, "team_size", "4", 0, returns=(1.0, 2.0), num_mavs=4)
