@@ -123,6 +123,15 @@ def _resume_overrides(cfg: DictConfig, overrides: list[str]) -> dict:
     return {k: OmegaConf.select(cfg, k) for k in keys}
 
 
+def resumed_budget(run_dir: Path, cfg: DictConfig, overrides: list[str]) -> int:
+    """The train.total_env_steps a resume of run_dir trains to: the command line's
+    (`overrides`, refused as in `configure` where a resume may not change them), else the
+    saved config.yaml's."""
+    changes = _resume_overrides(cfg, list(overrides))
+    saved = OmegaConf.load(Path(run_dir) / CONFIG_FILE).train.total_env_steps
+    return int(changes.get("train.total_env_steps", saved))
+
+
 class RunSetup(NamedTuple):
     """One validated run: its config (the saved one on resume), folder and typed configs."""
 

@@ -6,9 +6,10 @@ out into one ordinary run folder each, `<output>/seed=<s>/`, holding what a sing
 (config.yaml with its own `seed`, command, revision, hardware, metrics, checkpoints, policy,
 summary). A seed that diverges gets `failed.json` there (stage, error) and the others finish.
 
-Resuming a set continues it from its seed folders: finished seeds (summary.json) and failed
-ones (failed.json) are left as they are, the others resume from their newest checkpoints, in
-groups of equal checkpoint iteration.
+Resuming a set continues it from its seed folders: failed seeds (failed.json) and seeds
+finished at the resume's budget (summary.json) are left as they are; the others resume from
+their newest checkpoints, in groups of equal checkpoint iteration, finished seeds too where the
+resume raises the budget (`train.total_env_steps`).
 """
 
 import contextlib
@@ -18,7 +19,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from multilift.console import say
 from multilift.pipeline import layout
-from multilift.pipeline.config import RunSetup, configure
+from multilift.pipeline.config import RunSetup, configure, resumed_budget
 from multilift.pipeline.training import (
     build_envs,
     held_out_evals,
@@ -122,17 +123,27 @@ def train_folders(cfg: DictConfig, folders: dict[int, Path], command: str,
 def train_seed_set(cfg: DictConfig, parent: Path, seeds: list[int], command: str,
                    overrides: list[str] | None = None) -> dict[int, dict | None]:
     """Train (or continue) `seeds` of cfg into parent/seed=<s>/; returns {seed: summary, or
-    None for a seed that failed (its failed.json says why)}. Seeds finished or failed before
-    are left as they are (and out)."""
+    None for a seed that failed (its failed.json says why)}. Seeds failed before, or finished
+    at the budget this command trains to, are left as they are (and out); ValueError: a
+    finished seed to be trained further holds no checkpoint."""
+    # A folder resumes whenever it was started; the command line's keys are checked only
+    # where the command asked to resume (a rerun of the starting command repeats them).
+    overrides = list(overrides or []) if cfg.get("resume") else []
     folders = {}
     for seed in seeds:
         folder = Path(parent) / layout.SEED_FOLDER.format(seed)
-        if (folder / layout.SUMMARY_FILE).exists() or (folder / layout.FAILED_FILE).exists():
-            done = "finished" if (folder / layout.SUMMARY_FILE).exists() else "failed"
-            say(f"[multilift] {folder} {done} before: left as it is")
-        else:
-            folders[seed] = folder
-    # A folder resumes whenever it was started; the command line's keys are checked only
-    # where the command asked to resume (a rerun of the starting command repeats them).
-    outcomes = train_folders(cfg, folders, command, overrides if cfg.get("resume") else [])
+        summary = layout.read_json(folder / layout.SUMMARY_FILE)
+        if (folder / layout.FAILED_FILE).exists():
+            say(f"[multilift] {folder} failed before: left as it is")
+            continue
+        if summary is not None:
+            done, budget = int(summary["env_steps"]), resumed_budget(folder, cfg, overrides)
+            if done >= budget:
+                say(f"[multilift] {folder} finished before ({done:,} env steps): left as it is")
+                continue
+            if layout.latest_checkpoint(folder) is None:
+                raise ValueError(f"{folder} finished at {done:,} env steps and holds no "
+                                 f"checkpoint to train on to train.total_env_steps={budget:,}")
+        folders[seed] = folder
+    outcomes = train_folders(cfg, folders, command, overrides)
     return {s: None if isinstance(o, Exception) else o for s, o in outcomes.items()}

@@ -83,3 +83,20 @@ def test_seed_set_fans_out_and_resumes_a_partly_finished_set(tmp_path):
         assert a.keys() == b.keys()
         assert all(abs(a[k] - b[k]) <= 1e-4 * (1 + abs(b[k])) for k in a), (a, b)
     assert len((out / "seed=1" / "command.txt").read_text().splitlines()) == 2
+
+    # A larger budget trains the finished seeds on from their checkpoints.
+    summary = layout.read_json(out / "seed=0" / "summary.json")
+    per_iteration = summary["env_steps"] // summary["iterations"]
+    longer = [f"resume={out}", f"train.total_env_steps={3 * per_iteration}"]
+    results = seed_set_main(_compose(TINY + longer), tmp_path / "unused", longer, COMMAND)
+    assert sorted(results) == [0, 1]
+    for seed in (0, 1):
+        folder = out / f"seed={seed}"
+        assert layout.read_json(folder / "summary.json")["env_steps"] == 3 * per_iteration
+        assert [row["charts/iteration"] for row in _metrics(folder)] == [1, 2, 3]
+    assert seed_set_main(_compose(TINY + longer), tmp_path / "unused", longer, COMMAND) == {}
+    shutil.rmtree(out / "seed=0" / "checkpoints")  # as a published seed folder keeps it
+    further = [f"resume={out}", f"train.total_env_steps={4 * per_iteration}"]
+    with pytest.raises(SystemExit, match=r"seed=0 finished at .* env steps and holds no "
+                       r"checkpoint to train on to train.total_env_steps="):
+        seed_set_main(_compose(TINY + further), tmp_path / "unused", further, COMMAND)
