@@ -43,14 +43,15 @@ def _with_empty(abstract: Any, saved: dict[str, Any]) -> Any:
 
 
 UNREADABLE_DIR = "unreadable_checkpoints"  # beside the checkpoints folder
+_JSON_FILES = ("_CHECKPOINT_METADATA", "_METADATA", "metadata")  # orbax's JSON files
 ENV_ITEM = "env"  # the checkpoint item holding the env states
 # Layout 2 keeps the env states in their own item; layout 1 (no "layout" in meta) had one item.
 _LAYOUT_KEY, _LAYOUT = "layout", 2
 
 
 def _without_env(state: Any) -> Any:
+    """The TrainState without its env states (the checkpoint's `state` item)."""
     return state.replace(env_state=None)
-_JSON_FILES = ("_CHECKPOINT_METADATA", "_METADATA", "metadata")  # orbax's JSON files
 
 
 class UnreadableCheckpoints(RuntimeError):
