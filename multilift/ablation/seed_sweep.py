@@ -24,7 +24,7 @@ def seed_sweep(cells_dir: Path, sweep_dir: Path) -> tuple[list[str], list[str]]:
     copied, old = [], []
     sweep_dir = Path(sweep_dir)
     sweep_dir.mkdir(parents=True, exist_ok=True)
-    for cell in layout.find_cells(Path(cells_dir)) if Path(cells_dir).is_dir() else []:
+    for cell in layout.find_cells(cells_dir):  # none where cells_dir is absent
         if recorded_revision(cell) != TASK_REVISION:
             old.append(cell.name)
         elif not (sweep_dir / cell.name).exists():

@@ -132,10 +132,10 @@ def train_seed_set(cfg: DictConfig, parent: Path, seeds: list[int], command: str
     folders = {}
     for seed in seeds:
         folder = Path(parent) / layout.SEED_FOLDER.format(seed)
-        summary = layout.read_json(folder / layout.SUMMARY_FILE)
         if (folder / layout.FAILED_FILE).exists():
             say(f"[multilift] {folder} failed before: left as it is")
             continue
+        summary = layout.read_json(folder / layout.SUMMARY_FILE)
         if summary is not None:
             done, budget = int(summary["env_steps"]), resumed_budget(folder, cfg, overrides)
             if done >= budget:

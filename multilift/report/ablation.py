@@ -275,7 +275,7 @@ def copy_inputs(rows: pd.DataFrame, dest: Path) -> None:
         if folder.resolve() != target.resolve():
             copy_small_files(folder, target)
     names = {folder.name for folder in folders}
-    for stale in layout.find_cells(dest) if dest.is_dir() else []:
+    for stale in layout.find_cells(dest):
         if stale.name not in names:
             shutil.rmtree(stale)
 
