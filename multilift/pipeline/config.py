@@ -129,7 +129,9 @@ def resumed_budget(run_dir: Path, cfg: DictConfig, overrides: list[str]) -> int:
     saved config.yaml's."""
     changes = _resume_overrides(cfg, list(overrides))
     saved = OmegaConf.load(Path(run_dir) / CONFIG_FILE).train.total_env_steps
-    return int(changes.get("train.total_env_steps", saved))
+    budget = changes.get("train.total_env_steps", saved)
+    check_value("train.total_env_steps", budget, int)
+    return int(budget)
 
 
 class RunSetup(NamedTuple):

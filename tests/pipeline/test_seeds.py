@@ -100,3 +100,17 @@ def test_seed_set_fans_out_and_resumes_a_partly_finished_set(tmp_path):
     with pytest.raises(SystemExit, match=r"seed=0 finished at .* env steps and holds no "
                        r"checkpoint to train on to train.total_env_steps="):
         seed_set_main(_compose(TINY + further), tmp_path / "unused", further, COMMAND)
+
+
+def test_the_resumed_budget_is_the_command_lines_else_the_saved_one(tmp_path):
+    from multilift.pipeline.config import resumed_budget
+
+    (tmp_path / "config.yaml").write_text("train:\n  total_env_steps: 1024\n")
+    assert resumed_budget(tmp_path, _compose(TINY), []) == 1024
+    raised = ["train.total_env_steps=4096"]
+    assert resumed_budget(tmp_path, _compose(TINY + raised), raised) == 4096
+    bad = ["train.total_env_steps=abc"]
+    with pytest.raises(ValueError, match=r"train.total_env_steps='abc' must be an integer"):
+        resumed_budget(tmp_path, _compose(TINY + bad), bad)
+    with pytest.raises(ValueError, match=r"resume: \['train.lr_actor'\] cannot change"):
+        resumed_budget(tmp_path, _compose(TINY + ["train.lr_actor=1"]), ["train.lr_actor=1"])
