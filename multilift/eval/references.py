@@ -1,13 +1,16 @@
 """Goal references of the evaluation scenarios (docs/evaluation.md), pure functions of time.
 
-Pure numpy (no JAX). World frame throughout; positions in metres, quaternions (w, x, y, z).
-Every entry of SCENARIOS maps `(start_pos [3], t [T], **kwargs)` to `(goal_pos [T, 3],
-goal_quat [T, 4])`. The random-goal scenario is sampled by the env itself and is not here.
+Pure numpy functions (float64 on the host). World frame throughout; positions in metres,
+quaternions (w, x, y, z). Every entry of SCENARIOS maps `(start_pos [3], t [T], **kwargs)`
+to `(goal_pos [T, 3], goal_quat [T, 4])`. The random-goal scenario is sampled by the env
+itself and is not here.
 """
 
 from collections.abc import Callable
 
 import numpy as np
+
+from multilift.sim.rotations import quat_from_euler
 
 IDENTITY_QUAT = np.array([1.0, 0.0, 0.0, 0.0])
 SETPOINT_DISPLACEMENT_M = (2.0, 0.0, 0.0)
@@ -20,22 +23,6 @@ FAILURE_YAW_DEG = -180.0
 # a^2 w^4 (s + 16 s (1 - s)) with s = sin^2 phi peaks at s = 17/32, where it is (17/8)^2.
 _EIGHT_PEAK_SPEED = np.sqrt(2.0)
 _EIGHT_PEAK_ACC = 17.0 / 8.0
-
-
-def euler_to_quat(roll, pitch, yaw) -> np.ndarray:
-    """Unit quaternion [..., 4] of R = Rz(yaw) Ry(pitch) Rx(roll) (intrinsic z-y'-x''; rad)."""
-    cr, sr = np.cos(np.asarray(roll, float) / 2), np.sin(np.asarray(roll, float) / 2)
-    cp, sp = np.cos(np.asarray(pitch, float) / 2), np.sin(np.asarray(pitch, float) / 2)
-    cy, sy = np.cos(np.asarray(yaw, float) / 2), np.sin(np.asarray(yaw, float) / 2)
-    return np.stack(
-        [
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        ],
-        -1,
-    )
 
 
 def _constant(pos, quat, t) -> tuple[np.ndarray, np.ndarray]:
@@ -54,7 +41,7 @@ def _smoothstep(x) -> np.ndarray:
 def setpoint(start_pos, t, displacement=SETPOINT_DISPLACEMENT_M,
              attitude_deg=SETPOINT_ATTITUDE_DEG) -> tuple[np.ndarray, np.ndarray]:
     """Constant goal at start_pos [3] + displacement [3] (m) with roll/pitch/yaw attitude_deg."""
-    quat = euler_to_quat(*np.radians(attitude_deg))
+    quat = quat_from_euler(*np.radians(attitude_deg), xp=np)
     return _constant(np.asarray(start_pos, float) + np.asarray(displacement, float), quat, t)
 
 
@@ -100,7 +87,7 @@ def failure_commands(start_pos, t, t_attitude: float = 15.0,
                          f"t_attitude={t_attitude}")
     start_pos, t = np.asarray(start_pos, float), np.asarray(t, float)
     pos, quat = hover(start_pos, t)
-    turned = euler_to_quat(0.0, 0.0, np.radians(FAILURE_YAW_DEG))
+    turned = quat_from_euler(0.0, 0.0, np.radians(FAILURE_YAW_DEG), xp=np)
     quat = np.where((t >= t_attitude)[..., None], turned, quat)
     pos = np.where((t >= t_position)[..., None], start_pos + np.asarray(FAILURE_MOVE_M), pos)
     return pos, quat

@@ -36,12 +36,16 @@ def quat_to_mat(q):
     )
 
 
-def quat_from_euler(roll, pitch, yaw):
-    """Unit quaternion of intrinsic z-y'-x'' (yaw, pitch, roll) angles in rad; [..., 4]."""
-    cr, sr = jnp.cos(roll / 2), jnp.sin(roll / 2)
-    cp, sp = jnp.cos(pitch / 2), jnp.sin(pitch / 2)
-    cy, sy = jnp.cos(yaw / 2), jnp.sin(yaw / 2)
-    return jnp.stack(
+def quat_from_euler(roll, pitch, yaw, xp=jnp):
+    """Unit quaternion of intrinsic z-y'-x'' (yaw, pitch, roll) angles in rad; [..., 4].
+
+    `xp` is the array module: jax.numpy (default, traceable) or numpy (float64, on the host).
+    """
+    roll, pitch, yaw = (xp.asarray(a) for a in (roll, pitch, yaw))
+    cr, sr = xp.cos(roll / 2), xp.sin(roll / 2)
+    cp, sp = xp.cos(pitch / 2), xp.sin(pitch / 2)
+    cy, sy = xp.cos(yaw / 2), xp.sin(yaw / 2)
+    return xp.stack(
         [
             cr * cp * cy + sr * sp * sy,
             sr * cp * cy - cr * sp * sy,

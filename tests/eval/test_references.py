@@ -31,14 +31,6 @@ def _rz(a):
     return np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
 
 
-def test_euler_to_quat_hand_computed():
-    c = np.sqrt(0.5)
-    np.testing.assert_allclose(r.euler_to_quat(np.pi / 2, 0, 0), [c, c, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(r.euler_to_quat(0, 0, np.pi / 2), [c, 0, 0, c], atol=1e-12)
-    # Rz(90) Rx(90) cycles x -> y -> z -> x: 120 deg about (1, 1, 1), i.e. (1/2, 1/2, 1/2, 1/2).
-    np.testing.assert_allclose(r.euler_to_quat(np.pi / 2, 0, np.pi / 2), [0.5] * 4, atol=1e-12)
-
-
 def test_setpoint_is_2m_away_with_the_commanded_attitude():
     pos, quat = r.setpoint(START, T[:10])
     assert pos.shape == (10, 3) and quat.shape == (10, 4)
