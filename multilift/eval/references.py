@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from multilift.sim.rotations import quat_from_euler
+from multilift.sim.euler import quat_from_euler
 
 IDENTITY_QUAT = np.array([1.0, 0.0, 0.0, 0.0])
 SETPOINT_DISPLACEMENT_M = (2.0, 0.0, 0.0)
@@ -41,7 +41,7 @@ def _smoothstep(x) -> np.ndarray:
 def setpoint(start_pos, t, displacement=SETPOINT_DISPLACEMENT_M,
              attitude_deg=SETPOINT_ATTITUDE_DEG) -> tuple[np.ndarray, np.ndarray]:
     """Constant goal at start_pos [3] + displacement [3] (m) with roll/pitch/yaw attitude_deg."""
-    quat = quat_from_euler(*np.radians(attitude_deg), xp=np)
+    quat = quat_from_euler(*np.radians(attitude_deg))
     return _constant(np.asarray(start_pos, float) + np.asarray(displacement, float), quat, t)
 
 
@@ -87,7 +87,7 @@ def failure_commands(start_pos, t, t_attitude: float = 15.0,
                          f"t_attitude={t_attitude}")
     start_pos, t = np.asarray(start_pos, float), np.asarray(t, float)
     pos, quat = hover(start_pos, t)
-    turned = quat_from_euler(0.0, 0.0, np.radians(FAILURE_YAW_DEG), xp=np)
+    turned = quat_from_euler(0.0, 0.0, np.radians(FAILURE_YAW_DEG))
     quat = np.where((t >= t_attitude)[..., None], turned, quat)
     pos = np.where((t >= t_position)[..., None], start_pos + np.asarray(FAILURE_MOVE_M), pos)
     return pos, quat

@@ -2,6 +2,8 @@
 
 import jax.numpy as jnp
 
+from multilift.sim import euler
+
 
 def quat_mul(a, b):
     """Hamilton product a * b; [..., 4]."""
@@ -36,24 +38,9 @@ def quat_to_mat(q):
     )
 
 
-def quat_from_euler(roll, pitch, yaw, xp=jnp):
-    """Unit quaternion of intrinsic z-y'-x'' (yaw, pitch, roll) angles in rad; [..., 4].
-
-    `xp` is the array module: jax.numpy (default, traceable) or numpy (float64, on the host).
-    """
-    roll, pitch, yaw = (xp.asarray(a) for a in (roll, pitch, yaw))
-    cr, sr = xp.cos(roll / 2), xp.sin(roll / 2)
-    cp, sp = xp.cos(pitch / 2), xp.sin(pitch / 2)
-    cy, sy = xp.cos(yaw / 2), xp.sin(yaw / 2)
-    return xp.stack(
-        [
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        ],
-        -1,
-    )
+def quat_from_euler(roll, pitch, yaw):
+    """Unit quaternion of intrinsic z-y'-x'' (yaw, pitch, roll) angles in rad; [..., 4]."""
+    return euler.quat_from_euler(roll, pitch, yaw, xp=jnp)
 
 
 def quat_from_z(u):

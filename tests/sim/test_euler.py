@@ -2,7 +2,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from multilift.sim.rotations import quat_from_euler, quat_to_mat
+from multilift.sim.euler import quat_from_euler
+from multilift.sim.rotations import quat_to_mat
 
 
 def _rz(a):
@@ -29,7 +30,7 @@ def test_quat_from_euler_hand_computed(xp, atol):
 
 def test_quat_from_euler_is_rz_ry_rx_on_the_host_in_float64():
     roll, pitch, yaw = 0.3, -0.7, 2.1
-    q = quat_from_euler(roll, pitch, yaw, xp=np)
+    q = quat_from_euler(roll, pitch, yaw)
     assert isinstance(q, np.ndarray) and q.dtype == np.float64
     np.testing.assert_allclose(np.asarray(quat_to_mat(jnp.asarray(q))),
                                _rz(yaw) @ _ry(pitch) @ _rx(roll), atol=1e-6)
