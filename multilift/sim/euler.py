@@ -8,7 +8,7 @@ import numpy as np
 
 
 def quat_from_euler(roll, pitch, yaw, xp=np):
-    """Unit quaternion of intrinsic z-y'-x'' (yaw, pitch, roll) angles in rad; [..., 4].
+    """Unit quaternion [..., 4] of R = Rz(yaw) Ry(pitch) Rx(roll) (intrinsic z-y'-x''; rad).
 
     `xp` is the array module: numpy (default; float64 on the host) or jax.numpy (traceable).
     """

@@ -3,19 +3,6 @@ import numpy as np
 import pytest
 
 from multilift.sim.euler import quat_from_euler
-from multilift.sim.rotations import quat_to_mat
-
-
-def _rz(a):
-    return np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
-
-
-def _rx(a):
-    return np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
-
-
-def _ry(a):
-    return np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
 
 
 @pytest.mark.parametrize("xp, atol", [(np, 1e-12), (jnp, 1e-6)])
@@ -28,9 +15,7 @@ def test_quat_from_euler_hand_computed(xp, atol):
                                atol=atol)
 
 
-def test_quat_from_euler_is_rz_ry_rx_on_the_host_in_float64():
-    roll, pitch, yaw = 0.3, -0.7, 2.1
-    q = quat_from_euler(roll, pitch, yaw)
+def test_quat_from_euler_stays_numpy_float64_on_the_host():
+    # Rz Ry Rx at general angles: tests/eval/test_references.py, through the setpoint goal.
+    q = quat_from_euler(0.3, -0.7, 2.1)
     assert isinstance(q, np.ndarray) and q.dtype == np.float64
-    np.testing.assert_allclose(np.asarray(quat_to_mat(jnp.asarray(q))),
-                               _rz(yaw) @ _ry(pitch) @ _rx(roll), atol=1e-6)
