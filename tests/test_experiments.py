@@ -1,8 +1,11 @@
 """The recipes of experiments/ refuse a bad setting by name before they start anything, and
 their dry runs print command lines whose overrides compose and validate."""
 
+import csv
+import io
 import os
 import subprocess
+import tarfile
 from pathlib import Path
 
 import pytest
@@ -49,6 +52,9 @@ def _overrides(words: list[str], module: str) -> list[str]:
     ("tune.sh", {"TUNE_LIMIT_S": "9m"}, "TUNE_LIMIT_S=9m must be a positive integer"),
     ("tune.sh", {"DRY_RUN": "1"}, "DRY_RUN=1 must be true or false"),
     ("paper.sh", {"BUDGET": "1e9"}, "BUDGET=1e9 must be a positive integer"),
+    ("paper.sh", {"BUDGET": "201326592 104857600"},
+     "BUDGET=201326592 104857600 must be a positive integer, or several rising ones"),
+    ("paper.sh", {"BUDGET": " "}, "BUDGET is empty"),
     ("eval_gazebo_like.sh", {"CONTROLLERS": "policy mpc"},
      "CONTROLLERS: 'mpc' is not one of: policy geometric nmpc"),
     ("eval_gazebo_like.sh", {"SCENARIOS": "hover figure8"}, "SCENARIOS: 'figure8' is not one"),
@@ -126,6 +132,38 @@ def test_paper_recipe_trains_seeds_as_one_program_and_resumes_the_set(tmp_path):
     (run / "seed=0" / "checkpoints").mkdir(parents=True)
     (resumed,) = _dry_run("paper.sh", RUN=str(run), SEEDS="3")
     assert _overrides(resumed, "multilift.run")[0] == f"resume={run}"
+
+
+def test_paper_recipe_trains_to_each_of_several_budgets_in_turn(tmp_path):
+    run = tmp_path / "paper3"
+    first, second = _dry_run("paper.sh", RUN=str(run), SEEDS="3", BUDGET="104857600 201326592")
+    args = _overrides(first, "multilift.run")
+    assert "train.total_env_steps=104857600" in args and "seed=[0,1,2]" in args
+    assert _overrides(second, "multilift.run") == [f"resume={run}",
+                                                   "train.total_env_steps=201326592"]
+
+
+@pytest.mark.slow
+def test_paper_recipe_archives_each_stage_without_checkpoints(tmp_path):
+    """Two seeds at tiny shapes to 64, then on to 128 env steps, archived into OUT."""
+    run, out = tmp_path / "runs" / "p2", tmp_path / "out"
+    tiny = ("train.num_envs=4 train.rollout_steps=8 train.epochs=1 train.minibatches=2 "
+            "train.actor_hidden=[16] train.critic_hidden=[16] evaluation.episodes=2")
+    proc = subprocess.run(
+        ["bash", "experiments/paper.sh"], cwd=REPO, capture_output=True, text=True, timeout=900,
+        env={**os.environ, "RUN": str(run), "OUT": str(out), "SEEDS": "2", "BUDGET": "64 128",
+             "LIMIT_S": "800", "EXTRA": tiny, "JAX_PLATFORMS": "cpu"})
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(f.name for f in out.iterdir()) == ["p2.tgz", "p2_128.tgz", "p2_64.tgz"]
+    for name, steps in [("p2_64.tgz", 64), ("p2_128.tgz", 128), ("p2.tgz", 128)]:
+        with tarfile.open(out / name) as archive:
+            members = archive.getnames()
+            assert not any("checkpoints" in m for m in members)
+            for seed in (0, 1):
+                metrics = archive.extractfile(f"p2/seed={seed}/metrics.csv").read().decode()
+                last = list(csv.DictReader(io.StringIO(metrics)))[-1]
+                assert int(last["charts/env_steps"]) == steps, (name, seed)
+    assert (run / "seed=0" / "checkpoints").is_dir()  # they stay on the machine
 
 
 def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_path):
