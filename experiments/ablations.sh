@@ -49,6 +49,7 @@ MAX_JOBS=${MAX_JOBS:-3}
 SNAPSHOT_S=${SNAPSHOT_S:-60}
 DRY_RUN=${DRY_RUN:-false}
 source "$(dirname "$0")/check_env.sh"
+source "$(dirname "$0")/every.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
 known=$(for f in "$(dirname "$0")"/../conf/ablation/*.yaml; do basename "$f" .yaml; done)
 require_among ABLATIONS "$ABLATIONS" $known
@@ -100,15 +101,8 @@ finished_since_archive() {  # prints a summary.json written after $OUT/ablations
   find runs/ablations -name summary.json "${newer[@]}" -print -quit
 }
 
-snapshots() {  # every SNAPSHOT_S s, archive if a run or evaluation finished; stop at .done
-  local next=$((SECONDS + SNAPSHOT_S))
-  while [ ! -e runs/ablations/.done ]; do
-    sleep 2
-    if [ "$SECONDS" -ge "$next" ]; then
-      [ -n "$(finished_since_archive)" ] && archive > /dev/null 2>&1
-      next=$((SECONDS + SNAPSHOT_S))
-    fi
-  done
+archive_if_finished() {  # archive if a run or evaluation finished since the last archive
+  if [ -n "$(finished_since_archive)" ]; then archive > /dev/null 2>&1; fi
 }
 
 running() {  # how many of the given process ids are still alive
@@ -119,7 +113,9 @@ running() {  # how many of the given process ids are still alive
 mkdir -p runs/ablations
 rm -f runs/ablations/.done
 snapshot_pid=""
-if [ "$OUT" != "." ]; then snapshots & snapshot_pid=$!; fi
+if [ "$OUT" != "." ]; then
+  every "$SNAPSHOT_S" runs/ablations/.done archive_if_finished & snapshot_pid=$!
+fi
 if [ "$PARALLEL" = true ]; then
   export XLA_PYTHON_CLIENT_PREALLOCATE=false
   sweeps=()

@@ -24,6 +24,7 @@ export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 RUN=${RUN:-runs/paper} BUDGET=${BUDGET:-157286400} LIMIT_S=${LIMIT_S:-600}
 DRY_RUN=${DRY_RUN:-false} SEEDS=${SEEDS:-1} OUT=${OUT:-} SNAPSHOT_S=${SNAPSHOT_S:-60}
 source "$(dirname "$0")/check_env.sh"
+source "$(dirname "$0")/every.sh"
 require_int LIMIT_S SEEDS SNAPSHOT_S
 require_bool DRY_RUN
 previous=0
@@ -64,20 +65,13 @@ archive() {  # archive <file>: RUN's small files as $OUT/<file> (unpack with -C 
     "$(basename "$RUN")" 2>/dev/null && mv "$OUT/$1.part" "$OUT/$1"
 }
 
-snapshots() {  # every SNAPSHOT_S s, $OUT/<name>.tgz, while the file $running exists
-  local next=$((SECONDS + SNAPSHOT_S))
-  while [ -e "$running" ]; do
-    sleep 2
-    if [ "$SECONDS" -ge "$next" ]; then
-      archive "$(basename "$RUN").tgz"; next=$((SECONDS + SNAPSHOT_S))
-    fi
-  done
-}
-
 end=$((SECONDS + LIMIT_S))
-running=$(mktemp)
+stop=$(mktemp -u)  # exists once the stages are over: the snapshots then stop
 snapshot_pid=""
-if [ -n "$OUT" ]; then mkdir -p "$OUT"; snapshots & snapshot_pid=$!; fi
+if [ -n "$OUT" ]; then
+  mkdir -p "$OUT"
+  every "$SNAPSHOT_S" "$stop" archive "$(basename "$RUN").tgz" & snapshot_pid=$!
+fi
 for budget in $BUDGET; do
   left=$((end - SECONDS))
   if [ "$left" -le 120 ]; then echo "[paper] no time left for the stage to $budget"; break; fi
@@ -90,8 +84,9 @@ for budget in $BUDGET; do
   if [ -n "$OUT" ]; then archive "$(basename "$RUN")_$budget.tgz"; fi
   if [ "$status" -ne 0 ]; then echo "[paper] the stage to $budget stopped (exit $status)"; break; fi
 done
-rm -f "$running"
+touch "$stop"
 [ -n "$snapshot_pid" ] && wait "$snapshot_pid"  # lets a snapshot in progress finish first
+rm -f "$stop"
 if [ -n "$OUT" ]; then archive "$(basename "$RUN").tgz"; fi
 for metrics in "$RUN"/metrics.csv "$RUN"/seed=*/metrics.csv; do
   if [ -f "$metrics" ]; then echo "$metrics"; tail -1 "$metrics" | cut -c1-200; fi
