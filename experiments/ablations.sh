@@ -114,6 +114,7 @@ mkdir -p runs/ablations
 rm -f runs/ablations/.done
 snapshot_pid=""
 if [ "$OUT" != "." ]; then
+  mkdir -p "$OUT"  # an OUT that does not exist yet would lose every archive
   every "$SNAPSHOT_S" runs/ablations/.done archive_if_finished & snapshot_pid=$!
 fi
 if [ "$PARALLEL" = true ]; then
