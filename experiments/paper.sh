@@ -9,7 +9,8 @@
 # Resumable: a RUN folder that holds checkpoints (every 10 iterations) continues from the last
 # one, with BUDGET as its new total. Settings: RUN (runs/paper), BUDGET (157286400; several
 # rising totals, "104857600 201326592", train to each in turn: the run reaches the first, is
-# archived, then goes on to the next in the time left), LIMIT_S (600, for all stages together:
+# archived, then goes on to the next in the time left; a stage starts only with more than
+# 120 s left and none after one that stopped early), LIMIT_S (600, for all stages together:
 # the training stops itself, a rerun goes on), EXTRA="key=value ..." (a new run only; the
 # advantage-filter control run paper_filter0_78M was BUDGET=78643200
 # EXTRA="train.advantage_filter=0 train.checkpoint_every=25"), SEEDS (1: seeds 0 .. SEEDS-1
