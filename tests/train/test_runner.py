@@ -196,8 +196,14 @@ def test_resume_falls_back_past_unreadable_checkpoints(tmp_path, toy_env, capsys
     steps = tiny().steps_per_iteration
     cfg = tiny(total_env_steps=3 * steps, checkpoint_every=1)
     train(toy_env, cfg, tmp_path, progress=False)
-    state_files = (tmp_path / "checkpoints" / "3" / "state").rglob("*")
-    _cut(max((p for p in state_files if p.is_file()), key=lambda p: p.stat().st_size))
+    # Every array data file of checkpoint 3, not only the largest file: how orbax splits the
+    # arrays over data files depends on write timing, so the largest file can be _sharding,
+    # which a restore does not read (a load-dependent flake until session 17).
+    data_files = [p for p in (tmp_path / "checkpoints" / "3" / "state").rglob("*")
+                  if p.is_file() and p.parent.name == "d"]
+    assert data_files
+    for data_file in data_files:
+        _cut(data_file)
     meta_json = tmp_path / "checkpoints" / "2" / "meta" / "metadata"
     _cut(meta_json)
     capsys.readouterr()
