@@ -185,3 +185,18 @@ def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_
     args = _overrides(ring, "multilift.eval")
     assert args[-1] == f"out={POLICY}/eval/gazebo_like_layout_default/figure_eight"
     configure_eval(args)  # the scenario's hardware basket replaced by the polygon
+
+
+def test_gpu_entry_points_import_without_the_host_only_packages():
+    """The GPU recipes call `multilift.run` and `multilift.bench` on a machine that has only its
+    image's packages and the carried wheels. CasADi (the NMPC baseline, a large wheel) and
+    imageio-ffmpeg (MP4) are not carried: training, evaluation of a policy and the benchmark
+    must import without them, and need them only where the NMPC or a video is asked for."""
+    code = ("import sys\n"
+            "sys.modules.update(casadi=None, imageio_ffmpeg=None)\n"
+            "import multilift.run, multilift.bench, multilift.ablation.cell\n"
+            "from multilift.eval.controllers import make_controller\n"
+            "make_controller({'name': 'nmpc'}, None)\n")
+    proc = subprocess.run(["python", "-c", code], cwd=REPO, capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr

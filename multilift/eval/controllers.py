@@ -10,7 +10,6 @@ from pathlib import Path
 
 from multilift.baselines.config import GeometricGains, NmpcConfig
 from multilift.baselines.geometric import full_team_env_config, make_geometric_controller
-from multilift.baselines.nmpc import NmpcController
 from multilift.config_types import typed_config
 from multilift.envs.config import EnvConfig
 from multilift.train.checkpoint import load_policy
@@ -46,6 +45,8 @@ def _nmpc(options: dict, policy_dir: Path | None) -> Controller:
     cfg = typed_config(NmpcConfig, options, "controller")
 
     def build(env, nominal):  # host side (IPOPT): the harness steps the env around it
+        from multilift.baselines.nmpc import NmpcController  # CasADi: only this controller
+
         return NmpcController(env, nominal.team, cfg)
 
     return Controller("nmpc", full_team_env_config, build, needs_run=False)
