@@ -5,9 +5,9 @@
 # on its ablation's scenarios (conf/ablation/*.yaml). One GPU, commands of at most ~10 minutes:
 #   bash experiments/ablations.sh                                 # the suite, repeated until done
 #   ABLATIONS=critic bash experiments/ablations.sh                # one ablation
-# A 3-MAV cell (3 x 201 M env steps) is estimated at ~7-8 min of an H100 at 1.3-1.5 M env
-# steps/s for its three seeds together, the suite's 18 cells at ~2.5 GPU-hours (team sizes 4-6
-# cost more). Its checkpoints stay on the machine: send the same command again at once while
+# A 3-MAV cell (3 x 201 M env steps) is estimated at ~10 min of an H200 (three seeds as one
+# program ran at 1.11 M env steps/s there, reports/benchmarks.md; an H100 is slower), the
+# suite's 18 cells at ~3.5 GPU-hours (team sizes 4-6 cost more). Its checkpoints stay on the machine: send the same command again at once while
 # it is warm, or the interrupted cell starts over on the next machine. Three seeds of a cell
 # need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and give the
 # team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).

@@ -8,7 +8,9 @@
 #   bash experiments/bench_seeds_gpu.sh c   # b's 3-seed and baseline rows with train.deterministic
 #   bash experiments/bench_seeds_gpu.sh d   # a cell's evaluation: 1 and 3 seeds as one program
 #                                           # and one by one (setpoint, 20 s, 10 repetitions)
-# Rows: $OUT/bench_seeds_<a|b|c>/bench_seeds_gpu[_deterministic].{json,md}, d's
+#   bash experiments/bench_seeds_gpu.sh e   # 3 seeds x 4,096 envs, train.critic_samples
+#                                           # per_agent and per_state
+# Rows: $OUT/bench_seeds_<a|b|c|e>/bench_seeds_gpu[_deterministic].{json,md}, d's
 # $OUT/bench_seeds_d/bench_eval_gpu.{json,md}. DTYPE=bfloat16
 # times bf16 networks (the 0.90 M / 1.27 M one-seed numbers are bf16 rows).
 # Memory: one paper seed at 4,096 envs compiles to 15.8 GiB of float32 temporaries
@@ -24,8 +26,9 @@ a) args=(--seeds 1 2 --seeds-single-envs 4096 16384) ;;
 b) args=(--seeds 3 4 --seeds-single-envs 4096) ;;
 c) args=(--seeds 3 --seeds-single-envs 4096 --deterministic) ;;
 d) common=(--teams --train-envs --memory-teams) args=(--eval-seeds 1 3) ;;
+e) args=(--seeds 3 --seeds-single-envs --seeds-critic-samples per_agent per_state) ;;
 *)
-  echo "usage: bash experiments/bench_seeds_gpu.sh a|b|c|d" >&2
+  echo "usage: bash experiments/bench_seeds_gpu.sh a|b|c|d|e" >&2
   exit 2
   ;;
 esac

@@ -138,11 +138,13 @@ def _tiny_train() -> dict:
 
 
 def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
-                      network_dtype: str = "float32", microbatches: int = 1) -> float:
+                      network_dtype: str = "float32", microbatches: int = 1,
+                      critic_samples: str = "per_agent") -> float:
     """Aggregate env steps/s of `seeds` seeds of the paper cell trained as one program
     (multilift.train.seeds), num_envs each; 0 seeds: the plain single-seed MAPPO."""
     algo = _paper_algo(3, num_envs=num_envs, network_dtype=network_dtype,
-                       microbatches=microbatches, **(_tiny_train() if tiny else {}))
+                       microbatches=microbatches, critic_samples=critic_samples,
+                       **(_tiny_train() if tiny else {}))
     if not seeds:
         state, step = algo.init_state(0), algo.training_step
     else:
@@ -161,20 +163,24 @@ def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
 
 
 def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
-                    network_dtype="float32", microbatches=1) -> list[dict]:
+                    network_dtype="float32", microbatches=1,
+                    critic_samples=("per_agent",)) -> list[dict]:
     """Rows of the seeds-in-one-program table: S seeds at envs_per_seed each, then one seed
-    (plain MAPPO) at each of single_envs, all in this process."""
+    (plain MAPPO) at each of single_envs, all in this process; all of them for each
+    train.critic_samples value."""
     rows = [(s, envs_per_seed) for s in seeds] + [(0, e) for e in single_envs]
     out = []
-    for count, envs in rows:
-        rate = seeds_steps_per_s(count, envs, repeats, tiny, network_dtype, microbatches)
+    for samples, (count, envs) in itertools.product(critic_samples, rows):
+        rate = seeds_steps_per_s(count, envs, repeats, tiny, network_dtype, microbatches,
+                                 samples)
         out.append({"program": f"{count} seeds" if count else "single seed",
                     "envs_per_seed": envs, "train": "tiny" if tiny else "paper",
                     "network_dtype": network_dtype, "microbatches": microbatches,
+                    "critic_samples": samples,
                     "deterministic": determinism.flag_set(), "env_steps_per_s": rate,
                     "per_seed_env_steps_per_s": rate / max(count, 1)})
-        print(f"seeds {out[-1]['program']} envs/seed={envs}: {rate:,.0f} env steps/s "
-              "aggregate", flush=True)
+        print(f"seeds {out[-1]['program']} envs/seed={envs} critic {samples}: {rate:,.0f} "
+              "env steps/s aggregate", flush=True)
     return out
 
 
@@ -303,6 +309,9 @@ def main(argv=None) -> None:
                    help="train.network_dtype of the --seeds rows (float32, bfloat16)")
     p.add_argument("--seeds-microbatches", type=int, default=1,
                    help="train.microbatches of the --seeds rows (less GPU memory)")
+    p.add_argument("--seeds-critic-samples", nargs="+", default=["per_agent"],
+                   help="train.critic_samples values of the --seeds rows (per_agent, "
+                        "per_state), each timed on every row")
     p.add_argument("--seeds-tiny", action="store_true",
                    help="conf/train/tiny.yaml's layout and network instead of the paper's "
                         "(CPU dry run)")
@@ -345,13 +354,15 @@ def main(argv=None) -> None:
     try:
         for envs in [args.seeds_envs, *args.seeds_single_envs] if args.seeds else []:
             layout = _tiny_train() if args.seeds_tiny else {}
-            TrainConfig(num_envs=envs, network_dtype=args.seeds_dtype,
-                        microbatches=args.seeds_microbatches, **layout).check_layout(3, 1)
+            for samples in args.seeds_critic_samples:
+                TrainConfig(num_envs=envs, network_dtype=args.seeds_dtype,
+                            microbatches=args.seeds_microbatches, critic_samples=samples,
+                            **layout).check_layout(3, 1)
         if any(count < 1 for count in args.seeds):
             raise ValueError(f"--seeds {args.seeds}: seed counts must be >= 1")
     except ValueError as err:
         p.error(f"{err} (--seeds / --seeds-envs / --seeds-single-envs / --seeds-dtype / "
-                "--seeds-microbatches)")
+                "--seeds-microbatches / --seeds-critic-samples)")
     if not os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         jax.config.update("jax_compilation_cache_dir", str(Path.home() / ".cache/multilift_jax"))
     tag = "gpu" if gpu else "cpu"
@@ -366,7 +377,7 @@ def main(argv=None) -> None:
     if args.seeds:
         rows = seeds_benchmark(args.seeds, args.seeds_envs, args.seeds_single_envs,
                                args.repeats, args.seeds_tiny, args.seeds_dtype,
-                               args.seeds_microbatches)
+                               args.seeds_microbatches, args.seeds_critic_samples)
         suffix = "_deterministic" if args.deterministic else ""
         write_report(f"seeds_{tag}{suffix}", rows, args.out, command)
     if args.eval_seeds:

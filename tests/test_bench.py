@@ -36,6 +36,7 @@ def test_bad_memory_options_fail_before_any_benchmark(args, key, capsys, tmp_pat
     (["--seeds", "0"], "--seeds [0]: seed counts must be >= 1"),
     (["--seeds", "2", "--seeds-envs", "0"], "train.num_envs=0"),
     (["--seeds", "2", "--seeds-dtype", "float16"], "train.network_dtype='float16'"),
+    (["--seeds", "2", "--seeds-critic-samples", "per_env"], "train.critic_samples='per_env'"),
     (["--eval-seeds", "0"], "--eval-seeds [0] (each >= 1)"),
     (["--eval-seeds", "2", "--eval-scenario", "moon"], "--eval-scenario 'moon' (one of"),
     (["--eval-seeds", "2", "--eval-repetitions", "0"], "--eval-repetitions 0 (>= 1)"),

@@ -32,6 +32,7 @@ from multilift.envs.kinematics import Kinematics, read_kinematics
 from multilift.envs.observations import (
     CRITICS,
     OBSERVATIONS,
+    SHARED_INPUT_CRITICS,
     critic_size,
     flatten_history,
     observation_size,
@@ -100,6 +101,11 @@ class MultiLiftEnv(PipelineEnv):
         """Per-agent widths of the actor and critic inputs."""
         actor = self.cfg.history * self._obs_dim
         return {"actor": actor, "critic": critic_size(self.cfg.critic, self.num_agents, actor)}
+
+    @property
+    def critic_input_shared(self) -> bool:
+        """Whether every agent's critic sees the same input (`SHARED_INPUT_CRITICS`)."""
+        return self.cfg.critic in SHARED_INPUT_CRITICS
 
     @property
     def task_data(self) -> dict[str, np.ndarray]:

@@ -102,6 +102,9 @@ def local_critic(actor_obs: jax.Array, k: Kinematics, goal: dict) -> jax.Array:
 
 
 CRITICS = {"centralized": centralized_critic, "local": local_critic}
+# Critics whose input is the same for every agent of a team (the tiled global state): their
+# value is one number per env step, which the trainer may compute once.
+SHARED_INPUT_CRITICS = ("centralized",)
 
 
 def critic_size(name: str, num_agents: int, actor_size: int) -> int:

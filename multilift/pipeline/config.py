@@ -29,6 +29,7 @@ from multilift.envs.config import (
     SamplingRanges,
     TerminationLimits,
 )
+from multilift.envs.observations import SHARED_INPUT_CRITICS
 from multilift.envs.revision import check_same_revision
 from multilift.eval.harness import Scenario
 from multilift.pipeline.layout import CONFIG_FILE
@@ -190,6 +191,11 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     _check_evaluation(cfg.evaluation)
     num_agents = env_cfg.team.num_mavs
     train_cfg.check_layout(num_agents, train_cfg.num_devices or jax.local_device_count())
+    if train_cfg.critic_samples == "per_state" and env_cfg.critic not in SHARED_INPUT_CRITICS:
+        raise ValueError(
+            f"train.critic_samples=per_state needs a critic whose input is the same for every "
+            f"agent (critic one of {list(SHARED_INPUT_CRITICS)}); critic={env_cfg.critic} gives "
+            "each agent its own: use train.critic_samples=per_agent")
     if resume:
         run_folder.check_budget(run_dir, train_cfg)
     else:

@@ -9,6 +9,8 @@ from multilift.config_types import typed_config
 
 ACTIVATIONS = ("elu", "relu", "tanh", "silu", "gelu")
 NETWORK_DTYPES = ("float32", "bfloat16")
+# What one sample of the critic's loss is (TrainConfig.critic_samples).
+CRITIC_SAMPLES = ("per_agent", "per_state")
 WANDB_MODES = ("off", "offline", "online")  # Weights & Biases beside TensorBoard (optional extra)
 
 _INT_FIELDS = ("num_envs", "rollout_steps", "epochs", "minibatches", "microbatches",
@@ -58,6 +60,11 @@ class TrainConfig:
     clip_value: float = 0.1
     entropy_coef: float = 0.001
     value_loss_coef: float = 1.0
+    # "per_agent": every agent's copy of an env step is a sample of the critic's loss, as for the
+    # actor (the MAPPO reference; a centralized critic then sees each state N times).
+    # "per_state": a critic whose input is the same for every agent (critic=centralized) learns
+    # from each env step once, in mini-batches of its own; the rollout is unchanged.
+    critic_samples: str = "per_agent"
     # Networks.
     actor_hidden: tuple[int, ...] = (1024, 512, 256, 128)
     critic_hidden: tuple[int, ...] = (1024, 512, 256, 128)
@@ -133,6 +140,9 @@ class TrainConfig:
                 f"train.network_dtype={self.network_dtype!r} is unknown; allowed: "
                 f"{NETWORK_DTYPES}"
             )
+        if self.critic_samples not in CRITIC_SAMPLES:
+            raise ValueError(f"train.critic_samples={self.critic_samples!r} is unknown; "
+                             f"allowed: {CRITIC_SAMPLES}")
         if self.wandb not in WANDB_MODES:
             raise ValueError(f"train.wandb={self.wandb!r} is unknown; allowed: {WANDB_MODES}")
         if self.wandb != "off" and importlib.util.find_spec("wandb") is None:
@@ -179,7 +189,15 @@ class TrainConfig:
             )
         batch = samples // self.minibatches
         kept = batch - int(float(self.advantage_filter) * batch)  # the actor's share
-        for name, size in (("mini-batch", batch), ("advantage-filtered mini-batch", kept)):
+        sizes = [("mini-batch", batch), ("advantage-filtered mini-batch", kept)]
+        if self.critic_samples == "per_state":
+            states = samples // num_agents
+            if states % self.minibatches:
+                raise ValueError(
+                    f"train.minibatches={self.minibatches} does not divide the per-device "
+                    f"{states} env steps the critic learns from (train.critic_samples=per_state)")
+            sizes.append(("critic's per-state mini-batch", states // self.minibatches))
+        for name, size in sizes:
             if size % self.microbatches:
                 raise ValueError(
                     f"train.microbatches={self.microbatches} does not divide the {name} of "

@@ -111,6 +111,13 @@ class MAPPO:
         self.action_size = int(env.action_size)
         self.actor_spec = actor_spec(env, cfg)
         self.critic_obs_size = int(obs_size["critic"])
+        # A critic whose input is the same for every agent runs once per env step.
+        self.critic_shared = bool(getattr(env, "critic_input_shared", False))
+        if cfg.critic_samples == "per_state" and not self.critic_shared:
+            raise ValueError(
+                "train.critic_samples=per_state needs a critic whose input is the same for every "
+                "agent (critic=centralized); this env gives each agent's critic its own input: "
+                "use train.critic_samples=per_agent")
         self.actor = make_actor(self.actor_spec)
         self.critic = make_critic(
             self.critic_obs_size, cfg.critic_hidden, cfg.activation, cfg.network_dtype
@@ -144,9 +151,17 @@ class MAPPO:
         return (normalize(obs["actor"], stats.mean["actor"], stats.std["actor"], clip),
                 normalize(obs["critic"], stats.mean["critic"], stats.std["critic"], clip))
 
+    def _critic_raw(self, params, obs_critic: jax.Array) -> jax.Array:
+        """Normalised value [..., N] of normalised critic observations [..., N, Dc]. A critic
+        whose input is the same for every agent runs on the first agent's copy only."""
+        if not self.critic_shared:
+            return self.critic.apply(params, obs_critic)
+        value = self.critic.apply(params, obs_critic[..., :1, :])
+        return jnp.broadcast_to(value, obs_critic.shape[:-1])
+
     def _value(self, state: TrainState, obs_critic: jax.Array) -> jax.Array:
         """Denormalised value [..., N] of normalised critic observations [..., N, Dc]."""
-        return self._denormalize(state, self.critic.apply(state.critic_params, obs_critic))
+        return self._denormalize(state, self._critic_raw(state.critic_params, obs_critic))
 
     def _denormalize(self, state: TrainState, value: jax.Array) -> jax.Array:
         if not self.cfg.normalize_values:
@@ -195,7 +210,7 @@ class MAPPO:
             obs_actor, obs_critic = self._norm_obs(state.obs_stats, env_state.obs)
             mean, log_std = self.actor.apply(state.actor_params, obs_actor)
             raw = mean + jnp.exp(log_std) * jax.random.normal(k_act, mean.shape)
-            value_raw = self.critic.apply(state.critic_params, obs_critic)
+            value_raw = self._critic_raw(state.critic_params, obs_critic)
             next_state = self.env.step(env_state, jnp.clip(raw, -1.0, 1.0))
             _, last_critic = self._norm_obs(state.obs_stats, next_state.info["last_obs"])
             transition = {
@@ -260,7 +275,7 @@ class MAPPO:
     def _actor_batch(self, batch: dict) -> dict:
         """Advantage filter: the actor sees only the kept samples of the mini-batch."""
         kept = losses.advantage_filter_indices(batch["advantage"], self.cfg.advantage_filter)
-        return {k: batch[k][kept] for k in ("obs_actor", "action", "log_prob", "advantage")}
+        return {k: v[kept] for k, v in batch.items()}
 
     def _accumulated(self, grad_fn, params, batch: dict, *args):
         """(stats, grads) of a mean loss over batch, averaged over cfg.microbatches equal
@@ -280,20 +295,22 @@ class MAPPO:
         _, per_chunk = jax.lax.scan(one, None, chunks)  # count copies of grads: parameter-sized
         return jax.tree_util.tree_map(lambda x: jnp.mean(x, axis=0), per_chunk)
 
-    def _sgd(self, state: TrainState, data: dict, key: jax.Array):
-        """epochs x minibatches of separate actor and critic updates over flat samples [M]."""
+    def _sgd(self, state: TrainState, actor_data: dict, critic_data: dict, key: jax.Array):
+        """epochs x minibatches of separate actor and critic updates over flat samples: the
+        actor's [M] (agent-samples), the critic's [M] or, per state, [M / N]. Samples of equal
+        count share one shuffle per epoch; the critic's per-state samples have their own."""
         actor_grad = gradients.loss_and_pgrad(self._actor_loss, AXIS, has_aux=True)
         critic_grad = gradients.loss_and_pgrad(self._critic_loss, AXIS, has_aux=True)
-        count = jax.tree_util.tree_leaves(data)[0].shape[0]
+        actor_count = jax.tree_util.tree_leaves(actor_data)[0].shape[0]
+        critic_count = jax.tree_util.tree_leaves(critic_data)[0].shape[0]
         hyper = state.hyper
 
-        def minibatch_step(carry, batch):
+        def minibatch_step(carry, batches):
             actor_params, critic_params, actor_opt, critic_opt = carry
+            actor_batch, critic_batch = batches
             actor_stats, a_grads = self._accumulated(
-                actor_grad, actor_params, self._actor_batch(batch), hyper)
-            critic_stats, c_grads = self._accumulated(
-                critic_grad, critic_params,
-                {k: batch[k] for k in ("obs_critic", "value", "return")})
+                actor_grad, actor_params, self._actor_batch(actor_batch), hyper)
+            critic_stats, c_grads = self._accumulated(critic_grad, critic_params, critic_batch)
             updates, actor_opt = self.actor_optimizer.update(a_grads, actor_opt)
             actor_params = optax.apply_updates(actor_params, _scaled(updates, hyper["lr_actor"]))
             updates, critic_opt = self.critic_optimizer.update(c_grads, critic_opt)
@@ -304,10 +321,15 @@ class MAPPO:
                      "grad_norm_critic": optax.global_norm(c_grads)}
             return (actor_params, critic_params, actor_opt, critic_opt), stats
 
+        def shuffled(tree, order):
+            return jax.tree_util.tree_map(
+                lambda x: x[order].reshape((self.cfg.minibatches, -1) + x.shape[1:]), tree)
+
         def sgd_step(carry, key):
-            order = jax.random.permutation(key, count)
-            batches = jax.tree_util.tree_map(
-                lambda x: x[order].reshape((self.cfg.minibatches, -1) + x.shape[1:]), data)
+            order = jax.random.permutation(key, actor_count)
+            critic_order = order if critic_count == actor_count else jax.random.permutation(
+                jax.random.fold_in(key, 1), critic_count)
+            batches = (shuffled(actor_data, order), shuffled(critic_data, critic_order))
             return jax.lax.scan(minibatch_step, carry, batches)
 
         carry = (state.actor_params, state.critic_params, state.actor_opt_state,
@@ -344,14 +366,16 @@ class MAPPO:
 
         # Inputs exactly as the rollout saw them, so the first epoch's ratio is 1.
         obs_actor, obs_critic = self._norm_obs(state.obs_stats, data["obs"])
-        vectors = {"obs_actor": obs_actor, "obs_critic": obs_critic, "action": data["action"]}
-        scalars = {"log_prob": data["log_prob"], "value": data["value_raw"], "return": targets,
-                   "advantage": advantages}
-        # [T, B, N, ...] -> [T * B * N, ...]: agents fold into the sample axis.
-        samples = {k: v.reshape((-1, v.shape[-1])) for k, v in vectors.items()}
-        samples.update({k: v.reshape(-1) for k, v in scalars.items()})
+        actor_samples = _flat_samples({"obs_actor": obs_actor, "action": data["action"]},
+                                      {"log_prob": data["log_prob"], "advantage": advantages})
+        critic_vectors = {"obs_critic": obs_critic}
+        critic_scalars = {"value": data["value_raw"], "return": targets}
+        if cfg.critic_samples == "per_state":  # every agent's copy is the same: keep the first
+            critic_vectors = {k: v[..., :1, :] for k, v in critic_vectors.items()}
+            critic_scalars = {k: v[..., :1] for k, v in critic_scalars.items()}
         (actor_params, critic_params, actor_opt, critic_opt), sgd_stats = self._sgd(
-            state, samples, jax.random.fold_in(k_sgd, device))
+            state, actor_samples, _flat_samples(critic_vectors, critic_scalars),
+            jax.random.fold_in(k_sgd, device))
 
         obs_stats = state.obs_stats
         if cfg.normalize_observations:
@@ -411,3 +435,11 @@ class MAPPO:
         """(actor params, actor obs mean [Da], actor obs std [Da]) as host numpy arrays."""
         params, stats = jax.device_get((state.actor_params, state.obs_stats))
         return params, np.asarray(stats.mean["actor"]), np.asarray(stats.std["actor"])
+
+
+def _flat_samples(vectors: dict, scalars: dict) -> dict:
+    """Vectors [T, B, N, D] and scalars [T, B, N] -> samples [T * B * N, D] and [T * B * N]:
+    agents fold into the sample axis."""
+    samples = {k: v.reshape((-1, v.shape[-1])) for k, v in vectors.items()}
+    samples.update({k: v.reshape(-1) for k, v in scalars.items()})
+    return samples

@@ -36,6 +36,12 @@ def toy_env():
     return make_toy_env(EPISODE_STEPS)
 
 
+@pytest.fixture(scope="session")
+def shared_critic_env():
+    """The toy task whose critic input is the same for every agent."""
+    return make_toy_env(EPISODE_STEPS, shared_critic=True)
+
+
 def rollout_return(env, policy, num_envs: int = 256, seed: int = 123) -> float:
     """Mean undiscounted team return of one episode per env under `policy(obs_actor)`."""
 

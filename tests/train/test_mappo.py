@@ -33,6 +33,7 @@ REPO = Path(__file__).resolve().parents[2]
         ({"actor_hidden": ()}, "train.actor_hidden"),
         ({"min_log_std": 3.0}, "train.min_log_std"),
         ({"num_envs": 2.5}, "train.num_envs=2.5 must be an integer"),
+        ({"critic_samples": "per_env"}, "train.critic_samples='per_env' is unknown; allowed"),
     ],
 )
 def test_config_errors_name_the_key(changes, message):
@@ -163,6 +164,78 @@ def test_microbatches_must_divide_both_batches(toy_env):
         MAPPO(toy_env, tiny(microbatches=2, advantage_filter=1 / 3))
     with pytest.raises(ValueError, match=r"train\.microbatches=0 must be >= 1"):
         tiny(microbatches=0)
+
+
+def test_shared_input_critic_runs_on_one_copy(shared_critic_env):
+    """A critic whose input is the same for every agent runs on the first agent's copy; the
+    value it gives every agent is the one the full batch gives, to rounding."""
+    algo = MAPPO(shared_critic_env, tiny(epochs=1))
+    assert algo.critic_shared
+    state = algo.init_state(0)
+    obs = state.env_state.obs["critic"]  # [B, N, Dc], the copies equal by construction
+    once = np.asarray(algo._critic_raw(state.critic_params, obs))
+    full = np.asarray(algo.critic.apply(state.critic_params, obs))
+    assert once.shape == full.shape == obs.shape[:-1]
+    np.testing.assert_allclose(once, full, rtol=1e-6, atol=1e-7)
+    assert np.ptp(full[:, 0]) > 1e-3  # the values differ over the envs, so the check can fail
+
+
+def test_per_state_critic_loss_is_the_per_agent_loss_of_all_copies(shared_critic_env):
+    """Hand check of `critic_samples=per_state`: the critic's loss and gradient on S states
+    once are those on the S states' N agent copies (what a per-agent mini-batch holding every
+    copy of its states gives)."""
+    algo = MAPPO(shared_critic_env, tiny(epochs=1))
+    params = algo.critic.init(jax.random.PRNGKey(1))
+    keys = jax.random.split(jax.random.PRNGKey(2), 3)
+    states = 24
+    batch = {"obs_critic": jax.random.normal(keys[0], (states, algo.critic_obs_size)),
+             "value": jax.random.normal(keys[1], (states,)),
+             "return": jax.random.normal(keys[2], (states,))}
+    copies = jax.tree_util.tree_map(lambda x: jnp.repeat(x, algo.num_agents, axis=0), batch)
+    grad = jax.value_and_grad(lambda p, b: algo._critic_loss(p, b)[0])
+    loss_once, grads_once = grad(params, batch)
+    loss_copies, grads_copies = grad(params, copies)
+    assert float(loss_once) == pytest.approx(float(loss_copies), rel=1e-6)
+    for a, b in zip(jax.tree_util.tree_leaves(grads_once),
+                    jax.tree_util.tree_leaves(grads_copies), strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-7)
+
+
+def test_per_state_critic_changes_only_the_critic_update(shared_critic_env):
+    """One iteration from the same state: the actor's update is the per-agent run's (the same
+    shuffle, advantages from the same rollout), the critic's is not (its own samples)."""
+    start = MAPPO(shared_critic_env, tiny(epochs=1)).init_state(0)
+    results = {}
+    for mode in ("per_agent", "per_state"):
+        algo = MAPPO(shared_critic_env, tiny(epochs=1, critic_samples=mode))
+        state, metrics, health = algo.training_step(start)
+        assert all(bool(v) for v in jax.device_get(health).values()), mode
+        results[mode] = jax.device_get((state.actor_params, state.critic_params, metrics))
+    (actor_a, critic_a, metrics_a), (actor_s, critic_s, metrics_s) = results.values()
+    for a, b in zip(jax.tree_util.tree_leaves(actor_a), jax.tree_util.tree_leaves(actor_s),
+                    strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-7)
+    assert metrics_s["losses/policy"] == pytest.approx(metrics_a["losses/policy"], rel=1e-6)
+    start_critic = jax.device_get(start.critic_params)
+
+    def largest_gap(a, b):
+        return max(float(np.max(np.abs(x - y))) for x, y in zip(
+            jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b), strict=True))
+
+    moved, differ = largest_gap(critic_s, start_critic), largest_gap(critic_s, critic_a)
+    assert moved > 1e-3 and differ > 1e-2 * moved, (moved, differ)
+
+
+def test_per_state_critic_needs_a_shared_input_and_whole_minibatches(toy_env,
+                                                                    shared_critic_env):
+    with pytest.raises(ValueError, match=r"train\.critic_samples=per_state needs a critic whose "
+                                         r"input is the same for every agent"):
+        MAPPO(toy_env, tiny(critic_samples="per_state"))
+    # 5 envs x 16 steps = 80 env steps (160 agent-samples): 32 mini-batches split only the latter.
+    MAPPO(shared_critic_env, tiny(num_envs=5, minibatches=32))
+    with pytest.raises(ValueError, match=r"train\.minibatches=32 does not divide the per-device "
+                                         r"80 env steps"):
+        MAPPO(shared_critic_env, tiny(num_envs=5, minibatches=32, critic_samples="per_state"))
 
 
 def test_training_step_bfloat16(toy_env):

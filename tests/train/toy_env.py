@@ -16,15 +16,18 @@ BOUND = 2.0
 
 
 class PointTargets(Env):
-    """N agents, actor obs [N, 2 + N] = (position, target error, one-hot id)."""
+    """N agents, actor obs [N, 2 + N] = (position, target error, one-hot id). The critic sees
+    the team's positions and errors and its own id, or with `shared_critic` only the former:
+    the same input for every agent, as multilift's centralized critic."""
 
-    def __init__(self, num_agents: int = 2):
+    def __init__(self, num_agents: int = 2, shared_critic: bool = False):
         self.num_agents = num_agents
+        self.critic_input_shared = shared_critic
 
     @property
     def observation_size(self) -> dict:
         n = self.num_agents
-        return {"actor": 2 + n, "critic": 3 * n}
+        return {"actor": 2 + n, "critic": 2 * n if self.critic_input_shared else 3 * n}
 
     @property
     def action_size(self) -> int:
@@ -40,6 +43,8 @@ class PointTargets(Env):
         actor = jnp.concatenate([pos[:, None], error[:, None], ids], axis=-1)
         n = self.num_agents
         team = jnp.broadcast_to(jnp.concatenate([pos, error]), (n, 2 * n))
+        if self.critic_input_shared:
+            return {"actor": actor, "critic": team}
         return {"actor": actor, "critic": jnp.concatenate([team, ids], axis=-1)}
 
     def reset(self, rng: jax.Array) -> State:
@@ -70,9 +75,10 @@ class PointTargets(Env):
         )
 
 
-def make_toy_env(episode_steps: int = 16, num_agents: int = 2) -> TrainingEnv:
+def make_toy_env(episode_steps: int = 16, num_agents: int = 2,
+                 shared_critic: bool = False) -> TrainingEnv:
     """The toy task batched, time-limited and auto-resetting."""
-    return TrainingEnv(PointTargets(num_agents), episode_steps)
+    return TrainingEnv(PointTargets(num_agents, shared_critic), episode_steps)
 
 
 class NaNRewardAfter:
