@@ -260,6 +260,9 @@ def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
              *[f"- command: `{c}`" for c in commands],
              f"- XLA deterministic ops (`train.deterministic`): on for "
              f"{int(rows['deterministic'].sum())} of {len(rows)} cells",
+             "- critic samples (`train.critic_samples`): " + ", ".join(
+                 f"{value} for {count} of {len(rows)} cells"
+                 for value, count in sorted(rows["critic_samples"].value_counts().items())),
              f"- paper: {SOURCE.get(name, 'no reported numbers')}"]
     return title, "\n".join(lines)
 

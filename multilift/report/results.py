@@ -43,6 +43,12 @@ def deterministic(folder) -> bool:
     return bool(_config_value(folder, "train.deterministic"))
 
 
+def critic_samples(folder) -> str:
+    """The critic's samples of the run (`train.critic_samples`; runs that predate the key
+    learned per agent)."""
+    return str(_config_value(folder, "train.critic_samples") or "per_agent")
+
+
 def scenarios_of(rows: pd.DataFrame) -> list[str]:
     """Every scenario any cell was to be evaluated on, in first-seen order."""
     return list(dict.fromkeys(s for scenarios in rows["scenarios"] for s in scenarios))
@@ -69,7 +75,8 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
             "error": _failure_text(cell), "env_steps": summary.get("env_steps"),
             "wall_time_s": summary.get("wall_time_s"),
             "num_mavs": num_mavs(cell), "task_revision": recorded_revision(cell),
-            "deterministic": deterministic(cell), **cell_seconds(cell),
+            "deterministic": deterministic(cell), "critic_samples": critic_samples(cell),
+            **cell_seconds(cell),
             **{name: summary.get(name) for name in HELD_OUT},
             "hardware": tuple(hardware_of(cell).splitlines())  # one line per launch
             if (cell / layout.HARDWARE_FILE).exists() else (),

@@ -206,7 +206,7 @@ def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path)
     made = make_cell(sweep, "critic", "centralized", 0, {"setpoint": [run(0.1, 10)]},
                      held_out=HELD)
     with (made / "config.yaml").open("a") as config:
-        config.write("train:\n  deterministic: true\n")
+        config.write("train:\n  deterministic: true\n  critic_samples: per_state\n")
     make_cell(sweep, "critic", "local", 0, {"setpoint": [run(0.2, 20)]}, held_out=HELD,
               task_revision=None)  # trained before revisions were recorded: revision 1
     report_main([str(sweep), "--out", str(tmp_path / "reports")])
@@ -220,6 +220,8 @@ def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path)
     assert str(table.loc["centralized", "task_revisions"]) == str(TASK_REVISION)
     text = (out / "table.md").read_text()
     assert "- XLA deterministic ops (`train.deterministic`): on for 1 of 2 cells" in text
+    assert ("- critic samples (`train.critic_samples`): per_agent for 1 of 2 cells, per_state "
+            "for 1 of 2 cells") in text
 
 
 def test_a_new_sweep_replaces_the_committed_cells_of_an_older_revision(tmp_path):
