@@ -35,7 +35,12 @@ from multilift.eval.harness import Scenario
 from multilift.pipeline.layout import CONFIG_FILE
 from multilift.sim.team import TeamConfig
 from multilift.train import determinism, run_folder
-from multilift.train.config import RUN_ONLY_FIELDS, TrainConfig, check_seed
+from multilift.train.config import (
+    RUN_ONLY_FIELDS,
+    TrainConfig,
+    check_critic_samples,
+    check_seed,
+)
 
 
 def _defaults(obj) -> dict:
@@ -191,11 +196,7 @@ def configure(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None
     _check_evaluation(cfg.evaluation)
     num_agents = env_cfg.team.num_mavs
     train_cfg.check_layout(num_agents, train_cfg.num_devices or jax.local_device_count())
-    if train_cfg.critic_samples == "per_state" and env_cfg.critic not in SHARED_INPUT_CRITICS:
-        raise ValueError(
-            f"train.critic_samples=per_state needs a critic whose input is the same for every "
-            f"agent (critic one of {list(SHARED_INPUT_CRITICS)}); critic={env_cfg.critic} gives "
-            "each agent its own: use train.critic_samples=per_agent")
+    check_critic_samples(train_cfg.critic_samples, env_cfg.critic in SHARED_INPUT_CRITICS)
     if resume:
         run_folder.check_budget(run_dir, train_cfg)
     else:

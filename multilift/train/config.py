@@ -34,6 +34,16 @@ RUN_ONLY_FIELDS = ("total_env_steps", "checkpoint_every", "checkpoint_keep", "lo
                    "microbatches", "wandb", "wandb_project")
 
 
+def check_critic_samples(critic_samples: str, shared_input: bool) -> None:
+    """Raise ValueError when `critic_samples=per_state` meets a critic whose input differs
+    between the agents (`shared_input` False: there is no one state per env step to learn)."""
+    if critic_samples == "per_state" and not shared_input:
+        raise ValueError(
+            "train.critic_samples=per_state needs a critic whose input is the same for every "
+            "agent (critic=centralized); this critic gives each agent its own input: use "
+            "train.critic_samples=per_agent")
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     """MAPPO hyper-parameters and run bookkeeping; validated on construction."""

@@ -25,7 +25,7 @@ from jax.sharding import PartitionSpec as P
 
 from multilift.envs.wrappers import with_task_data
 from multilift.train import losses
-from multilift.train.config import TrainConfig
+from multilift.train.config import TrainConfig, check_critic_samples
 from multilift.train.networks import (
     ActorSpec,
     gaussian_entropy,
@@ -113,11 +113,7 @@ class MAPPO:
         self.critic_obs_size = int(obs_size["critic"])
         # A critic whose input is the same for every agent runs once per env step.
         self.critic_shared = bool(getattr(env, "critic_input_shared", False))
-        if cfg.critic_samples == "per_state" and not self.critic_shared:
-            raise ValueError(
-                "train.critic_samples=per_state needs a critic whose input is the same for every "
-                "agent (critic=centralized); this env gives each agent's critic its own input: "
-                "use train.critic_samples=per_agent")
+        check_critic_samples(cfg.critic_samples, self.critic_shared)
         self.actor = make_actor(self.actor_spec)
         self.critic = make_critic(
             self.critic_obs_size, cfg.critic_hidden, cfg.activation, cfg.network_dtype
