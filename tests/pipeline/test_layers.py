@@ -35,6 +35,9 @@ LAZY = {
         "make_env loads brax and MJX only once the config is valid; the package imports no JAX",
     ("multilift.envs", "multilift.envs.variants"):
         "env_config names a bad number before the registries (JAX) load; the package imports none",
+    ("multilift.eval.controllers", "multilift.baselines.nmpc"):
+        "CasADi loads only where the NMPC is built: training, policy evaluation and the "
+        "benchmarks run on the GPU host, which has no CasADi",
 }
 
 ROOT = Path(multilift.__file__).resolve().parent
