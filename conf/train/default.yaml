@@ -2,10 +2,12 @@ defaults:
   - /schema_train@_here_
   - _self_
 
-# Embedded default: about 10 minutes on a 2-core CPU (4.19 M env steps at ~8,200/s: 9 min 58 s
-# in all, held-out survival 97 %, median final error 0.15 m / 50 deg, one seed; 2 M steps at 64
-# envs gave 66 %, 0.43 m / 76 deg). On a GPU it scales up (gpu_overrides) and says so. Keys not
-# set here keep TrainConfig's defaults (multilift/train/config.py).
+# Embedded default: about 10 minutes on a 2-core CPU (4.19 M env steps at ~8,400/s: 650 s in
+# all). One seed is an anecdote: held-out survival 97 % in sessions 14-18 and 78 % in session 19
+# after a change at rounding level (88 % and 94 % for seeds 0 and 1 as one program), median final
+# error 0.15 m / 34-50 deg; 2 M steps at 64 envs gave 66 %, 0.43 m / 76 deg. On a GPU it scales
+# up (gpu_overrides) and says so. Keys not set here keep TrainConfig's defaults
+# (multilift/train/config.py).
 num_envs: 128
 rollout_steps: 32
 epochs: 4
