@@ -132,6 +132,12 @@ def test_training_step_compiles_once(toy_env):
     assert before == after
 
 
+def largest_gap(a, b) -> float:
+    """Largest absolute difference between two parameter trees of one structure."""
+    gaps = jax.tree_util.tree_map(lambda x, y: np.max(np.abs(x - y)), a, b)
+    return max(float(g) for g in jax.tree_util.tree_leaves(gaps))
+
+
 def test_microbatches_give_the_same_update(toy_env):
     """Summing each mini-batch's gradient over 4 chunks is the one-pass update to rounding,
     while the update itself moves the parameters by orders of magnitude more."""
@@ -143,10 +149,6 @@ def test_microbatches_give_the_same_update(toy_env):
         results.append(jax.device_get((state.actor_params, state.critic_params, metrics)))
     (actor1, critic1, metrics1), (actor4, critic4, metrics4) = results
     start_params = jax.device_get((start.actor_params, start.critic_params))
-
-    def largest_gap(a, b):
-        gaps = jax.tree_util.tree_map(lambda x, y: np.max(np.abs(x - y)), a, b)
-        return max(float(g) for g in jax.tree_util.tree_leaves(gaps))
 
     moved = largest_gap((actor1, critic1), start_params)
     differ = largest_gap((actor1, critic1), (actor4, critic4))
@@ -217,10 +219,6 @@ def test_per_state_critic_changes_only_the_critic_update(shared_critic_env):
         np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-7)
     assert metrics_s["losses/policy"] == pytest.approx(metrics_a["losses/policy"], rel=1e-6)
     start_critic = jax.device_get(start.critic_params)
-
-    def largest_gap(a, b):
-        return max(float(np.max(np.abs(x - y))) for x, y in zip(
-            jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b), strict=True))
 
     moved, differ = largest_gap(critic_s, start_critic), largest_gap(critic_s, critic_a)
     assert moved > 1e-3 and differ > 1e-2 * moved, (moved, differ)
