@@ -27,16 +27,16 @@ baselines=(--baseline geometric=reports/baselines/geometric/gazebo_like
            --baseline nmpc=reports/baselines/nmpc/gazebo_like)
 "$PY" -m multilift.report --out reports "${baselines[@]}" "${folders[@]}"
 "$PY" -m multilift.report --compare reports/policies/precision_f32_vs_bf16.png \
-  reports/policies/paper_f32_52M reports/policies/paper_accbr_partial_h3
+  reports/policies/paper_f32_52M reports/policies/paper_bf16_157M
 "$PY" -m multilift.report --compare reports/policies/advantage_filter_0_vs_0.5.png \
-  reports/policies/paper_filter0_78M reports/policies/paper_accbr_partial_h3
+  reports/policies/paper_filter0_78M reports/policies/paper_bf16_157M
 for study in reports/tune/*/; do  # Optuna studies: report/ and conf/experiment/tuned_<study>.yaml
   if [ -f "$study/study.json" ]; then "$PY" -m multilift.report --write-experiment "$study"; fi
 done
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md \
-  --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like "${baselines[@]}"
+  --policy reports/policies/paper_bf16_157M/eval/gazebo_like "${baselines[@]}"
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_trained_layout.md \
-  --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like_layout_default
+  --policy reports/policies/paper_bf16_157M/eval/gazebo_like_layout_default
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_f32_52M.md \
   --policy reports/policies/paper_f32_52M/eval/gazebo_like
 "$PY" -m multilift.report.verdicts --reports reports  # README.md's "Verdicts" from the tables
