@@ -2,6 +2,7 @@
 (run_dir/wandb), and a tqdm progress bar."""
 
 import csv
+import json
 import math
 import secrets
 from pathlib import Path
@@ -9,7 +10,7 @@ from pathlib import Path
 from tensorboardX import SummaryWriter
 from tqdm import tqdm
 
-from multilift.train.run_folder import METRICS_FILE, TB_DIR
+from multilift.train.run_folder import METRICS_FILE, SUMMARY_FILE, TB_DIR
 
 ITERATION = "charts/iteration"
 ENV_STEPS = "charts/env_steps"
@@ -18,6 +19,7 @@ WALL_TIME = "charts/wall_time_s"
 EPISODE_RETURN = "episode/return"
 EPISODE_LENGTH = "episode/length"
 EPISODE_COUNT = "episode/count"
+HELD_OUT_PREFIX = "eval/"  # the held-out evaluation's columns (periodic rows, the summary)
 
 # Fixed column order; env terms (reward/<term>, termination/<cause>) follow, sorted by name.
 FIXED_METRICS = (
@@ -76,17 +78,22 @@ class MetricsLogger:
     def __init__(self, run_dir: Path, total_steps: int, resume_from: int | None = None,
                  progress: bool = True, wandb: WandbWriter | None = None):
         """Start fresh, or (resume_from = iteration of the checkpoint) keep rows up to it;
-        `wandb` also receives every row."""
+        `wandb` also receives every row. A run that finished at resume_from and trains on
+        keeps its final held-out evaluation (summary.json, which the new end replaces) in that
+        iteration's row, as a periodic evaluation."""
         self.path = Path(run_dir) / METRICS_FILE
         self.columns: list[str] | None = None
         self.last: dict[str, float | None] = {}
         self.last_defined: dict[str, float] = {}  # per column, its latest non-empty value
         start_steps = 0
+        kept: dict[str, float] = {}  # the final evaluation moved into the resume row
         if resume_from is not None and self.path.exists():
             with self.path.open(newline="") as f:
                 reader = csv.DictReader(f)
                 self.columns = list(reader.fieldnames or []) or None
                 rows = [r for r in reader if int(float(r[ITERATION])) <= resume_from]
+            if rows and int(float(rows[-1][ITERATION])) == resume_from:
+                kept = self._keep_final_evaluation(Path(run_dir) / SUMMARY_FILE, rows[-1])
             self._rewrite(rows)
             for row in rows:
                 self.last_defined.update({k: _parse(v) for k, v in row.items() if v != ""})
@@ -98,8 +105,25 @@ class MetricsLogger:
         self.wandb = wandb
         purge = None if resume_from is None else resume_from + 1
         self.writer = SummaryWriter(str(Path(run_dir) / TB_DIR), purge_step=purge)
+        for name, value in _finite(kept).items():
+            self.writer.add_scalar(name, value, global_step=resume_from)
         self.bar = tqdm(total=total_steps, initial=start_steps, unit="step", unit_scale=True,
                         disable=not progress, dynamic_ncols=True)
+
+    def _keep_final_evaluation(self, summary_path: Path, row: dict) -> dict[str, float]:
+        """Fill row's empty held-out columns from the summary of the run that ended at row's
+        iteration (nothing if the summary is of another iteration, or absent); returns what
+        it filled."""
+        if not summary_path.exists():
+            return {}
+        summary = json.loads(summary_path.read_text())
+        if int(summary.get(ITERATION, -1)) != int(float(row[ITERATION])):
+            return {}
+        held_out = {k: float(v) for k, v in summary.items()
+                    if k.startswith(HELD_OUT_PREFIX) and not row.get(k)}
+        self.columns = list(self.columns or []) + sorted(set(held_out) - set(self.columns or []))
+        row.update({k: _format(v) for k, v in held_out.items()})
+        return held_out
 
     def _rewrite(self, rows: list[dict]) -> None:
         with self.path.open("w", newline="") as f:

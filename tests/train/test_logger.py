@@ -1,6 +1,8 @@
-"""MetricsLogger: the latest defined value of each column survives undefined iterations; the
-optional Weights & Biases writer."""
+"""MetricsLogger: the latest defined value of each column survives undefined iterations; a run
+trained on past its end keeps its final evaluation; the optional Weights & Biases writer."""
 
+import csv
+import json
 import time
 
 import pytest
@@ -25,6 +27,31 @@ def test_last_defined_keeps_the_latest_ended_episode(tmp_path):
     resumed = MetricsLogger(tmp_path, 24, resume_from=2, progress=False)
     assert resumed.last_defined["episode/return"] == 2.0  # read back from metrics.csv
     resumed.close()
+
+
+def test_a_resume_past_the_end_keeps_the_final_evaluation_in_its_row(tmp_path):
+    """summary.json's held-out metrics at the resume iteration fill that row; a summary of
+    another iteration (the run stopped before its end) fills nothing."""
+    log = MetricsLogger(tmp_path, 24, progress=False)
+    for iteration in (1, 2, 3):
+        log.log(_row(iteration, 1.0))
+    log.close()
+    summary = {"charts/iteration": 3, "episode/return": 1.0, "eval/return": 7.5,
+               "eval/survival": 0.98}
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    MetricsLogger(tmp_path, 24, resume_from=2, progress=False).close()  # summary of 3: not 2's
+    rows = list(csv.DictReader((tmp_path / "metrics.csv").open()))
+    assert len(rows) == 2 and "eval/return" not in rows[-1]
+    log = MetricsLogger(tmp_path, 24, resume_from=2, progress=False)
+    log.log(_row(3, 1.0))  # trained again to its end, as before
+    log.close()
+    resumed = MetricsLogger(tmp_path, 24, resume_from=3, progress=False)
+    resumed.log(_row(4, 2.0))
+    resumed.close()
+    rows = list(csv.DictReader((tmp_path / "metrics.csv").open()))
+    assert [r["eval/return"] for r in rows] == ["", "", "7.5", ""]
+    assert [r["eval/survival"] for r in rows] == ["", "", "0.98", ""]
+    assert rows[-1]["episode/return"] == "2.0"
 
 
 def test_wandb_offline_run_receives_the_rows(tmp_path, monkeypatch):

@@ -83,7 +83,10 @@ def test_seed_folders_match_sequential_runs_and_resume(tmp_path, toy_env):
     steps = tiny().steps_per_iteration
     cfgs = [tiny(seed=s, total_env_steps=3 * steps) for s in SEEDS]
     dirs = [tmp_path / f"seed={s}" for s in SEEDS]
-    summaries = train_seeds(toy_env, cfgs, dirs, progress=False)
+    def scores(policies):  # a final held-out evaluation per seed (no periodic ones)
+        return [{"eval/return": 10.0 + i} for i in range(len(policies))]
+
+    summaries = train_seeds(toy_env, cfgs, dirs, progress=False, eval_fn=scores)
     for cfg, folder, summary in zip(cfgs, dirs, summaries, strict=True):
         alone = tmp_path / f"alone{cfg.seed}"
         expected = train(toy_env, cfg, alone, progress=False)
@@ -107,7 +110,7 @@ def test_seed_folders_match_sequential_runs_and_resume(tmp_path, toy_env):
     with pytest.raises(ValueError, match="same iteration"):
         train_seeds(toy_env, cfgs, dirs, resume=True, progress=False)
     shutil.rmtree(dirs[1] / "checkpoints" / "2")
-    train_seeds(toy_env, cfgs, dirs, resume=True, progress=False)
+    train_seeds(toy_env, cfgs, dirs, resume=True, progress=False, eval_fn=scores)
     for folder, before in zip(dirs, finished, strict=True):
         assert _rows(folder / "metrics.csv") == before  # bit for bit: same program, same state
         assert RESPAWNED not in json.loads((folder / "summary.json").read_text())
@@ -119,6 +122,8 @@ def test_seed_folders_match_sequential_runs_and_resume(tmp_path, toy_env):
     outcomes = train_seeds(toy_env, more, dirs, resume=True, progress=False)
     assert [outcome[RESPAWNED] for outcome in outcomes] == [[3], [3]]
     assert [len(_rows(folder / "metrics.csv")) for folder in dirs] == [4, 4]
+    # The budget raised: the final evaluation at 3 iterations stays, as iteration 3's row.
+    assert [_rows(folder / "metrics.csv")[2]["eval/return"] for folder in dirs] == ["10.0", "11.0"]
 
 
 @pytest.mark.slow
