@@ -5,9 +5,10 @@
 # on its ablation's scenarios (conf/ablation/*.yaml). One GPU, commands of at most ~10 minutes:
 #   bash experiments/ablations.sh                                 # the suite, repeated until done
 #   ABLATIONS=critic bash experiments/ablations.sh                # one ablation
-# A 3-MAV cell (3 x 201 M env steps) is estimated at ~10 min of an H200 (three seeds as one
-# program ran at 1.11 M env steps/s there, reports/benchmarks.md; an H100 is slower), the
-# suite's 18 cells at ~3.5 GPU-hours (team sizes 4-6 cost more). Its checkpoints stay on the machine: send the same command again at once while
+# A 3-MAV cell (3 x 201 M env steps) is estimated at ~8 min of an H200 (three seeds as one
+# program ran at 1.38 M env steps/s there with per_state critic samples, 1.13 M per_agent,
+# reports/benchmarks.md; an H100 is slower), the suite's 18 cells at ~3 GPU-hours (team sizes
+# 4-6 cost more). Its checkpoints stay on the machine: send the same command again at once while
 # it is warm, or the interrupted cell starts over on the next machine. Three seeds of a cell
 # need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and give the
 # team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).
@@ -22,9 +23,14 @@
 # revision (multilift.ablation.seed_sweep): cells of an older one are retrained, and the
 # rebuilt report lists only the new ones (replaced, not mixed).
 #
+# The critic learns from each env step once (CRITIC_SAMPLES, default per_state: 1.22x the
+# throughput of per_agent on an H200, the same held-out numbers within the 95 % intervals of 3
+# seeds; reports/policies/critic_per_state_105M/) in every ablation but the critic's, whose
+# local-critic cell has no shared input: both its cells train per_agent, the library default.
+#
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
-# EXTRA="train=tiny" on a CPU), LIMIT_S (default 540: the sweeps stop themselves, leaving the
+# EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), LIMIT_S (default 540: the sweeps stop themselves, leaving the
 # report time inside a 10-minute command). A misspelt setting is refused by name.
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
 # (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
@@ -48,6 +54,7 @@ OUT=${OUT:-.}
 MAX_JOBS=${MAX_JOBS:-3}
 SNAPSHOT_S=${SNAPSHOT_S:-60}
 DRY_RUN=${DRY_RUN:-false}
+CRITIC_SAMPLES=${CRITIC_SAMPLES:-per_state}
 source "$(dirname "$0")/check_env.sh"
 source "$(dirname "$0")/every.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
@@ -58,13 +65,15 @@ for var in $(compgen -v | grep -E '^(SEEDS|EXTRA)_'); do  # a misspelt one would
   if [[ $var == SEEDS_* ]]; then require_int "$var"; fi
 done
 require_bool RETRY PARALLEL DRY_RUN
+require_among CRITIC_SAMPLES "$CRITIC_SAMPLES" per_agent per_state
 end=$((SECONDS + LIMIT_S))
 
 sweep_command() {  # sweep_command <ablation>: sets cmd, the sweep's command line
-  local seeds_key="SEEDS_$1" extra_key="EXTRA_$1"
+  local seeds_key="SEEDS_$1" extra_key="EXTRA_$1" samples=()
+  [ "$1" = critic ] || samples=("train.critic_samples=$CRITIC_SAMPLES")
   cmd=(python3 -m multilift.run +ablation="$1" ablation.seeds="${!seeds_key:-$SEEDS}"
     ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" train.checkpoint_every=5
-    hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
+    "${samples[@]}" hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
 }
 
 if [ "$DRY_RUN" = true ]; then  # the sweeps' command lines, one per ablation; nothing runs

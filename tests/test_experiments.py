@@ -45,6 +45,7 @@ def _overrides(words: list[str], module: str) -> list[str]:
     ("ablations.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
     ("ablations.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
     ("ablations.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
+    ("ablations.sh", {"CRITIC_SAMPLES": "shared"}, "CRITIC_SAMPLES: 'shared' is not one"),
     ("ablations.sh", {"ABLATIONS": "critic teamsize"},
      "ABLATIONS: 'teamsize' is not one of: action_space critic history observation team_size"),
     ("ablations.sh", {"EXTRA_teamsize": "train.microbatches=2"},
@@ -78,6 +79,8 @@ def test_ablation_settings_reach_only_their_own_sweep():
     team, critic = sweeps["+ablation=team_size"], sweeps["+ablation=critic"]
     assert "ablation.seeds=1" in team and "train.microbatches=2" in team
     assert "ablation.seeds=3" in critic and "train.microbatches=2" not in critic
+    assert "train.critic_samples=per_state" in team  # the suite's critic samples ...
+    assert not any(a.startswith("train.critic_samples") for a in critic)  # ... but the critic's
     assert all("ablation.budget_env_steps=1024" in s for s in (team, critic))
     assert "hydra.sweep.dir=runs/ablations/critic" in critic
     after = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()
@@ -188,13 +191,17 @@ def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_
 
 
 def test_gpu_entry_points_import_without_the_host_only_packages():
-    """The GPU recipes call `multilift.run` and `multilift.bench` on a machine that has only its
-    image's packages and the carried wheels. CasADi (the NMPC baseline, a large wheel) and
-    imageio-ffmpeg (MP4) are not carried: training, evaluation of a policy and the benchmark
-    must import without them, and need them only where the NMPC or a video is asked for."""
+    """The GPU recipes call `multilift.run`, `multilift.bench` and `multilift.report` (the
+    sweeps' tables) on a machine that has only its image's packages and the carried wheels.
+    CasADi (the NMPC baseline), imageio-ffmpeg (MP4), PyOpenGL and SQLAlchemy with Alembic
+    (an Optuna study's storage) are not carried (reports/provenance.md, "Still to run"):
+    training, evaluation of a policy, the benchmark and the tables must import without them,
+    and need them only where the NMPC, a video or a study is asked for."""
     code = ("import sys\n"
-            "sys.modules.update(casadi=None, imageio_ffmpeg=None)\n"
+            "sys.modules.update(casadi=None, imageio_ffmpeg=None, OpenGL=None, glfw=None,\n"
+            "                   sqlalchemy=None, alembic=None)\n"
             "import multilift.run, multilift.bench, multilift.ablation.cell\n"
+            "import multilift.report.__main__\n"
             "from multilift.eval.controllers import make_controller\n"
             "make_controller({'name': 'nmpc'}, None)\n")
     proc = subprocess.run(["python", "-c", code], cwd=REPO, capture_output=True, text=True,
