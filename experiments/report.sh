@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # `make report`: rebuild every report under reports/ from the files committed beside it.
-# - reports/policies/paper_accbr_partial_h3: its learning curve (PNG + CSV) from its metrics.csv;
-# - reports/policies/precision_f32_vs_bf16.png: that run beside the session-1 float32 run;
-# - reports/policies/advantage_filter_0_vs_0.5.png: that run beside the no-filter run;
+# - reports/policies/paper_accbr_partial_h3 (the headline) and paper_bf16_157M (session 2):
+#   their learning curves (PNG + CSV) from their metrics.csv;
+# - reports/policies/precision_f32_vs_bf16.png: the session-2 run beside the session-1 float32
+#   run; reports/policies/advantage_filter_0_vs_0.5.png: the session-2 run beside the
+#   no-filter run;
 # - reports/scenarios_gazebo_like.md: the headline policy's gazebo_like scenarios beside the
 #   baselines (the same plant: the scenarios' layouts, the physical crash definition);
-#   scenarios_gazebo_like_trained_layout.md: that policy on the polygon it was trained on (no
-#   baselines: they flew the basket); scenarios_gazebo_like_f32_52M.md: the session-1 policy,
-#   evaluated before the crash definition changed (its header says so; no baselines either);
+#   scenarios_gazebo_like_bf16_157M.md: the session-2 policy the same way;
+#   scenarios_gazebo_like_trained_layout.md: the session-2 policy on the polygon it was trained
+#   on (no baselines: they flew the basket); scenarios_gazebo_like_f32_52M.md: the session-1
+#   policy, evaluated before the crash definition changed (its header says so; no baselines);
 # - reports/<ablation>/: table.md, table.csv and figures from reports/<ablation>/cells/, the small
 #   files of the sweep cells (copied there when the report was first built from the sweep folder,
 #   see experiments/ablations.sh), with a row per committed baseline (reports/baselines/,
@@ -17,7 +20,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-python3}
-folders=(reports/policies/paper_accbr_partial_h3)
+folders=(reports/policies/paper_accbr_partial_h3 reports/policies/paper_bf16_157M)
 for ablation in action_space observation critic history team_size; do
   if [ -d "reports/$ablation/cells" ]; then
     folders+=("reports/$ablation/cells")
@@ -34,6 +37,8 @@ for study in reports/tune/*/; do  # Optuna studies: report/ and conf/experiment/
   if [ -f "$study/study.json" ]; then "$PY" -m multilift.report --write-experiment "$study"; fi
 done
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md \
+  --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like "${baselines[@]}"
+"$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_bf16_157M.md \
   --policy reports/policies/paper_bf16_157M/eval/gazebo_like "${baselines[@]}"
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_trained_layout.md \
   --policy reports/policies/paper_bf16_157M/eval/gazebo_like_layout_default
