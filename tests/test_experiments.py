@@ -193,13 +193,15 @@ def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_
 def test_gpu_entry_points_import_without_the_host_only_packages():
     """The GPU recipes call `multilift.run`, `multilift.bench` and `multilift.report` (the
     sweeps' tables) on a machine that has only its image's packages and the carried wheels.
-    CasADi (the NMPC baseline), imageio-ffmpeg (MP4), PyOpenGL and SQLAlchemy with Alembic
-    (an Optuna study's storage) are not carried (reports/provenance.md, "Still to run"):
-    training, evaluation of a policy, the benchmark and the tables must import without them,
-    and need them only where the NMPC, a video or a study is asked for."""
+    CasADi (the NMPC baseline), imageio-ffmpeg (MP4), PyOpenGL, SQLAlchemy with Alembic (an
+    Optuna study's storage) and zstandard with lz4 (MCAP's compressors) are not carried
+    (reports/provenance.md, "Still to run"): training, evaluation of a policy, the benchmark
+    and the tables must import without them, and need them only where the NMPC, a video, a
+    study or an MCAP log is asked for."""
     code = ("import sys\n"
             "sys.modules.update(casadi=None, imageio_ffmpeg=None, OpenGL=None, glfw=None,\n"
-            "                   sqlalchemy=None, alembic=None)\n"
+            "                   sqlalchemy=None, alembic=None, zstandard=None)\n"
+            "sys.modules['lz4'] = sys.modules['lz4.frame'] = None\n"
             "import multilift.run, multilift.bench, multilift.ablation.cell\n"
             "import multilift.report.__main__\n"
             "from multilift.eval.controllers import make_controller\n"
