@@ -35,20 +35,20 @@ eval_command() {  # eval_command <controller> <scenario>: sets out and cmd
     if [ -n "$POLICY_LAYOUT" ]; then
       out=$RUN/eval/gazebo_like_layout_$POLICY_LAYOUT/$2 layout=("++scenario.team.layout=$POLICY_LAYOUT")
     fi
-    cmd=(python3 -m multilift.eval run="$RUN" scenario="$2" eval=gazebo_like repetitions=10
+    cmd=(python3 -m multilift.eval "run=\"$RUN\"" scenario="$2" eval=gazebo_like repetitions=10
       seed=0 mcap=false video=true video_width=320 video_height=240 video_fps=30 "${layout[@]}"
-      out="$out") ;;
+      "out=\"$out\"") ;;
   geometric)
     out=reports/baselines/geometric/gazebo_like/$2
-    cmd=(python3 -m multilift.eval controller=geometric run="$RUN" scenario="$2"
-      eval=gazebo_like repetitions=$reps seed=0 mcap=false out="$out") ;;
+    cmd=(python3 -m multilift.eval controller=geometric "run=\"$RUN\"" scenario="$2"
+      eval=gazebo_like repetitions=$reps seed=0 mcap=false "out=\"$out\"") ;;
   nmpc)
     reps=$NMPC_REPETITIONS
     [ "$2" = hover ] && reps=1
     out=reports/baselines/nmpc/gazebo_like/$2
-    cmd=(taskset -c "$CORE" nice -n 10 python3 -m multilift.eval controller=nmpc run="$RUN"
+    cmd=(taskset -c "$CORE" nice -n 10 python3 -m multilift.eval controller=nmpc "run=\"$RUN\""
       scenario="$2" eval=gazebo_like repetitions=$reps seed=0 mcap=false video=false
-      out="$out") ;;
+      "out=\"$out\"") ;;
   esac
 }
 

@@ -20,6 +20,8 @@ that goes on running Python, which these never do.
 import contextlib
 import io
 import logging
+import re
+import shlex
 import sys
 import warnings
 
@@ -84,14 +86,29 @@ def say(text: str) -> None:
     logger.info(text)
 
 
+# What Hydra's override grammar takes unquoted in a value (a path of these needs no quotes).
+_HYDRA_PLAIN = re.compile(r"[A-Za-z0-9_./+~@-]*")
+
+
+def hydra_override(key: str, value) -> str:
+    """`key=value` as one shell word that Hydra reads back as that value: a value holding
+    characters of Hydra's grammar (`=` and `,` of a seed set's or a cell's folder, spaces,
+    brackets) is quoted for Hydra, and the word for the shell."""
+    text = str(value)
+    if _HYDRA_PLAIN.fullmatch(text):
+        return f"{key}={text}"
+    return shlex.quote(f"{key}=" + '"' + text.replace('"', '\\"') + '"')
+
+
 def next_steps(run_dir) -> str:
     """Where a finished run is and the commands that look at it (the end of `make run`)."""
     run = str(run_dir)
     return "\n".join([
         f"[multilift] run folder: {run}",
-        "  evaluate:       python -m multilift.eval run=" + run + " scenario=setpoint "
-        "eval=gazebo_like",
-        f"  learning curve: python -m multilift.report {run}",
-        f"  TensorBoard:    tensorboard --logdir {run}/tb   (pip install tensorboard)",
+        f"  evaluate:       python -m multilift.eval {hydra_override('run', run)} "
+        "scenario=setpoint eval=gazebo_like",
+        f"  learning curve: python -m multilift.report {shlex.quote(run)}",
+        f"  TensorBoard:    tensorboard --logdir {shlex.quote(run + '/tb')}   "
+        "(pip install tensorboard)",
     ])
 

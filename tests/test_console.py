@@ -2,9 +2,13 @@
 (mujoco's warp-probe print: tests/test_run.py, in the output of the real CLI.)"""
 
 import logging
+import shlex
 import warnings
 
-from multilift.console import exec_children_only, next_steps, quiet_third_party
+import pytest
+from hydra.core.override_parser.overrides_parser import OverridesParser
+
+from multilift.console import exec_children_only, hydra_override, next_steps, quiet_third_party
 
 BRAX_WARNING = ("Brax System, piplines and environments are not actively being maintained. "
                 "Please see MJX for a well maintained JAX-based physics engine")
@@ -36,6 +40,22 @@ def test_next_steps_name_the_folder_and_the_commands():
     assert "python -m multilift.eval run=runs/2026-12-16/10-00-00 scenario=setpoint" in text
     assert "python -m multilift.report runs/2026-12-16/10-00-00" in text
     assert "tensorboard --logdir runs/2026-12-16/10-00-00/tb" in text
+
+
+@pytest.mark.parametrize("value", ["runs/2026-12-16/10-00-00", "runs/paper3/seed=0",
+                                   "runs/ablations/critic/critic=local,seed=1", "my runs/a [b]",
+                                   'odd"name'])
+def test_hydra_override_reads_back_as_the_value_through_shell_and_hydra(value):
+    """The printed word, split as a shell splits it and parsed by Hydra, is `run=<value>`."""
+    (word,) = shlex.split(hydra_override("run", value))
+    override = OverridesParser.create().parse_override(word)
+    assert override.key_or_group == "run" and override.value() == value
+
+
+def test_next_steps_of_a_seed_folder_are_commands_that_run():
+    text = next_steps("runs/paper3/seed=0")
+    line = next(line for line in text.splitlines() if "multilift.eval" in line)
+    assert """python -m multilift.eval 'run="runs/paper3/seed=0"' scenario=setpoint""" in line
 
 
 def test_fork_warning_is_off_only_around_children_that_exec():

@@ -4,6 +4,7 @@ their dry runs print command lines whose overrides compose and validate."""
 import csv
 import io
 import os
+import shutil
 import subprocess
 import tarfile
 from pathlib import Path
@@ -180,14 +181,22 @@ def test_evaluation_recipe_skips_scored_scenarios_and_its_commands_validate(tmp_
     assert [w[0] for w in forced] == ["python3", "python3", "taskset"]
     for words in forced:  # each controller's overrides, on the committed headline policy
         args = _overrides(words, "multilift.eval")
-        assert f"run={POLICY}" in args and "eval=gazebo_like" in args
+        assert f'run="{POLICY}"' in args and "eval=gazebo_like" in args
         configure_eval(args)
     assert "repetitions=1" in forced[2]  # the NMPC's hover: one repetition
     (ring,) = _dry_run("eval_gazebo_like.sh", FORCE="true", CONTROLLERS="policy",
                        SCENARIOS="figure_eight", POLICY_LAYOUT="default")
     args = _overrides(ring, "multilift.eval")
-    assert args[-1] == f"out={POLICY}/eval/gazebo_like_layout_default/figure_eight"
+    assert args[-1] == f'out="{POLICY}/eval/gazebo_like_layout_default/figure_eight"'
     configure_eval(args)  # the scenario's hardware basket replaced by the polygon
+    # A seed set's folder (`seed=<s>`) passes Hydra's grammar quoted.
+    seed_folder = tmp_path / "set" / "seed=1"
+    shutil.copytree(REPO / POLICY, seed_folder, ignore=shutil.ignore_patterns("eval", "seeds"))
+    (words,) = _dry_run("eval_gazebo_like.sh", RUN=str(seed_folder), CONTROLLERS="policy",
+                        SCENARIOS="hover")
+    args = _overrides(words, "multilift.eval")
+    assert args[-1] == f'out="{seed_folder}/eval/gazebo_like/hover"'
+    configure_eval(args)
 
 
 def test_gpu_entry_points_import_without_the_host_only_packages():

@@ -4,18 +4,23 @@
 <folder>/eval/gazebo_like --baseline geometric=reports/baselines/geometric/gazebo_like ...`
 reads each scenario's `summary.json` and `metrics.csv` (written by `python -m multilift.eval`) and
 writes one markdown table: our policy's metrics (mean +- std over repetitions), every baseline's
-RMSEs and crash rate, and the paper's number. An RMSE is over the whole scenario, so it is the
+RMSEs and crash rate, and the paper's number. `--seeds <folder> ...` (the eval/<preset> folders
+of every seed of the policy's set, its own included) adds the spread over seeds: each seed's
+survivors' mean RMSEs, their mean and 95 % t-interval, and the crash rate over all the seeds'
+repetitions. An RMSE is over the whole scenario, so it is the
 survivors'; a crashed repetition shows as `crashed at t = x s` (as the paper's tables do). Reads
 files only (no JAX).
 """
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
 from multilift.eval import metrics as m
 from multilift.markdown import table as markdown
 from multilift.report.baselines import parse_baselines, read_summary, repetition_rows
+from multilift.report.intervals import t_interval
 from multilift.report.paper import SCENARIO_PAPER
 from multilift.report.tables import fmt, pooled, rmse_or_crash, survivors_only, value
 
@@ -58,10 +63,40 @@ def _rmse(folder: Path, scenario: str) -> str:
                                                                 m.CRASHED, m.CRASH_TIME)))
 
 
-def scenario_table(policy: Path, baselines: dict[str, Path]) -> str:
-    """The markdown text: provenance lines, then one row per scenario the policy was run on."""
+def _mean_interval(values: list[float], digits: int) -> str:
+    """`0.47 [0.41, 0.53]` over seeds (t), the mean alone from one value, `—` from none."""
+    interval = t_interval(values)
+    if math.isnan(interval.estimate):
+        return "—"
+    text = f"{interval.estimate:.{digits}f}"
+    return f"{text} [{interval.low:.{digits}f}, {interval.high:.{digits}f}]" \
+        if interval.bounded else text
+
+
+def _over_seeds(folders: list[Path], scenario: str) -> str:
+    """The seeds' spread on one scenario: mean [95 % t-interval] over seeds of each seed's
+    survivors' mean position / attitude RMSE, and the crash rate over every repetition."""
+    runs = [repetition_rows(folder, scenario) for folder in folders]
+    if any(r.empty for r in runs):
+        return f"not run by every seed ({sum(not r.empty for r in runs)} of {len(runs)})"
+    alive = [survivors_only(r) for r in runs]
+    pos = [float(a[m.POS_RMSE].mean()) for a in alive]  # NaN: a seed with no survivor
+    att = [float(a[m.ATT_RMSE].mean()) for a in alive]
+    crashed = sum(float(r[m.CRASHED].fillna(0).sum()) for r in runs)
+    total = sum(len(r) for r in runs)
+    survived = sum(not math.isnan(x) for x in pos)
+    text = (f"{_mean_interval(pos, 2)} m / {_mean_interval(att, 1)} deg"
+            if survived else "no seed has a survivor")
+    return (f"{text} ({survived} seeds with survivors of {len(runs)}; crash rate "
+            f"{100 * crashed / total:.0f}% of {total})")
+
+
+def scenario_table(policy: Path, baselines: dict[str, Path], seeds: list[Path] = ()) -> str:
+    """The markdown text: provenance lines, then one row per scenario the policy was run on
+    (with `seeds`, the spread over the set's seeds beside it)."""
     header = ["scenario", "pos / att RMSE (whole scenario)", "final pos (m)", "final att (deg)",
               "time to target (s)", "crash rate", "oscillation (m)",
+              *(["over seeds: pos / att RMSE, mean [95 % CI]"] if seeds else []),
               *(f"{name} (RMSE pos / att)" for name in baselines), "paper"]
     rows, hardware, reps, definitions = [], set(), set(), set()
     for scenario in SCENARIO_ORDER:
@@ -76,6 +111,7 @@ def scenario_table(policy: Path, baselines: dict[str, Path]) -> str:
                      _stat(ours, "final_pos_m"), _stat(ours, "final_att_deg", 1),
                      _stat(ours, "time_to_target_s", 1), _crash(ours),
                      _stat(ours, "oscillation_m", 3),
+                     *([_over_seeds(list(seeds), scenario)] if seeds else []),
                      *(_rmse(folder, scenario) for folder in baselines.values()),
                      paper.text() if paper else "—"])
     if not rows:
@@ -85,6 +121,8 @@ def scenario_table(policy: Path, baselines: dict[str, Path]) -> str:
              f"(eval.terminations): {', '.join(sorted(definitions))}.",
              "Baselines: " + (", ".join(f"{n} = `{f}`" for n, f in baselines.items())
                               or "none") + ".",
+             *([f"Seeds of the set ({len(seeds)}): " + ", ".join(f"`{f}`" for f in seeds)
+                + "."] if seeds else []),
              "", markdown(header, rows)]
     return "\n".join(lines)
 
@@ -96,10 +134,16 @@ def main(argv: list[str] | None = None) -> Path:
                         help="a policy's eval/<preset> folder of <scenario>/summary.json")
     parser.add_argument("--baseline", action="append", default=[], metavar="NAME=FOLDER",
                         help="a baseline's folder of <scenario>/summary.json (repeatable)")
+    parser.add_argument("--seeds", nargs="+", type=Path, default=[], metavar="FOLDER",
+                        help="the eval/<preset> folders of every seed of the policy's set (its "
+                             "own included): adds the spread over seeds")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     baselines = parse_baselines(args.baseline)
+    missing = [str(f) for f in args.seeds if not Path(f).is_dir()]
+    if missing:
+        parser.error(f"--seeds: no such folder: {missing}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(scenario_table(args.policy, baselines))
+    args.out.write_text(scenario_table(args.policy, baselines, args.seeds))
     print(f"[multilift.report] wrote {args.out}")
     return args.out
 

@@ -70,3 +70,30 @@ def test_older_rows_with_an_alive_window_rmse_are_not_pooled(tmp_path):
 def test_bad_baseline_argument_is_refused(tmp_path):
     with pytest.raises(SystemExit, match="NAME=FOLDER"):
         main(["--out", str(tmp_path / "t.md"), "--policy", str(tmp_path), "--baseline", "x"])
+
+
+def test_seeds_column_gives_the_spread_over_the_sets_seeds(tmp_path):
+    """Per seed its survivors' mean RMSE; over seeds their mean and t-interval (hand-computed:
+    0.40, 0.50, 0.60 -> 0.50 +- t(0.975, 2) 0.1 / sqrt(3) = 0.50 +- 0.248); the crash rate over
+    every repetition; a seed without survivors counts in the crash rate only."""
+    seeds = [tmp_path / f"seed={s}" for s in range(3)]
+    for folder, pos in zip(seeds, (0.40, 0.50, 0.60), strict=True):
+        _evaluation(folder, "setpoint", [(pos - 0.01, None), (pos + 0.01, None)])
+    _evaluation(seeds[0], "failure", [(0.3, None), (0.1, 6.0)])
+    _evaluation(seeds[1], "failure", [(0.5, None), (0.5, None)])
+    _evaluation(seeds[2], "failure", [(0.1, 7.0), (0.1, 7.5)])
+    _evaluation(seeds[0], "hover", [(0.02, None)])
+    out = main(["--out", str(tmp_path / "t.md"), "--policy", str(seeds[0]),
+                "--seeds", *map(str, seeds)])
+    lines = unpadded(out.read_text()).splitlines()
+    assert "Seeds of the set (3)" in out.read_text()
+    setpoint = _line(lines, "setpoint")
+    assert ("0.50 [0.25, 0.75] m / 20.0 [20.0, 20.0] deg (3 seeds with survivors of 3; "
+            "crash rate 0% of 6)") in setpoint
+    failure = _line(lines, "failure")  # seed 2 has no survivor: 2 seeds' means, 3 of 6 crashed
+    assert "0.40 [-0.87, 1.67] m" in failure
+    assert "(2 seeds with survivors of 3; crash rate 50% of 6)" in failure
+    assert "not run by every seed (1 of 3)" in _line(lines, "hover")
+    with pytest.raises(SystemExit):
+        main(["--out", str(tmp_path / "u.md"), "--policy", str(seeds[0]),
+              "--seeds", str(tmp_path / "nowhere")])
