@@ -24,6 +24,15 @@ LOOSE_ITEM_PREFIX = "load_item"  # bodies load_item<k>, slide joints load_item<k
 # Limit stiffness of the item slides: a 0.01 s time constant (MuJoCo's default 0.02 s lets an
 # item leaning on its limit overshoot by ~1 cm); still > 2 physics steps of 3.3 ms.
 LOOSE_ITEM_LIMIT_SOLREF = (0.01, 1.0)
+# Rotational damping (N m s) of the failure scenario's MAV (`floor_contact_mav`) on its ball joint.
+# Unpowered, nothing else damps its spin (a real one's is damped by air drag on its frame and
+# stopped rotors and by friction at the cable's attachment), and MuJoCo's Euler integrator,
+# which treats the gyroscopic term explicitly, pumps energy into a torque-free spinning body
+# until it goes non-finite: spun up to ~35 rad/s by floor impacts, it did, 8 s later, in one
+# gazebo_like failure repetition. Joint damping is integrated implicitly and removes that
+# growth; 0.003 gives a spin time constant I / b of 0.5-1 s. Other MAVs keep none (their INDI
+# rate loop damps them), so a model without a failing MAV is unchanged.
+FAILED_MAV_SPIN_DAMPING_NMS = 0.003
 
 
 def _fmt(values) -> str:
@@ -59,7 +68,8 @@ def body_names(team: TeamConfig) -> dict[str, list[str]]:
 
 def _add_mav(parent: ET.Element, name: str, pos, quat, team: TeamConfig) -> None:
     mav = ET.SubElement(parent, "body", name=name, pos=_fmt(pos), quat=_fmt(quat))
-    ET.SubElement(mav, "joint", name=name, type="ball", damping="0", armature="0")
+    damping = FAILED_MAV_SPIN_DAMPING_NMS if name == f"mav{team.floor_contact_mav}" else 0.0
+    ET.SubElement(mav, "joint", name=name, type="ball", damping=_fmt(damping), armature="0")
     ET.SubElement(
         mav, "inertial", pos="0 0 0", mass=_fmt(team.mav_mass_kg),
         diaginertia=_fmt(team.mav_inertia_kg_m2),

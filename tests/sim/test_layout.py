@@ -55,3 +55,38 @@ def test_floor_stops_only_the_chosen_mav_and_mjx_takes_the_pair():
     assert pairs == {tuple(sorted((floor, frame)))}
     assert data.xpos[mav[0], 2] > 0.0 and data.xpos[mav[1:], 2].max() < -0.5
     mjx.put_model(model)
+
+
+def _spin_energy_ratios(model: mujoco.MjModel, spin: np.ndarray, seconds: float) -> list[float]:
+    """MAV 0's rotational kinetic energy every second over its initial one, spun at `spin`
+    (rad/s) with no gravity and no thrust (native MuJoCo, the model's Euler step)."""
+    model.opt.gravity[:] = 0.0
+    dof = model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "mav0")]
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    data.qvel[dof:dof + 3] = spin
+    inertia = np.asarray(TeamConfig().mav_inertia_kg_m2)
+    start, ratios = 0.5 * np.sum(inertia * spin ** 2), []
+    per_second = round(1.0 / model.opt.timestep)
+    for step in range(round(seconds * per_second)):
+        mujoco.mj_step(model, data)
+        if (step + 1) % per_second == 0:
+            ratios.append(0.5 * np.sum(inertia * data.qvel[dof:dof + 3] ** 2) / start)
+    return ratios
+
+
+def test_the_failed_mavs_spin_decays_where_the_euler_step_would_pump_it_up():
+    """The spin of the failure repetition that went non-finite (2.4, 33.9, -7.7 rad/s, and 3x
+    that): with the failed MAV's joint damping it dies out; without it the same Euler step
+    multiplies its energy (the defect the damping removes). Only that MAV is damped."""
+    spin = np.array([2.4, 33.9, -7.7])
+    team = TeamConfig(num_mavs=3, floor_contact_mav=0)
+    for scale in (1.0, 3.0):
+        ratios = _spin_energy_ratios(build_model(team), scale * spin, 5.0)
+        assert np.isfinite(ratios).all() and ratios[1] < 0.05 and max(ratios) < 1.0
+    model, nominal = build_model(team), build_model(TeamConfig(num_mavs=3))
+    changed = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, model.dof_jntid[d])
+               for d in np.flatnonzero(model.dof_damping != nominal.dof_damping)}
+    assert changed == {"mav0"}  # the cables' damping as before, the other MAVs' none
+    model.dof_damping[:] = nominal.dof_damping
+    assert _spin_energy_ratios(model, spin, 10.0)[-1] > 5.0
