@@ -6,8 +6,8 @@
 #   run; reports/policies/advantage_filter_0_vs_0.5.png: the session-2 run beside the
 #   no-filter run;
 # - reports/scenarios_gazebo_like.md: the headline policy's gazebo_like scenarios beside the
-#   baselines (the same plant: the scenarios' layouts, the physical crash definition);
-#   scenarios_gazebo_like_bf16_157M.md: the session-2 policy the same way;
+#   baselines (the same plant: the scenarios' layouts, the physical crash definition), with the
+#   spread over its three seeds; scenarios_gazebo_like_bf16_157M.md: the session-2 policy the same way;
 #   scenarios_gazebo_like_trained_layout.md: the session-2 policy on the polygon it was trained
 #   on (no baselines: they flew the basket); scenarios_gazebo_like_f32_52M.md: the session-1
 #   policy, evaluated before the crash definition changed (its header says so; no baselines);
@@ -36,8 +36,10 @@ baselines=(--baseline geometric=reports/baselines/geometric/gazebo_like
 for study in reports/tune/*/; do  # Optuna studies: report/ and conf/experiment/tuned_<study>.yaml
   if [ -f "$study/study.json" ]; then "$PY" -m multilift.report --write-experiment "$study"; fi
 done
+headline=reports/policies/paper_accbr_partial_h3  # its seeds 0 and 1 beside the committed 2
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like.md \
-  --policy reports/policies/paper_accbr_partial_h3/eval/gazebo_like "${baselines[@]}"
+  --policy $headline/eval/gazebo_like "${baselines[@]}" --seeds $headline/eval/gazebo_like \
+  $headline/seeds/seed=0/eval/gazebo_like $headline/seeds/seed=1/eval/gazebo_like
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_bf16_157M.md \
   --policy reports/policies/paper_bf16_157M/eval/gazebo_like "${baselines[@]}"
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_trained_layout.md \

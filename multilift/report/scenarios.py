@@ -87,7 +87,8 @@ def _over_seeds(folders: list[Path], scenario: str) -> str:
     survived = sum(not math.isnan(x) for x in pos)
     text = (f"{_mean_interval(pos, 2)} m / {_mean_interval(att, 1)} deg"
             if survived else "no seed has a survivor")
-    return (f"{text} ({survived} seeds with survivors of {len(runs)}; crash rate "
+    seeds = "seed" if survived == 1 else "seeds"
+    return (f"{text} ({survived} {seeds} with survivors of {len(runs)}; crash rate "
             f"{100 * crashed / total:.0f}% of {total})")
 
 
