@@ -30,8 +30,8 @@
 #
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
-# EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), LIMIT_S (default 540: the sweeps stop themselves, leaving the
-# report time inside a 10-minute command). A misspelt setting is refused by name.
+# EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), LIMIT_S (default
+# 540: the sweeps stop themselves, leaving the report time inside a 10-minute command). A misspelt setting is refused by name.
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
 # (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
 # 17.5 GiB, and more than three processes buy no throughput: reports/provenance.md, sessions 3

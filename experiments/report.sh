@@ -7,7 +7,8 @@
 #   no-filter run;
 # - reports/scenarios_gazebo_like.md: the headline policy's gazebo_like scenarios beside the
 #   baselines (the same plant: the scenarios' layouts, the physical crash definition), with the
-#   spread over its three seeds; scenarios_gazebo_like_bf16_157M.md: the session-2 policy the same way;
+#   spread over its three seeds; scenarios_gazebo_like_bf16_157M.md: the session-2 policy the
+#   same way;
 #   scenarios_gazebo_like_trained_layout.md: the session-2 policy on the polygon it was trained
 #   on (no baselines: they flew the basket); scenarios_gazebo_like_f32_52M.md: the session-1
 #   policy, evaluated before the crash definition changed (its header says so; no baselines);
