@@ -36,14 +36,17 @@ class Interval:
     def bounded(self) -> bool:
         return not (math.isnan(self.low) or math.isnan(self.high))
 
-    def text(self, digits: int, scale: float = 1.0) -> str:
-        """`-0.08 [-0.12, -0.03]`; the estimate alone without an interval; `—` without data."""
+    def text(self, digits: int, scale: float = 1.0, signed: bool = True) -> str:
+        """`-0.08 [-0.12, -0.03]` (a difference; `signed=False` for a mean: `0.45 [0.42,
+        0.49]`); the estimate alone without an interval; `—` without data."""
         if math.isnan(self.estimate):
             return "—"
-        point = f"{self.estimate * scale:+.{digits}f}"
+        sign = "+" if signed else ""
+        point = f"{self.estimate * scale:{sign}.{digits}f}"
         if not self.bounded:
             return point
-        return f"{point} [{self.low * scale:+.{digits}f}, {self.high * scale:+.{digits}f}]"
+        return (f"{point} [{self.low * scale:{sign}.{digits}f}, "
+                f"{self.high * scale:{sign}.{digits}f}]")
 
 
 def _t(dof: float) -> float:

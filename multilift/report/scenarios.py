@@ -63,16 +63,6 @@ def _rmse(folder: Path, scenario: str) -> str:
                                                                 m.CRASHED, m.CRASH_TIME)))
 
 
-def _mean_interval(values: list[float], digits: int) -> str:
-    """`0.47 [0.41, 0.53]` over seeds (t), the mean alone from one value, `—` from none."""
-    interval = t_interval(values)
-    if math.isnan(interval.estimate):
-        return "—"
-    text = f"{interval.estimate:.{digits}f}"
-    return f"{text} [{interval.low:.{digits}f}, {interval.high:.{digits}f}]" \
-        if interval.bounded else text
-
-
 def _over_seeds(folders: list[Path], scenario: str) -> str:
     """The seeds' spread on one scenario: mean [95 % t-interval] over seeds of each seed's
     survivors' mean position / attitude RMSE, and the crash rate over every repetition."""
@@ -85,8 +75,9 @@ def _over_seeds(folders: list[Path], scenario: str) -> str:
     crashed = sum(float(r[m.CRASHED].fillna(0).sum()) for r in runs)
     total = sum(len(r) for r in runs)
     survived = sum(not math.isnan(x) for x in pos)
-    text = (f"{_mean_interval(pos, 2)} m / {_mean_interval(att, 1)} deg"
-            if survived else "no seed has a survivor")
+    text = (f"{t_interval(pos).text(2, signed=False)} m / "
+            f"{t_interval(att).text(1, signed=False)} deg" if survived
+            else "no seed has a survivor")
     seeds = "seed" if survived == 1 else "seeds"
     return (f"{text} ({survived} {seeds} with survivors of {len(runs)}; crash rate "
             f"{100 * crashed / total:.0f}% of {total})")

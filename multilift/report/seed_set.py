@@ -96,13 +96,9 @@ def seeds_markdown(rows: pd.DataFrame, chosen: int) -> str:
     spread = []
     for key, _, digits, scale in HELD_OUT:
         iv = t_interval(done[key].to_numpy())
-        if math.isnan(iv.estimate):
-            spread.append("—")
-        elif iv.bounded:
-            spread.append(f"{iv.estimate * scale:.{digits}f} [{iv.low * scale:.{digits}f}, "
-                          f"{iv.high * scale:.{digits}f}]")
-        else:
-            spread.append(f"{iv.estimate * scale:.{digits}f} (one seed: no interval)")
+        text = iv.text(digits, scale, signed=False)
+        one_seed = not (iv.bounded or math.isnan(iv.estimate))
+        spread.append(f"{text} (one seed: no interval)" if one_seed else text)
     lines.append([f"mean [95 % t-interval] (n = {len(done)} finished)", "", "", *spread])
     return table(header, lines)
 

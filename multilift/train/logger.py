@@ -121,9 +121,13 @@ class MetricsLogger:
             return {}
         held_out = {k: float(v) for k, v in summary.items()
                     if k.startswith(HELD_OUT_PREFIX) and not row.get(k)}
-        self.columns = list(self.columns or []) + sorted(set(held_out) - set(self.columns or []))
+        self._widen(held_out)
         row.update({k: _format(v) for k, v in held_out.items()})
         return held_out
+
+    def _widen(self, keys) -> None:
+        """Append the keys the columns lack, sorted by name (metrics.csv is rewritten after)."""
+        self.columns = list(self.columns or []) + sorted(set(keys) - set(self.columns or []))
 
     def _rewrite(self, rows: list[dict]) -> None:
         with self.path.open("w", newline="") as f:
@@ -141,7 +145,7 @@ class MetricsLogger:
         elif set(metrics) - set(self.columns):  # e.g. the first periodic evaluation: widen
             with self.path.open(newline="") as f:
                 rows = list(csv.DictReader(f))
-            self.columns += sorted(set(metrics) - set(self.columns))
+            self._widen(metrics)
             self._rewrite(rows)
         with self.path.open("a", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=self.columns, extrasaction="ignore")
