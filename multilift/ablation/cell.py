@@ -131,9 +131,17 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
             state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
         _record_outcome(cell_dir, identity, "running")  # stays so if the process is killed
         states[seed] = state
+    to_train = {s: cells[s] for s, state in states.items()
+                if state in (layout.NEW, layout.INTERRUPTED)}
     with Stopwatch() as training:
-        trained = _train(cfg, command, {s: cells[s] for s, state in states.items()
-                                        if state in (layout.NEW, layout.INTERRUPTED)})
+        try:
+            trained = _train(cfg, command, to_train)
+        except KeyboardInterrupt:  # a sweep's time limit (`timeout --signal=INT`): the seconds
+            shared = training.stop().record()  # it trained count towards the cell's
+            for cell_dir in to_train.values():
+                append_run(cell_dir, run_record(started, job_dir.name, "interrupted", shared,
+                                                len(to_train), {}, job.stop().wall_s))
+            raise
     outcomes, evaluations = _evaluate({s: cells[s] for s in states}, spec, states, trained)
     for seed, outcome in outcomes.items():
         records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)

@@ -6,7 +6,10 @@ Two definitions, picked at env construction by `EnvConfig.terminations` (TERMINA
 - "physical": an evaluation crash, as a real flight ends: the load or a powered MAV touches the
   ground plane, two MAVs touch, a MAV touches another MAV's cable or the load, or the state is
   not finite. Bodies keep their size: the load is its box, a MAV a sphere of its rotor-tip
-  radius. A MAV that has lost power (the failure scenario) is part of no check.
+  radius. A MAV that has lost power (the failure scenario) is part of no contact check. A state
+  whose bodies move faster than any flight of this platform can (DIVERGED_SPEED_M_S,
+  DIVERGED_RATE_RAD_S) is a numerical divergence of the integrator, named `diverged` rather
+  than scored as the contact it flings a body into.
 """
 
 from collections.abc import Callable
@@ -30,7 +33,15 @@ TERMINATION_CAUSES = (
     "slack",
     "nan",
 )
-CRASH_CAUSES = ("load_ground", "mav_ground", "mav_collision", "mav_cable", "mav_load", "nan")
+# First, so that a tie (a diverging body flung into the floor at the same step) names the cause.
+CRASH_CAUSES = ("diverged", "load_ground", "mav_ground", "mav_collision", "mav_cable", "mav_load",
+                "nan")
+# Bounds of a physical state, every body (powered or not): a free fall of 10 m ends at 14 m/s,
+# and the unpowered MAV of the failure scenarios, spun by floor impacts, reached
+# ~35 rad/s. The Euler step's blow-up of a tumbling team (docs/plant.md, "Known limitation")
+# passes both within a few steps, on its way to 1e3-1e4 J per MAV (hundreds of m/s).
+DIVERGED_SPEED_M_S = 50.0
+DIVERGED_RATE_RAD_S = 200.0
 
 
 def segment_distance(p1, q1, p2, q2):
@@ -125,7 +136,10 @@ def crash_causes(k: Kinematics, powered, load_half_size_m, tip_radius_m: float =
     near_cable = jnp.any(to_cable < tip_radius_m, -1) & pair
     local = (k.mav_pos - k.load_pos) @ k.load_rot  # [N, 3] in the load frame
     in_load = jnp.all(jnp.abs(local) < jnp.asarray(load_half_size_m) + tip_radius_m, -1)
+    speed = jnp.linalg.norm(jnp.concatenate([k.load_vel[None], k.mav_vel], 0), axis=-1)
+    rate = jnp.linalg.norm(jnp.concatenate([k.load_ang[None], k.mav_ang], 0), axis=-1)
     return {
+        "diverged": jnp.any(speed > DIVERGED_SPEED_M_S) | jnp.any(rate > DIVERGED_RATE_RAD_S),
         "load_ground": load_lowest_z(k.load_pos, k.load_rot, load_half_size_m) < 0.0,
         "mav_ground": jnp.any(powered & (k.mav_pos[:, 2] < tip_radius_m)),
         "mav_collision": jnp.any(pair & (centre_dist < 2.0 * tip_radius_m)),

@@ -67,3 +67,27 @@ def test_seed_cells_are_the_job_folder_and_its_siblings():
         0: Path("/sweep/history=3,seed=0")}
     with pytest.raises(ValueError, match=r"does not end in 'seed=0'.*hydra.sweep.subdir"):
         seed_cells(Path("/sweep/history=3"), 0, 2)
+
+
+def test_an_interrupted_training_records_its_seconds_and_stops(tmp_path, monkeypatch):
+    """SIGINT in training (a sweep's time limit) appends an "interrupted" run with the training
+    so far to each seed cell it trained, then stops the job: the report sums every command a
+    cell took, not only its last."""
+    import time
+
+    from multilift.ablation import cell as cell_module
+
+    def interrupted(cfg, cells, command):
+        time.sleep(0.05)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cell_module, "train_folders", interrupted)
+    cfg = compose_config([*SWEEP, "ablation.seeds=2"])
+    with pytest.raises(KeyboardInterrupt):
+        run_cell(cfg, tmp_path / "history=1,seed=0", COMMAND, [])
+    for seed in (0, 1):
+        (run,) = layout.read_json(tmp_path / f"history=1,seed={seed}" / layout.TIMING_FILE)["runs"]
+        assert run["outcome"] == "interrupted" and run["seeds_in_program"] == 2
+        assert run["eval"] == {} and run["train_wall_s"] >= 0.05
+        assert run["cell"]["train_s"] == pytest.approx(run["train_wall_s"] / 2)
+        assert run["job_wall_s"] >= run["train_wall_s"]

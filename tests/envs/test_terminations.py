@@ -175,3 +175,27 @@ def test_unpowered_mav_is_in_no_check_and_nan_is_a_crash():
     assert crashed(onto, failed) == set() and "mav_collision" in crashed(onto)
     nan = k._replace(load_pos=k.load_pos.at[0].set(jnp.nan))
     assert "nan" in crashed(nan) and "nan" not in crashed(k)
+
+
+def test_diverged_names_a_body_faster_than_any_flight_even_unpowered():
+    from multilift.envs.terminations import DIVERGED_RATE_RAD_S, DIVERGED_SPEED_M_S
+    k = nominal()
+    fast = lambda v: k._replace(mav_vel=k.mav_vel.at[0].set(jnp.array([0.0, v, 0.0])))  # noqa: E731
+    assert crashed(fast(DIVERGED_SPEED_M_S - 1.0)) == set()
+    assert crashed(fast(DIVERGED_SPEED_M_S + 1.0)) == {"diverged"}
+    failed = jnp.array([False, True, True])
+    assert crashed(fast(DIVERGED_SPEED_M_S + 1.0), failed) == {"diverged"}  # powered or not
+    spin = k._replace(load_ang=jnp.array([0.0, 0.0, DIVERGED_RATE_RAD_S + 1.0]))
+    assert crashed(spin) == {"diverged"}
+    assert crashed(k._replace(mav_ang=k.mav_ang.at[2, 0].set(35.0))) == set()  # a real tumble
+
+
+def test_a_divergence_flung_into_the_floor_is_named_diverged():
+    from multilift.envs.terminations import CRASH_CAUSES, DIVERGED_SPEED_M_S
+    from multilift.eval.metrics import crash_cause
+    k = nominal()
+    both = k._replace(mav_vel=k.mav_vel.at[0, 2].set(-2 * DIVERGED_SPEED_M_S),
+                      mav_pos=k.mav_pos.at[0, 2].set(0.05))
+    assert crashed(both) == {"diverged", "mav_ground"}
+    flags = {name: np.array([name in crashed(both)]) for name in CRASH_CAUSES}
+    assert crash_cause(flags) == "diverged"
