@@ -1,3 +1,5 @@
+seed: 0
+episode_s: 20.0
 team:
   num_mavs: 3
   cable_length_m: 1.0
@@ -26,7 +28,9 @@ team:
   - 0.003
   joint_armature_kg_m2: 0.0001
   joint_damping_nms: 0.001
+  layout: hardware
   contacts: false
+  floor_contact_mav: -1
   loose_items: 0
   loose_item_mass_kg: 0.054
   loose_item_travel_m: 0.1
@@ -34,10 +38,10 @@ team:
   loose_item_friction_n: 0.05
   timestep_s: 0.0033333333333333335
 action_space:
-  name: accbr
   scales:
     acc_scale_m_s2: 5.0
     rate_scale_rad_s: 3.0
+  name: accbr
 observation:
   name: partial
 critic:
@@ -47,6 +51,7 @@ train:
   rollout_steps: 128
   epochs: 5
   minibatches: 4
+  microbatches: 1
   num_devices: null
   discount: 0.99
   gae_lambda: 0.95
@@ -59,6 +64,7 @@ train:
   clip_value: 0.1
   entropy_coef: 0.001
   value_loss_coef: 1.0
+  critic_samples: per_agent
   actor_hidden:
   - 1024
   - 512
@@ -77,11 +83,14 @@ train:
   normalize_observations: true
   normalize_values: true
   obs_clip: 5.0
-  total_env_steps: 26214400
+  total_env_steps: 201326592
   seed: 0
   checkpoint_every: 5
   checkpoint_keep: 3
   log_every: 1
+  deterministic: false
+  wandb: 'off'
+  wandb_project: multilift
   gpu_overrides: {}
 reward:
   pos_scale: 1.5
@@ -95,10 +104,10 @@ reward:
   thrust_scale: 0.5
 termination:
   min_height_m: 0.1
-  max_load_cable_angle_deg: 85.0
+  max_load_cable_angle_deg: 135.0
   max_cable_mav_angle_deg: 90.0
   min_cable_distance_m: 0.2
-  min_mav_distance_m: 0.6
+  min_mav_distance_m: null
   bounds_m: 5.0
   slack_tension_n: null
 sampling:
@@ -114,9 +123,8 @@ sampling:
   goal_yaw_deg: 180.0
   spawn_yaw_deg: 180.0
   load_mass_kg: null
+  spawn_perturbation_deg: 0.0
 history: 3
-seed: 0
-episode_s: 20.0
 evaluation:
   episodes: 32
   seed: 1000003
@@ -124,8 +132,8 @@ evaluation:
 ablation:
   name: critic
   cell: centralized
-  seeds: 1
-  budget_env_steps: 26214400
+  seeds: 3
+  budget_env_steps: 201326592
   scenarios:
   - setpoint
   eval: gazebo_like
@@ -133,3 +141,5 @@ ablation:
   eval_seed: 0
   scenario_duration_s: null
   retry_failed: false
+  video: true
+  compilation_cache: true
