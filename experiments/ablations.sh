@@ -9,7 +9,9 @@
 # program ran at 1.38 M env steps/s there with per_state critic samples, 1.13 M per_agent,
 # reports/benchmarks.md), the suite's 18 cells at ~3 GPU-hours (team sizes 4-6 cost more). An
 # H100 is about twice as slow: the critic's centralized cell (per_agent) trained 1,345 s there
-# (574 k env steps/s for its 3 seeds, session 21), over three commands. Its checkpoints stay on the machine: send the same command again at once while
+# (574 k env steps/s for its 3 seeds, session 21, against ~0.9 M for one seed alone on an
+# H100 in session 3's benchmark): if `bench_seeds_gpu.sh b` confirms that on an H100, train
+# its cells with EXTRA="ablation.seeds_per_program=1" (one seed per program, in turn). Its checkpoints stay on the machine: send the same command again at once while
 # it is warm, or the interrupted cell starts over on the next machine. Three seeds of a cell
 # need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and give the
 # team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).

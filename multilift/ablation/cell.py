@@ -135,7 +135,7 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
                 if state in (layout.NEW, layout.INTERRUPTED)}
     with Stopwatch() as training:
         try:
-            trained = _train(cfg, command, to_train)
+            trained = _train(cfg, command, to_train, spec.seeds_per_program)
         except KeyboardInterrupt:  # a sweep's time limit (`timeout --signal=INT`): the seconds
             shared = training.stop().record()  # it trained count towards the cell's
             for cell_dir in to_train.values():
@@ -169,13 +169,14 @@ def _note_compiles(cell_dirs: list[Path], compiles: list[dict]) -> None:
         f"{record['compile_s']:.1f} s compiling the others")
 
 
-def _train(cfg: DictConfig, command: str, cells: dict[int, Path]) -> dict:
-    """Train the cells' seeds as one program; {seed: summary or the error that stopped it}.
-    An error of the whole program (a bad configuration) is every seed's."""
+def _train(cfg: DictConfig, command: str, cells: dict[int, Path], per_program: int) -> dict:
+    """Train the cells' seeds as one program (per_program > 0: that many at a time); {seed:
+    summary or the error that stopped it}. An error of the whole program (a bad
+    configuration) is every seed's."""
     if not cells:
         return {}
     try:
-        outcomes = train_folders(cfg, cells, command)
+        outcomes = train_folders(cfg, cells, command, per_program=per_program)
     except Exception as err:  # one failing configuration must not stop the sweep
         outcomes = dict.fromkeys(cells, err)
         for cell_dir in cells.values():

@@ -13,8 +13,8 @@ from multilift.train.config import RUN_ONLY_FIELDS
 
 # Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting),
 # like the train keys that change neither the update nor the trajectory (checkpoint_every...).
-SWEEP_KEYS = ("seeds", "budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s",
-              "retry_failed", "video", "compilation_cache")
+SWEEP_KEYS = ("seeds", "seeds_per_program", "budget_env_steps", "repetitions", "eval_seed",
+              "scenario_duration_s", "retry_failed", "video", "compilation_cache")
 # The sweep keys that change a finished cell's numbers: one sweep folder holds one setting of
 # them (seeds and scenarios may grow, retry_failed is bookkeeping, each preset has its folder).
 RESULT_KEYS = ("budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s")
@@ -30,6 +30,9 @@ class AblationConfig:
     name: str  # the report folder: reports/<name>/
     cell: str | int  # this cell's value of the swept axis (e.g. "vel", 5), kept as a string
     seeds: int = 3  # seeds 0 .. seeds-1 per configuration, trained as one program
+    # 0: all of them in one program; k: k at a time, one program after the other (the same
+    # updates to rounding; for a card where S seeds together are slower than one by one).
+    seeds_per_program: int = 0
     budget_env_steps: int = 1_000_000_000  # training budget of every cell (paper: 1e9)
     scenarios: tuple[str, ...] = ()  # conf/scenario options evaluated after training
     eval: str = "gazebo_like"  # conf/eval preset of those evaluations
@@ -45,7 +48,7 @@ class AblationConfig:
     def __post_init__(self):
         object.__setattr__(self, "cell", str(self.cell))
         object.__setattr__(self, "scenarios", tuple(self.scenarios))
-        for key in ("seeds", "budget_env_steps", "repetitions", "eval_seed"):
+        for key in ("seeds", "seeds_per_program", "budget_env_steps", "repetitions", "eval_seed"):
             value = getattr(self, key)
             if isinstance(value, bool) or float(value) != int(value):
                 raise ValueError(f"ablation.{key}={value!r} must be an integer")
@@ -53,6 +56,9 @@ class AblationConfig:
         for key in ("seeds", "budget_env_steps", "repetitions"):
             if getattr(self, key) < 1:
                 raise ValueError(f"ablation.{key}={getattr(self, key)} must be >= 1")
+        if self.seeds_per_program < 0:
+            raise ValueError(f"ablation.seeds_per_program={self.seeds_per_program} must be >= 0 "
+                             "(0: all seeds in one program)")
         if not self.scenarios:
             raise ValueError("ablation.scenarios is empty: name at least one conf/scenario option")
         duration = self.scenario_duration_s

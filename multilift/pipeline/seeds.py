@@ -100,9 +100,10 @@ def _train_group(group: list[RunSetup], command: str) -> list:
 
 
 def train_folders(cfg: DictConfig, folders: dict[int, Path], command: str,
-                  overrides: list[str] | None = None) -> dict:
+                  overrides: list[str] | None = None, per_program: int = 0) -> dict:
     """Train (or continue) cfg at every seed of {seed: run folder} in one program per group of
-    equal checkpoint iteration; returns {seed: summary, or the error that stopped it (a
+    equal checkpoint iteration (per_program > 0: at most that many seeds per program, one
+    program after the other); returns {seed: summary, or the error that stopped it (a
     divergence, also written to its failed.json)}. ValueError: a bad configuration, or a
     folder another process holds (its run.lock), before anything compiles. `command` is
     recorded in each folder's command.txt."""
@@ -114,7 +115,10 @@ def train_folders(cfg: DictConfig, folders: dict[int, Path], command: str,
         for setup in setups:
             groups.setdefault(layout.latest_checkpoint(setup.run_dir), []).append(setup)
         outcomes: dict = {}
-        for group in groups.values():
+        size = per_program if per_program > 0 else len(setups)
+        programs = [group[i:i + size] for group in groups.values()
+                    for i in range(0, len(group), size)]
+        for group in programs:
             for setup, outcome in zip(group, _train_group(group, command), strict=True):
                 outcomes[setup.train_cfg.seed] = outcome
         return outcomes

@@ -77,7 +77,7 @@ def test_an_interrupted_training_records_its_seconds_and_stops(tmp_path, monkeyp
 
     from multilift.ablation import cell as cell_module
 
-    def interrupted(cfg, cells, command):
+    def interrupted(cfg, cells, command, **_):
         time.sleep(0.05)
         raise KeyboardInterrupt
 

@@ -88,6 +88,8 @@ def test_train_presets_and_sweep_switches_name_no_cell():
     ({"scenarios": ["setpoint", "loop"]}, r"ablation.scenarios: 'loop' is not one of \["),
     ({"eval": "gazebo"}, "ablation.eval: 'gazebo' is not one of"),
     ({"seeds": 0}, "ablation.seeds=0 must be >= 1"),
+    ({"seeds_per_program": -1}, r"ablation.seeds_per_program=-1 must be >= 0 \(0: all"),
+    ({"seeds_per_program": 1.5}, "ablation.seeds_per_program=1.5 must be an integer"),
     ({"budget_env_steps": 2.5}, "ablation.budget_env_steps=2.5 must be an integer"),
     ({"scenarios": []}, "ablation.scenarios is empty"),
     ({"scenario_duration_s": 0}, "ablation.scenario_duration_s=0"),

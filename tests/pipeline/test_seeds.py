@@ -48,6 +48,26 @@ def test_a_seed_folder_another_process_holds_is_refused_before_anything_is_writt
     assert sorted(p.name for p in folders[1].iterdir()) == []
 
 
+@pytest.mark.parametrize(("per_program", "programs"), [(0, [[0, 1, 2]]), (1, [[0], [1], [2]]),
+                                                       (2, [[0, 1], [2]])])
+def test_seeds_per_program_splits_the_set_into_programs_in_seed_order(per_program, programs,
+                                                                      tmp_path, monkeypatch):
+    """ablation.seeds_per_program: k seeds per compiled program, one program after the other,
+    every seed trained once (the training itself is `_train_group`'s, stubbed here)."""
+    cfg = _compose(TINY + ["seed=[0,1,2]"])
+    folders = {s: tmp_path / f"seed={s}" for s in (0, 1, 2)}
+    ran = []
+
+    def group(setups, command):
+        ran.append([setup.train_cfg.seed for setup in setups])
+        return [{"seed": setup.train_cfg.seed} for setup in setups]
+
+    monkeypatch.setattr(seeds, "_train_group", group)
+    outcomes = seeds.train_folders(cfg, folders, COMMAND, per_program=per_program)
+    assert ran == programs
+    assert outcomes == {s: {"seed": s} for s in (0, 1, 2)}
+
+
 def _metrics(folder):
     with (folder / "metrics.csv").open(newline="") as f:
         return [{k: float(v) for k, v in r.items() if k not in TIMING_METRICS and v}
