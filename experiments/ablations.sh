@@ -6,12 +6,14 @@
 #   bash experiments/ablations.sh                                 # the suite, repeated until done
 #   ABLATIONS=critic bash experiments/ablations.sh                # one ablation
 # A 3-MAV cell (3 x 201 M env steps) is estimated at ~8 min of an H200 (three seeds as one
-# program ran at 1.38 M env steps/s there with per_state critic samples, 1.13 M per_agent,
-# reports/benchmarks.md), the suite's 18 cells at ~3 GPU-hours (team sizes 4-6 cost more). An
-# H100 is about twice as slow: the critic's centralized cell (per_agent) trained 1,345 s there
-# (574 k env steps/s for its 3 seeds, session 21, against ~0.9 M for one seed alone on an
-# H100 in session 3's benchmark): if `bench_seeds_gpu.sh b` confirms that on an H100, train
-# its cells with EXTRA="ablation.seeds_per_program=1" (one seed per program, in turn). Its checkpoints stay on the machine: send the same command again at once while
+# program ran at 1.38 M env steps/s there, bf16 networks, per_state critic samples; 1.13 M
+# per_agent; reports/benchmarks.md), the suite's 18 cells at ~3 GPU-hours (team sizes 4-6 cost
+# more); on an H100 it is not timed yet. The critic's float32 per_agent cells take ~23 min of an
+# H100 (its centralized cell: 1,345 s, 574 k env steps/s for 3 seeds, session 21, against
+# 640 k for one float32 seed alone on an H100 in session 3's benchmark): if
+# `bench_seeds_gpu.sh b` shows 3 seeds together below one seed's rate on an H100, train with
+# EXTRA="ablation.seeds_per_program=1" (one seed per program, in turn). Its checkpoints stay
+# on the machine: send the same command again at once while
 # it is warm, or the interrupted cell starts over on the next machine. Three seeds of a cell
 # need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and give the
 # team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).
@@ -26,14 +28,19 @@
 # revision (multilift.ablation.seed_sweep): cells of an older one are retrained, and the
 # rebuilt report lists only the new ones (replaced, not mixed).
 #
-# The critic learns from each env step once (CRITIC_SAMPLES, default per_state: 1.22x the
-# throughput of per_agent on an H200, the same held-out numbers within the 95 % intervals of 3
-# seeds; reports/policies/critic_per_state_105M/) in every ablation but the critic's, whose
-# local-critic cell has no shared input: both its cells train per_agent, the library default.
+# Every ablation but the critic's trains the headline's fast path: the critic learns from each
+# env step once (CRITIC_SAMPLES, default per_state: 1.22x the throughput of per_agent on an
+# H200, the same held-out numbers within the 95 % intervals of 3 seeds;
+# reports/policies/critic_per_state_105M/) and the networks run in NETWORK_DTYPE (default
+# bfloat16, as the headline, the critic-samples A/B and the throughput estimates here; ~1.4x
+# float32 on an H100, reports/benchmarks.md). The critic ablation trains the library defaults
+# (per_agent, float32): its local-critic cell has no shared input, and its centralized cell
+# was trained so (session 21) before the suite's dtype was set; its two cells share them.
 #
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
-# EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), LIMIT_S (default
+# EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), NETWORK_DTYPE
+# (bfloat16 or float32), LIMIT_S (default
 # 540: the sweeps stop themselves, leaving the report time inside a 10-minute command). A misspelt setting is refused by name.
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
 # (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
@@ -58,6 +65,7 @@ MAX_JOBS=${MAX_JOBS:-3}
 SNAPSHOT_S=${SNAPSHOT_S:-60}
 DRY_RUN=${DRY_RUN:-false}
 CRITIC_SAMPLES=${CRITIC_SAMPLES:-per_state}
+NETWORK_DTYPE=${NETWORK_DTYPE:-bfloat16}
 source "$(dirname "$0")/check_env.sh"
 source "$(dirname "$0")/every.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
@@ -69,14 +77,16 @@ for var in $(compgen -v | grep -E '^(SEEDS|EXTRA)_'); do  # a misspelt one would
 done
 require_bool RETRY PARALLEL DRY_RUN
 require_among CRITIC_SAMPLES "$CRITIC_SAMPLES" per_agent per_state
+require_among NETWORK_DTYPE "$NETWORK_DTYPE" bfloat16 float32
 end=$((SECONDS + LIMIT_S))
 
 sweep_command() {  # sweep_command <ablation>: sets cmd, the sweep's command line
-  local seeds_key="SEEDS_$1" extra_key="EXTRA_$1" samples=()
-  [ "$1" = critic ] || samples=("train.critic_samples=$CRITIC_SAMPLES")
+  local seeds_key="SEEDS_$1" extra_key="EXTRA_$1" fast=()
+  [ "$1" = critic ] || fast=("train.critic_samples=$CRITIC_SAMPLES"
+    "train.network_dtype=$NETWORK_DTYPE")
   cmd=(python3 -m multilift.run +ablation="$1" ablation.seeds="${!seeds_key:-$SEEDS}"
     ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" train.checkpoint_every=5
-    "${samples[@]}" hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
+    "${fast[@]}" hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
 }
 
 if [ "$DRY_RUN" = true ]; then  # the sweeps' command lines, one per ablation; nothing runs

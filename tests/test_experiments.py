@@ -47,6 +47,7 @@ def _overrides(words: list[str], module: str) -> list[str]:
     ("ablations.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
     ("ablations.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
     ("ablations.sh", {"CRITIC_SAMPLES": "shared"}, "CRITIC_SAMPLES: 'shared' is not one"),
+    ("ablations.sh", {"NETWORK_DTYPE": "float16"}, "NETWORK_DTYPE: 'float16' is not one"),
     ("ablations.sh", {"ABLATIONS": "critic teamsize"},
      "ABLATIONS: 'teamsize' is not one of: action_space critic history observation team_size"),
     ("ablations.sh", {"EXTRA_teamsize": "train.microbatches=2"},
@@ -80,8 +81,10 @@ def test_ablation_settings_reach_only_their_own_sweep():
     team, critic = sweeps["+ablation=team_size"], sweeps["+ablation=critic"]
     assert "ablation.seeds=1" in team and "train.microbatches=2" in team
     assert "ablation.seeds=3" in critic and "train.microbatches=2" not in critic
-    assert "train.critic_samples=per_state" in team  # the suite's critic samples ...
-    assert not any(a.startswith("train.critic_samples") for a in critic)  # ... but the critic's
+    # The suite's critic samples and network dtype ...
+    assert {"train.critic_samples=per_state", "train.network_dtype=bfloat16"} <= set(team)
+    for key in ("train.critic_samples", "train.network_dtype"):  # ... but the critic's defaults
+        assert not any(a.startswith(key) for a in critic), key
     assert all("ablation.budget_env_steps=1024" in s for s in (team, critic))
     assert "hydra.sweep.dir=runs/ablations/critic" in critic
     after = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()
