@@ -133,16 +133,18 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
         states[seed] = state
     to_train = {s: cells[s] for s, state in states.items()
                 if state in (layout.NEW, layout.INTERRUPTED)}
-    with Stopwatch() as training:
-        try:
+    training = Stopwatch()
+    try:
+        with training:
             trained = _train(cfg, command, to_train, spec.seeds_per_program)
-        except KeyboardInterrupt:  # a sweep's time limit (`timeout --signal=INT`): the seconds
-            shared = training.stop().record()  # it trained count towards the cell's
-            for cell_dir in to_train.values():
-                append_run(cell_dir, run_record(started, job_dir.name, "interrupted", shared,
-                                                len(to_train), {}, job.stop().wall_s))
-            raise
-    outcomes, evaluations = _evaluate({s: cells[s] for s in states}, spec, states, trained)
+        outcomes, evaluations = _evaluate({s: cells[s] for s in states}, spec, states, trained)
+    except KeyboardInterrupt:  # a sweep's time limit (`timeout --signal=INT`): the seconds it
+        shared, wall_s = training.record(), job.stop().wall_s  # trained still count
+        for seed in states:
+            append_run(cells[seed], run_record(
+                started, job_dir.name, "interrupted", shared if seed in to_train else None,
+                len(to_train), {}, wall_s))
+        raise
     for seed, outcome in outcomes.items():
         records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)
     if states:

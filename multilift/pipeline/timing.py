@@ -20,8 +20,9 @@ tracing and lowering are in the wall time but in neither). `cell` is this cell's
 run: the job's training over its seeds_in_program (compile and cache loads together as
 train_compile_s), plus its evaluations, each over the cells that shared its program (their
 compiles included), total_s the two summed.
-An invocation interrupted in training (SIGINT: the time limit of `experiments/ablations.sh`)
-appends its training so far, with outcome "interrupted" and no evaluation, so that a cell that
+An invocation interrupted in training or evaluation (SIGINT: the time limit of
+`experiments/ablations.sh`) appends its training so far, with outcome "interrupted" and no
+evaluation, so that a cell that
 took several commands counts all their seconds; a killed one (SIGKILL) writes nothing.
 Importing it imports no JAX (the report reads CELL_KEYS).
 """

@@ -69,19 +69,26 @@ def test_seed_cells_are_the_job_folder_and_its_siblings():
         seed_cells(Path("/sweep/history=3"), 0, 2)
 
 
-def test_an_interrupted_training_records_its_seconds_and_stops(tmp_path, monkeypatch):
-    """SIGINT in training (a sweep's time limit) appends an "interrupted" run with the training
-    so far to each seed cell it trained, then stops the job: the report sums every command a
-    cell took, not only its last."""
+@pytest.mark.parametrize("stage", ["train", "evaluate"])
+def test_an_interrupted_job_records_its_training_seconds_and_stops(stage, tmp_path, monkeypatch):
+    """SIGINT (a sweep's time limit) in training or in the evaluation after it appends an
+    "interrupted" run with the training so far to each seed cell, then stops the job: the
+    report sums every command a cell took, not only its last."""
     import time
 
     from multilift.ablation import cell as cell_module
 
-    def interrupted(cfg, cells, command, **_):
+    def train(cfg, cells, command, **_):
         time.sleep(0.05)
+        if stage == "train":
+            raise KeyboardInterrupt
+        return {seed: {} for seed in cells}
+
+    def evaluate(*_):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cell_module, "train_folders", interrupted)
+    monkeypatch.setattr(cell_module, "train_folders", train)
+    monkeypatch.setattr(cell_module, "_evaluate", evaluate)
     cfg = compose_config([*SWEEP, "ablation.seeds=2"])
     with pytest.raises(KeyboardInterrupt):
         run_cell(cfg, tmp_path / "history=1,seed=0", COMMAND, [])
