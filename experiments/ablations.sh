@@ -12,9 +12,9 @@
 # H100 (its centralized cell: 1,345 s, 574 k env steps/s for 3 seeds, session 21, against
 # 640 k for one float32 seed alone on an H100 in session 3's benchmark): if
 # `bench_seeds_gpu.sh b` shows 3 seeds together below one seed's rate on an H100, train with
-# EXTRA="ablation.seeds_per_program=1" (one seed per program, in turn). Its checkpoints stay
-# on the machine: send the same command again at once while
-# it is warm, or the interrupted cell starts over on the next machine. Three seeds of a cell
+# EXTRA="ablation.seeds_per_program=1" (one seed per program, in turn). Checkpoints stay on
+# the machine: send the same command again at once while it is warm, or the interrupted cell
+# starts over on the next machine. Three seeds of a cell
 # need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and give the
 # team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).
 # The revision-1 cells (26,214,400 steps, 2 seeds) ran as
