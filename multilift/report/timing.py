@@ -17,6 +17,11 @@ from multilift.pipeline import layout
 from multilift.pipeline.timing import CELL_KEYS
 
 COLUMNS = tuple(f"time/{k}" for k in CELL_KEYS)  # table.csv (and cell rows): seconds
+# table.csv (and cell rows): the recorded runs' training wall time over the trainer's own
+# (summary.json `wall_time_s`, every launch of the run together); below 1 where commands that
+# trained the cell recorded nothing (killed, or interrupted before timing.json kept them).
+TIMED = "time/train_timed_fraction"
+PARTIAL = 0.9  # a share over less of the training than this says so
 SHARE = "time/compile_eval_share"  # table.csv: (train_compile_s + eval_s) / total_s
 COUNT = "time/cells"  # table.csv: the seed cells the seconds are the mean of
 HEADER = "compile + eval share of wall time"
@@ -26,8 +31,11 @@ def cell_seconds(cell: Path) -> dict:
     """{COLUMNS: seconds summed over the cell's recorded runs}, NaN each where it has none."""
     runs = (layout.read_json(Path(cell) / layout.TIMING_FILE) or {}).get("runs", [])
     if not any(run["seeds_in_program"] for run in runs):
-        return dict.fromkeys(COLUMNS, math.nan)
-    return {f"time/{k}": sum(run["cell"][k] for run in runs) for k in CELL_KEYS}
+        return dict.fromkeys((*COLUMNS, TIMED), math.nan)
+    trainer_s = (layout.read_json(Path(cell) / layout.SUMMARY_FILE) or {}).get("wall_time_s")
+    timed = (sum(run["train_wall_s"] for run in runs) / trainer_s if trainer_s else math.nan)
+    return {**{f"time/{k}": sum(run["cell"][k] for run in runs) for k in CELL_KEYS},
+            TIMED: timed}
 
 
 def value_seconds(done: pd.DataFrame) -> dict:
@@ -35,11 +43,12 @@ def value_seconds(done: pd.DataFrame) -> dict:
     have seconds (`cell_rows` with the COLUMNS of `cell_seconds`)."""
     recorded = done.dropna(subset=[f"time/{k}" for k in CELL_KEYS]) if len(done) else done
     if recorded.empty:
-        return {**dict.fromkeys(COLUMNS, math.nan), SHARE: math.nan, COUNT: 0}
+        return {**dict.fromkeys((*COLUMNS, TIMED), math.nan), SHARE: math.nan, COUNT: 0}
     means = {c: float(recorded[c].mean()) for c in COLUMNS}
     overhead = means["time/train_compile_s"] + means["time/eval_s"]
     share = overhead / means["time/total_s"] if means["time/total_s"] > 0 else math.nan
-    return {**means, SHARE: share, COUNT: len(recorded)}
+    timed = recorded[TIMED].min() if TIMED in recorded else math.nan  # the least covered cell
+    return {**means, TIMED: float(timed), SHARE: share, COUNT: len(recorded)}
 
 
 def _seconds(value: float) -> str:
@@ -51,6 +60,8 @@ def share_text(seconds: dict, finished: int) -> str:
     where `finished` seed cells have none, `—` where none finished."""
     if not seconds[COUNT]:
         return "not recorded" if finished else "—"
+    timed = seconds.get(TIMED, math.nan)
+    partial = (f"; {100 * timed:.0f} % of the training timed" if timed < PARTIAL else "")
     return (f"{100 * seconds[SHARE]:.0f} % (compile {_seconds(seconds['time/train_compile_s'])}"
             f" + eval {_seconds(seconds['time/eval_s'])} of "
-            f"{_seconds(seconds['time/total_s'])}, n = {seconds[COUNT]})")
+            f"{_seconds(seconds['time/total_s'])}, n = {seconds[COUNT]}{partial})")

@@ -67,3 +67,26 @@ def test_the_share_is_compile_plus_eval_over_the_mean_cell_wall_time(tmp_path):
     before = (out / "table.csv").read_text()
     report_main([str(out / "cells"), "--out", str(reports)])  # `make report` from the copies
     assert (out / "table.csv").read_text() == before
+
+
+def test_a_share_over_part_of_the_training_says_how_much_was_timed(tmp_path):
+    """Commands that trained a cell but recorded nothing (killed, or interrupted before
+    timing.json kept them) leave the share over part of the training: the table says so,
+    from the recorded training wall time against the trainer's own (summary.json)."""
+    sweep = tmp_path / "sweep"
+    cells = {(value, seed): make_cell(sweep, "critic", value, seed, {"setpoint": [run(0.3, 30)]})
+             for value in ("centralized", "local") for seed in (0, 1)}
+    for (value, seed), cell in cells.items():
+        append_run(cell, run_record("t0", f"critic={value},seed=0", "trained", TRAINING, 2,
+                                    _evaluation(6.0), 113.0))
+        summary = layout.read_json(cell / layout.SUMMARY_FILE)
+        trainer_s = 95.0 if value == "local" else (333.0 if seed == 0 else 100.0)
+        layout.write_json(cell / layout.SUMMARY_FILE, {**summary, "wall_time_s": trainer_s})
+    reports = tmp_path / "reports"
+    report_main([str(sweep), "--out", str(reports)])
+    table = pd.read_csv(reports / "critic" / "table.csv").set_index("cell")
+    assert table.loc["centralized", timing.TIMED] == pytest.approx(100.0 / 333.0)
+    assert table.loc["local", timing.TIMED] == pytest.approx(100.0 / 95.0)
+    text = (reports / "critic" / "table.md").read_text()
+    assert "n = 2; 30 % of the training timed)" in text  # centralized: its least timed seed
+    assert text.count("of the training timed") == 1  # local: all of it
