@@ -14,9 +14,9 @@
 # `bench_seeds_gpu.sh b` shows 3 seeds together below one seed's rate on an H100, train with
 # EXTRA="ablation.seeds_per_program=1" (one seed per program, in turn). Checkpoints stay on
 # the machine: send the same command again at once while it is warm, or the interrupted cell
-# starts over on the next machine. Three seeds of a cell
-# need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and give the
-# team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).
+# starts over on the next machine. Three seeds of a cell need ~3 x 16 GiB of training
+# temporaries: keep PARALLEL=false on an 80 GB card, and give the team sizes
+# EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).
 # The revision-1 cells (26,214,400 steps, 2 seeds) ran as
 #   SEEDS=2 BUDGET=26214400 RETRY=true PARALLEL=true EXTRA_team_size="train.microbatches=2" ...
 # (reports/provenance.md lists each session's command).
@@ -40,8 +40,8 @@
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
 # EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), NETWORK_DTYPE
-# (bfloat16 or float32), LIMIT_S (default
-# 540: the sweeps stop themselves, leaving the report time inside a 10-minute command). A misspelt setting is refused by name.
+# (bfloat16 or float32), LIMIT_S (default 540: the sweeps stop themselves, leaving the report
+# time inside a 10-minute command). A misspelt setting is refused by name.
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
 # (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
 # 17.5 GiB, and more than three processes buy no throughput: reports/provenance.md, sessions 3

@@ -134,26 +134,27 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
     to_train = {s: cells[s] for s, state in states.items()
                 if state in (layout.NEW, layout.INTERRUPTED)}
     training = Stopwatch()
+
+    def record_runs(outcome_of, evaluations: dict) -> None:
+        """One timing.json run per seed cell of the job: its one training shared by the
+        seeds it trained, and each cell's own evaluations."""
+        shared, wall_s = (training.record() if to_train else None), job.stop().wall_s
+        for seed in states:
+            append_run(cells[seed], run_record(started, job_dir.name, outcome_of(seed), shared,
+                                               len(to_train), evaluations.get(seed, {}), wall_s))
+
     try:
         with training:
             trained = _train(cfg, command, to_train, spec.seeds_per_program)
         outcomes, evaluations = _evaluate({s: cells[s] for s in states}, spec, states, trained)
     except KeyboardInterrupt:  # a sweep's time limit (`timeout --signal=INT`): the seconds it
-        shared, wall_s = training.record(), job.stop().wall_s  # trained still count
-        for seed in states:
-            append_run(cells[seed], run_record(
-                started, job_dir.name, "interrupted", shared if seed in to_train else None,
-                len(to_train), {}, wall_s))
+        record_runs(lambda seed: "interrupted", {})  # trained still count
         raise
     for seed, outcome in outcomes.items():
         records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)
     if states:
-        _note_compiles([cells[s] for s in states], job.stop().compiles)
-        shared = training.record() if trained else None  # one training for all its seeds
-        for seed in states:
-            append_run(cells[seed], run_record(
-                started, job_dir.name, records[seed]["outcome"], shared, len(trained),
-                evaluations[seed], job.wall_s))
+        record_runs(lambda seed: records[seed]["outcome"], evaluations)  # stops the job's watch
+        _note_compiles([cells[s] for s in states], job.compiles)
         evaluated = sum(e["wall_s"] / e["shared_by"] for timed in evaluations.values()
                         for e in timed.values())
         say(f"[multilift.ablation] {job_dir.name}: {job.wall_s:.0f} s, of which training "

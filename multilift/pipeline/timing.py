@@ -22,9 +22,8 @@ train_compile_s), plus its evaluations, each over the cells that shared its prog
 compiles included), total_s the two summed.
 An invocation interrupted in training or evaluation (SIGINT: the time limit of
 `experiments/ablations.sh`) appends its training so far, with outcome "interrupted" and no
-evaluation, so that a cell that
-took several commands counts all their seconds; a killed one (SIGKILL) writes nothing.
-Importing it imports no JAX (the report reads CELL_KEYS).
+evaluation, so that a cell that took several commands counts all their seconds; a killed one
+(SIGKILL) writes nothing. Importing it imports no JAX (the report reads CELL_KEYS).
 """
 
 import datetime

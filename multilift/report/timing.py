@@ -47,8 +47,8 @@ def value_seconds(done: pd.DataFrame) -> dict:
     means = {c: float(recorded[c].mean()) for c in COLUMNS}
     overhead = means["time/train_compile_s"] + means["time/eval_s"]
     share = overhead / means["time/total_s"] if means["time/total_s"] > 0 else math.nan
-    timed = recorded[TIMED].min() if TIMED in recorded else math.nan  # the least covered cell
-    return {**means, TIMED: float(timed), SHARE: share, COUNT: len(recorded)}
+    return {**means, TIMED: float(recorded[TIMED].min()),  # the least timed seed cell
+            SHARE: share, COUNT: len(recorded)}
 
 
 def _seconds(value: float) -> str:
