@@ -22,7 +22,9 @@
 # (reports/provenance.md lists each session's command).
 #
 # Resumable: rerun the same command until it prints no "interrupted"/"new" cell. Finished cells
-# are skipped, an interrupted one resumes from its last checkpoint (every 5 iterations), failed
+# are skipped, an interrupted one resumes where it stopped (the time limit's SIGINT lets
+# training checkpoint the iteration in flight; after a hard kill, from the last periodic
+# checkpoint, every 20 iterations of train=paper), failed
 # ones are skipped unless RETRY=true. Sweeps live in runs/ablations/<ablation>; on a fresh
 # machine they are seeded from the committed reports/<ablation>/cells/ of this code's task
 # revision (multilift.ablation.seed_sweep): cells of an older one are retrained, and the
@@ -85,7 +87,7 @@ sweep_command() {  # sweep_command <ablation>: sets cmd, the sweep's command lin
   [ "$1" = critic ] || fast=("train.critic_samples=$CRITIC_SAMPLES"
     "train.network_dtype=$NETWORK_DTYPE")
   cmd=(python3 -m multilift.run +ablation="$1" ablation.seeds="${!seeds_key:-$SEEDS}"
-    ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY" train.checkpoint_every=5
+    ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY"
     "${fast[@]}" hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
 }
 

@@ -6,8 +6,9 @@
 # config.yaml, metrics.csv, summary.json, train_config.json, untrained_eval.json, policy/) into
 # the report folder and run `make report`; experiments/eval_gazebo_like.sh scores its scenarios.
 #
-# Resumable: a RUN folder that holds checkpoints (every 10 iterations) continues from the last
-# one, with BUDGET as its new total. Settings: RUN (runs/paper), BUDGET (157286400; several
+# Resumable: a RUN folder that holds checkpoints continues from the last one (the time
+# limit's SIGINT checkpoints the iteration it stops at; periodic ones every 20 iterations),
+# with BUDGET as its new total. Settings: RUN (runs/paper), BUDGET (157286400; several
 # rising totals, "104857600 201326592", train to each in turn: the run reaches the first, is
 # archived, then goes on to the next in the time left; a stage starts only with more than
 # 120 s left and none after one that stopped early), LIMIT_S (600, for all stages together:
@@ -51,7 +52,7 @@ stage_command() {  # stage_command <budget>: sets cmd, the command line that tra
     cmd=(python3 -m multilift.run resume="$RUN" train.total_env_steps="$1")
   else
     cmd=(python3 -m multilift.run train=paper train.network_dtype=bfloat16
-      train.total_env_steps="$1" train.checkpoint_every=10 evaluation.episodes=100
+      train.total_env_steps="$1" evaluation.episodes=100
       evaluation.every=50 hydra.run.dir="$RUN" "${seeds[@]}" ${EXTRA:-})
   fi
 }

@@ -22,6 +22,7 @@ from multilift.train.run_folder import (
     TRAIN_CONFIG_FILE,
     RunFolderError,
 )
+from multilift.train.stop import StopRequest
 
 if TYPE_CHECKING:
     from multilift.envs.wrappers import TrainingEnv
@@ -152,29 +153,33 @@ class Runner:
         self.log = log
         begin = time.perf_counter() - self.compile_s
         try:
-            for iteration in range(self.start + 1, last + 1):
-                tick = time.perf_counter()
-                metrics = self._iterate(iteration)
-                now = time.perf_counter()
-                env_steps = iteration * cfg.steps_per_iteration
-                sps = cfg.steps_per_iteration / (now - tick)
-                wall = self.wall_before + now - begin
-                row = host_metrics(metrics, iteration, env_steps, sps, wall)
-                if eval_fn is not None and eval_every and iteration % eval_every == 0 \
-                        and iteration != last:
-                    paused = time.perf_counter()
-                    row.update(eval_fn(self.policy()))
-                    begin += time.perf_counter() - paused
-                if iteration % cfg.log_every == 0 or iteration == last:
-                    log.log(row)
-                    if on_log is not None:
-                        on_log(row)
-                log.progress(env_steps, sps, row[names.EPISODE_RETURN])
-                if iteration % cfg.checkpoint_every == 0 or iteration == last:
-                    self.checkpoints.save(iteration, self.state, {
-                        "config": cfg.to_dict(), "iteration": iteration,
-                        "env_steps": env_steps, "wall_time_s": wall,
-                        RESPAWNED: self.respawned})
+            with StopRequest() as stop:
+                for iteration in range(self.start + 1, last + 1):
+                    tick = time.perf_counter()
+                    metrics = self._iterate(iteration)
+                    now = time.perf_counter()
+                    env_steps = iteration * cfg.steps_per_iteration
+                    sps = cfg.steps_per_iteration / (now - tick)
+                    wall = self.wall_before + now - begin
+                    row = host_metrics(metrics, iteration, env_steps, sps, wall)
+                    if eval_fn is not None and eval_every and iteration % eval_every == 0 \
+                            and iteration != last:
+                        paused = time.perf_counter()
+                        row.update(eval_fn(self.policy()))
+                        begin += time.perf_counter() - paused
+                    if iteration % cfg.log_every == 0 or iteration == last:
+                        log.log(row)
+                        if on_log is not None:
+                            on_log(row)
+                    log.progress(env_steps, sps, row[names.EPISODE_RETURN])
+                    stopping = stop.requested and iteration != last
+                    if iteration % cfg.checkpoint_every == 0 or iteration == last or stopping:
+                        self.checkpoints.save(iteration, self.state, {
+                            "config": cfg.to_dict(), "iteration": iteration,
+                            "env_steps": env_steps, "wall_time_s": wall,
+                            RESPAWNED: self.respawned})
+                    if stopping:
+                        stop.stopped_after(iteration)
         finally:
             log.close()
             self.checkpoints.close()

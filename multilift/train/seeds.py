@@ -41,6 +41,7 @@ from multilift.train.runner import (
     export_run,
     host_metrics,
 )
+from multilift.train.stop import StopRequest
 
 if TYPE_CHECKING:
     from multilift.envs.wrappers import TrainingEnv
@@ -217,32 +218,36 @@ class SeedsRunner:
                                        progress=progress and i == 0)
         begin = time.perf_counter() - self.compile_s
         try:
-            for iteration in range(self.start + 1, last + 1):
-                tick = time.perf_counter()
-                self.state, metrics, health, advanced = self.step_fn(
-                    self.state, jnp.asarray(active))
-                metrics, health, advanced = jax.device_get((metrics, health, advanced))
-                now = time.perf_counter()
-                for i, folder in enumerate(self.folders):
-                    if active[i] and not advanced[i]:
-                        folder.failure = divergence({k: v[i] for k, v in health.items()},
-                                                    iteration, folder.checkpoints.latest())
-                        active[i] = False
-                evaluated, paused = {}, 0.0
-                if eval_fn is not None and eval_every and iteration % eval_every == 0 \
-                        and iteration != last and active.any():
-                    indices = list(np.flatnonzero(active))
-                    tick_eval = time.perf_counter()
-                    results = eval_fn([self._policy(i) for i in indices])
-                    evaluated = dict(zip(indices, results, strict=True))
-                    paused = time.perf_counter() - tick_eval
-                for i, folder in enumerate(self.folders):
-                    if active[i]:
-                        self._log(folder, i, iteration, metrics, now - tick, now - begin,
-                                  evaluated.get(i, {}))
-                begin += paused
-                if not active.any():
-                    break
+            with StopRequest() as stop:
+                for iteration in range(self.start + 1, last + 1):
+                    tick = time.perf_counter()
+                    self.state, metrics, health, advanced = self.step_fn(
+                        self.state, jnp.asarray(active))
+                    metrics, health, advanced = jax.device_get((metrics, health, advanced))
+                    now = time.perf_counter()
+                    for i, folder in enumerate(self.folders):
+                        if active[i] and not advanced[i]:
+                            folder.failure = divergence({k: v[i] for k, v in health.items()},
+                                                        iteration, folder.checkpoints.latest())
+                            active[i] = False
+                    evaluated, paused = {}, 0.0
+                    if eval_fn is not None and eval_every and iteration % eval_every == 0 \
+                            and iteration != last and active.any():
+                        indices = list(np.flatnonzero(active))
+                        tick_eval = time.perf_counter()
+                        results = eval_fn([self._policy(i) for i in indices])
+                        evaluated = dict(zip(indices, results, strict=True))
+                        paused = time.perf_counter() - tick_eval
+                    stopping = stop.requested and iteration != last  # one reading for all
+                    for i, folder in enumerate(self.folders):
+                        if active[i]:
+                            self._log(folder, i, iteration, metrics, now - tick, now - begin,
+                                      evaluated.get(i, {}), checkpoint=stopping)
+                    begin += paused
+                    if not active.any():
+                        break
+                    if stopping:
+                        stop.stopped_after(iteration)
         finally:
             for folder in self.folders:
                 folder.log.close()
@@ -262,9 +267,9 @@ class SeedsRunner:
         return seconds
 
     def _log(self, folder: _SeedFolder, index: int, iteration: int, metrics: dict,
-             step_s: float, session_s: float, evaluation: dict) -> None:
+             step_s: float, session_s: float, evaluation: dict, checkpoint: bool) -> None:
         """Log (with `evaluation`, the held-out metrics of this iteration, if any) and
-        checkpoint seed `index` after `iteration`."""
+        checkpoint seed `index` after `iteration` (when due, or if `checkpoint`)."""
         cfg, last = self.cfg, self.cfg.num_iterations
         env_steps = iteration * cfg.steps_per_iteration
         sps = cfg.steps_per_iteration / step_s
@@ -275,7 +280,7 @@ class SeedsRunner:
         if iteration % cfg.log_every == 0 or iteration == last:
             folder.log.log(row)
         folder.log.progress(env_steps, sps, row["episode/return"])
-        if iteration % cfg.checkpoint_every == 0 or iteration == last:
+        if iteration % cfg.checkpoint_every == 0 or iteration == last or checkpoint:
             folder.checkpoints.save(iteration, seed_slice(self.state, index), {
                 "config": folder.cfg.to_dict(), "iteration": iteration,
                 "env_steps": env_steps, "wall_time_s": wall, RESPAWNED: folder.respawned})

@@ -1,0 +1,57 @@
+"""A graceful stop for the training loops: the first SIGINT (Ctrl-C, or the `timeout
+--signal=INT` of the recipes' time limits) lets the iteration in flight finish, so the loop
+can checkpoint it and then raise KeyboardInterrupt; a second SIGINT interrupts at once.
+
+A run stopped so resumes from the iteration it stopped at, not from its last periodic
+checkpoint, so the periodic ones (`train.checkpoint_every`) can be rare: on an H100 one
+checkpoint of a 3-seed paper cell takes 2-3 s, a fifth of an iteration's wall time when taken
+every 5 iterations (reports/provenance.md, session 22).
+"""
+
+import logging
+import signal
+import threading
+from types import TracebackType
+
+_log = logging.getLogger(__name__)
+
+
+class StopRequest:
+    """Context manager: while inside, the first SIGINT sets `requested` instead of raising.
+
+    Only where SIGINT would raise KeyboardInterrupt anyway (Python's default handler, in the
+    main thread): an ignored SIGINT stays ignored, a caller's own handler stays in place, and
+    outside the main thread (where no handler can be set) `requested` stays False.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+        self._installed = False
+
+    def __enter__(self) -> "StopRequest":
+        if threading.current_thread() is threading.main_thread() \
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, self._first)
+            self._installed = True
+        return self
+
+    def _first(self, signum: int, frame) -> None:
+        self.requested = True
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # the next one raises
+        _log.warning("interrupt: stopping after this iteration, with a checkpoint "
+                     "(interrupt again to stop at once)")
+
+    def __exit__(self, kind: type | None, error: BaseException | None,
+                 trace: TracebackType | None) -> None:
+        if self._installed:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            self._installed = False
+
+    @staticmethod
+    def stopped_after(iteration: int) -> None:
+        """Raise the KeyboardInterrupt of a requested stop, once its checkpoint is written.
+
+        Read `requested` once per iteration, decide the checkpoint by that reading and call
+        this on it: a signal arriving between two readings would stop without a checkpoint."""
+        _log.warning("stopped after iteration %d (checkpointed)", iteration)
+        raise KeyboardInterrupt(f"stopped after iteration {iteration}")
