@@ -19,6 +19,7 @@ from multilift.pipeline.layout import CONF_DIR
 from multilift.pipeline.training import train_run
 from multilift.train.mappo import MAPPO
 from multilift.train.run_folder import RunFolderError
+from multilift.tune import register_sweeper_plugin
 from tests.conftest import fast_compile
 
 TINY = ["train=tiny", "evaluation.episodes=2", "episode_s=0.2"]
@@ -26,6 +27,7 @@ COMMAND = "python -m multilift.run train=tiny"  # what command.txt records
 
 
 def _compose(overrides):
+    register_sweeper_plugin()  # as `python -m multilift.run` does before composing (+tune=...)
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         return compose(config_name="config", overrides=overrides)
 

@@ -413,24 +413,35 @@ class MAPPO:
         return state.replace(env_state=self.init(key, self.task_data, self.hyper_data).env_state)
 
     def abstract_state(self) -> TrainState:
-        """Shapes, dtypes and shardings of the state (the restore target of a checkpoint)."""
+        """Shapes, dtypes and shardings of the state: the restore target of a checkpoint, and
+        what the training step is compiled for (fresh or restored, one program)."""
         shapes = jax.eval_shape(self.init, jax.random.PRNGKey(0), self.task_data,
                                 self.hyper_data)
-        return jax.tree_util.tree_map(
-            lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
-            shapes, self._leaf_shardings(shapes))
-
-    def _leaf_shardings(self, tree: TrainState) -> TrainState:
-        """One NamedSharding per leaf (the spec tree is only a prefix of the state)."""
-        return jax.tree_util.tree_map(
-            lambda sharding, sub: jax.tree_util.tree_map(lambda _: sharding, sub),
-            self.state_shardings, tree,
-            is_leaf=lambda x: isinstance(x, NamedSharding))
+        return abstract_of(shapes, self.state_shardings)
 
     def policy_arrays(self, state: TrainState) -> tuple[Any, np.ndarray, np.ndarray]:
         """(actor params, actor obs mean [Da], actor obs std [Da]) as host numpy arrays."""
         params, stats = jax.device_get((state.actor_params, state.obs_stats))
         return params, np.asarray(stats.mean["actor"]), np.asarray(stats.std["actor"])
+
+
+def leaf_shardings(tree: Any, shardings: Any) -> Any:
+    """One NamedSharding per leaf of `tree` (`shardings`, a state's, is only a prefix of it)."""
+    return jax.tree_util.tree_map(
+        lambda sharding, sub: jax.tree_util.tree_map(lambda _: sharding, sub),
+        shardings, tree, is_leaf=lambda x: isinstance(x, NamedSharding))
+
+
+def abstract_of(shapes: Any, shardings: Any) -> Any:
+    """`shapes` (from `jax.eval_shape`) as ShapeDtypeStructs laid out by `shardings`.
+
+    The training steps are lowered for this rather than for the state at hand: a fresh
+    state's arrays and a restored one's carry equivalent but differently written shardings
+    (on one device, P() against P(None, 'devices')), which would lower to different programs
+    and miss the persistent compilation cache on every resume."""
+    return jax.tree_util.tree_map(
+        lambda x, s: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=s),
+        shapes, leaf_shardings(shapes, shardings))
 
 
 def _flat_samples(vectors: dict, scalars: dict) -> dict:

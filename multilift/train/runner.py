@@ -190,11 +190,16 @@ class Runner:
         _log.info("compiling the training step (%d env x %d steps per iteration) ...",
                  self.cfg.num_envs, self.cfg.rollout_steps)
         tick = time.perf_counter()
-        self.step_fn = self.algo.training_step.lower(self.state).compile()
+        self.step_fn = self.lower().compile()
         seconds = time.perf_counter() - tick
         _log.info("training step ready in %.0f s; training %d iterations", seconds,
                  self.cfg.num_iterations - self.start)
         return seconds
+
+    def lower(self):
+        """The training step lowered for the abstract state (one program whether the run
+        starts or resumes, so a resume hits the persistent compilation cache)."""
+        return self.algo.training_step.lower(self.algo.abstract_state())
 
     def _iterate(self, iteration: int) -> dict:
         """One training_step; the state advances only if everything stayed finite."""

@@ -29,7 +29,7 @@ from jax.sharding import PartitionSpec as P
 from multilift.train.checkpoint import Checkpointer
 from multilift.train.config import TrainConfig
 from multilift.train.logger import MetricsLogger
-from multilift.train.mappo import MAPPO, TrainState
+from multilift.train.mappo import MAPPO, TrainState, abstract_of, leaf_shardings
 from multilift.train.networks import make_policy_fn
 from multilift.train.run_folder import CHECKPOINT_DIR, TRAIN_CONFIG_FILE
 from multilift.train.runner import (
@@ -110,10 +110,14 @@ class SeedsMAPPO:
         """Single-seed states (e.g. restored checkpoints) as one seeded state [S, ...]."""
         self._check_count(states)
         stacked = jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *states)
-        shardings = jax.tree_util.tree_map(
-            lambda sharding, sub: jax.tree_util.tree_map(lambda _: sharding, sub),
-            self.state_shardings, stacked, is_leaf=lambda x: isinstance(x, NamedSharding))
-        return jax.device_put(stacked, shardings)
+        return jax.device_put(stacked, leaf_shardings(stacked, self.state_shardings))
+
+    def abstract_state(self) -> TrainState:
+        """Shapes, dtypes and shardings of the seeded state [S, ...]: what the training step
+        is compiled for, fresh or resumed alike (`multilift.train.mappo.abstract_of`)."""
+        keys = jnp.stack([jax.random.PRNGKey(0)] * self.num_seeds)
+        shapes = jax.eval_shape(self.init, keys, self.algo.task_data, self.algo.hyper_data)
+        return abstract_of(shapes, self.state_shardings)
 
     def _check_count(self, items: list) -> None:
         if len(items) != self.num_seeds:
@@ -260,11 +264,17 @@ class SeedsRunner:
         _log.info("compiling the training step (%d seeds x %d env x %d steps per iteration) ...",
                   len(self.folders), self.cfg.num_envs, self.cfg.rollout_steps)
         tick = time.perf_counter()
-        self.step_fn = self.program.training_step.lower(self.state, jnp.asarray(active)).compile()
+        self.step_fn = self.lower(active).compile()
         seconds = time.perf_counter() - tick
         _log.info("training step ready in %.0f s; training %d iterations", seconds,
                   self.cfg.num_iterations - self.start)
         return seconds
+
+    def lower(self, active: np.ndarray):
+        """The seeds' training step lowered for their abstract state (one program whether the
+        seeds start or resume, so a resume hits the persistent compilation cache)."""
+        return self.program.training_step.lower(self.program.abstract_state(),
+                                                jnp.asarray(active))
 
     def _log(self, folder: _SeedFolder, index: int, iteration: int, metrics: dict,
              step_s: float, session_s: float, evaluation: dict, checkpoint: bool) -> None:

@@ -20,7 +20,7 @@ from multilift.train.checkpoint import (
 )
 from multilift.train.logger import FIXED_METRICS, TIMING_METRICS
 from multilift.train.mappo import MAPPO
-from multilift.train.runner import RESPAWNED, TrainingDiverged, train
+from multilift.train.runner import RESPAWNED, Runner, TrainingDiverged, train
 from tests.train.conftest import rollout_return, tiny
 from tests.train.toy_env import NaNRewardAfter
 
@@ -222,3 +222,17 @@ def test_resume_falls_back_past_unreadable_checkpoints(tmp_path, toy_env, capsys
     with pytest.raises(UnreadableCheckpoints, match=r"4: .*4/meta/metadata.* \| 1: .*1/meta"):
         train(toy_env, dataclasses.replace(cfg, total_env_steps=5 * steps), tmp_path,
               resume=True, progress=False)
+
+
+def test_a_resumed_run_lowers_to_the_fresh_runs_program(tmp_path, toy_env):
+    """Fresh and restored states carry differently written shardings; the training step is
+    lowered for the abstract state, so a resume hits the persistent compilation cache."""
+    cfg = tiny(total_env_steps=tiny().steps_per_iteration)
+    train(toy_env, cfg, tmp_path / "done", progress=False)
+    more = tiny(total_env_steps=2 * tiny().steps_per_iteration)
+    resumed = Runner(toy_env, more, tmp_path / "done", resume=True)
+    fresh = Runner(toy_env, more, tmp_path / "fresh", resume=False)
+    assert resumed.resumed and not fresh.resumed
+    assert resumed.lower().as_text() == fresh.lower().as_text()
+    resumed.checkpoints.close()
+    fresh.checkpoints.close()

@@ -19,7 +19,7 @@ from multilift.train.checkpoint import ENV_ITEM, Checkpointer
 from multilift.train.logger import TIMING_METRICS
 from multilift.train.mappo import MAPPO
 from multilift.train.runner import RESPAWNED, TrainingDiverged, train
-from multilift.train.seeds import SeedsMAPPO, seed_slice, train_seeds
+from multilift.train.seeds import SeedsMAPPO, SeedsRunner, seed_slice, train_seeds
 from tests.train.conftest import tiny
 from tests.train.toy_env import NaNRewardAfter
 
@@ -190,3 +190,20 @@ def test_seeds_split_their_envs_over_two_devices(tmp_path):
     result = json.loads(line.removeprefix("RESULT"))
     assert result["devices"] == 2 and result["rows"] == [2, 16]  # [seeds, envs per device]
     assert result["gap"] < 1e-5, result  # relative, as the other tests' 1e-4 / 1e-6
+
+
+def test_resumed_seeds_lower_to_the_fresh_seeds_program(tmp_path, toy_env):
+    """Seeds stacked from restored checkpoints lower to the fresh seeds' program (one
+    persistent-cache entry), as a single run does."""
+    steps = tiny().steps_per_iteration
+    done = [tmp_path / f"done{s}" for s in SEEDS]
+    train_seeds(toy_env, [tiny(seed=s, total_env_steps=steps) for s in SEEDS], done,
+                progress=False)
+    more = [tiny(seed=s, total_env_steps=2 * steps) for s in SEEDS]
+    resumed = SeedsRunner(toy_env, more, done, resume=True)
+    fresh = SeedsRunner(toy_env, more, [tmp_path / f"fresh{s}" for s in SEEDS], resume=False)
+    assert resumed.resumed and not fresh.resumed
+    active = np.ones(len(SEEDS), bool)
+    assert resumed.lower(active).as_text() == fresh.lower(active).as_text()
+    for folder in resumed.folders + fresh.folders:
+        folder.checkpoints.close()
