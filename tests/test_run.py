@@ -113,7 +113,7 @@ def test_default_entry_point_end_to_end(tmp_path, caplog, monkeypatch):
         summary = train_run(setup, COMMAND)
     assert sorted(built) == ["MAPPO", "TrainingEnv"]
     said = [r.getMessage() for r in caplog.records if r.name.startswith("multilift")]
-    assert said[0].startswith("[multilift] compiling 2 programs"), said
+    assert said[0].startswith("[multilift] compiling the training step"), said
     assert any(s.startswith("compiling the training step") for s in said), said
     assert any("held-out return" in s for s in said), said
     assert said[-1].startswith(f"[multilift] run folder: {run_dir}")  # and what to do next
@@ -174,8 +174,12 @@ def _resume_with_a_larger_budget(run_dir, steps_per_iteration):
     extend = [f"resume={run_dir}", f"train.total_env_steps={3 * steps_per_iteration}"]
     setup = configure(_compose(extend), Path("unused"), extend)
     assert setup.run_dir == run_dir and setup.train_cfg.total_env_steps == 3 * steps_per_iteration
+    untrained = run_dir / "untrained_eval.json"
+    kept = {**json.loads(untrained.read_text()), "marker": 1.0}
+    untrained.write_text(json.dumps(kept))  # a resume reads the score back, not scores again
     with fast_compile():  # the same programs as the first session (persistent cache)
         train_run(setup, COMMAND)
+    assert json.loads(untrained.read_text()) == kept
     with (run_dir / "metrics.csv").open(newline="") as f:
         assert [int(r["charts/iteration"]) for r in csv.DictReader(f)] == [1, 2, 3]
     assert len((run_dir / "command.txt").read_text().splitlines()) == 2

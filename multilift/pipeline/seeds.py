@@ -23,6 +23,7 @@ from multilift.pipeline.config import RunSetup, configure, resumed_budget
 from multilift.pipeline.training import (
     build_envs,
     held_out_evals,
+    kept_untrained,
     record_folder,
     summary_line,
     untrained_policy,
@@ -78,14 +79,16 @@ def _train_group(group: list[RunSetup], command: str) -> list:
     summary or the error that stopped it."""
     env, training_env = build_envs(group[0])
     train_cfgs = [setup.train_cfg for setup in group]
-    say(f"[multilift] seeds {[c.seed for c in train_cfgs]}: compiling 2 programs (the held-out "
-        "evaluation of all seeds, then their training step); on a CPU this takes minutes")
+    say(f"[multilift] seeds {[c.seed for c in train_cfgs]}: compiling their training step and "
+        "held-out evaluation; on a CPU this takes minutes")
     ev = group[0].cfg.evaluation
+    untrained = [kept_untrained(setup) for setup in group]
     for setup in group:
         record_folder(setup, command)
-    blanks = [untrained_policy(training_env, s.train_cfg, s.train_cfg.seed) for s in group]
-    untrained = [write_untrained(setup, score) for setup, score
-                 in zip(group, held_out_evals(env, ev)(blanks), strict=True)]
+    if None in untrained:  # one program for all the seeds' untrained policies
+        blanks = [untrained_policy(training_env, s.train_cfg, s.train_cfg.seed) for s in group]
+        untrained = [write_untrained(setup, score) for setup, score
+                     in zip(group, held_out_evals(env, ev)(blanks), strict=True)]
     outcomes = train_seeds(
         training_env, train_cfgs, [setup.run_dir for setup in group], resume=True,
         eval_fn=held_out_evals(env, ev), eval_every=int(ev.get("every", 0)))

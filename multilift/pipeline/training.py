@@ -99,10 +99,32 @@ def held_out_evals(env: MultiLiftEnv, ev: DictConfig) -> Callable[[list], list[d
 def prepare_folder(setup: RunSetup, env: MultiLiftEnv, training_env: TrainingEnv,
                    command: str) -> dict:
     """Record the run folder (config, command, revision, hardware) and score the untrained
-    policy of the run's seed on the held-out goals (untrained_eval.json); returns that score."""
+    policy of the run's seed on the held-out goals (untrained_eval.json, or its `kept_untrained`
+    score on a resume); returns that score."""
+    kept = kept_untrained(setup)
     record_folder(setup, command)
+    if kept is not None:
+        return kept
     blank = untrained_policy(training_env, setup.train_cfg, setup.train_cfg.seed)
     return write_untrained(setup, held_out_eval(env, setup.cfg.evaluation)(blank))
+
+
+def kept_untrained(setup: RunSetup) -> dict | None:
+    """A resumed run's untrained_eval.json, where it still holds: the run resumes with the
+    saved config that score was taken under, and this command's `evaluation` keys (which a
+    resume may change) equal the saved ones. Else None (score it again). Call it before
+    `record_folder` rewrites config.yaml. It spares a resume the evaluation program's
+    compile and run, most of a minute on a CPU."""
+    path, saved = setup.run_dir / UNTRAINED_EVAL_FILE, setup.run_dir / CONFIG_FILE
+    if not (setup.resumed and path.exists() and saved.exists()):
+        return None
+    before = OmegaConf.to_container(OmegaConf.load(saved).get("evaluation", {}), resolve=True)
+    if before != OmegaConf.to_container(setup.cfg.evaluation, resolve=True):
+        return None
+    try:
+        return json.loads(path.read_text())
+    except ValueError:  # a cut file: score it again
+        return None
 
 
 def record_folder(setup: RunSetup, command: str) -> None:
@@ -132,8 +154,8 @@ def train_run(setup: RunSetup, command: str,
     that holds it (run_folder.RunFolderError)."""
     with run_folder.locked(setup.run_dir):
         env, training_env = build_envs(setup)
-        say("[multilift] compiling 2 programs (the held-out evaluation, then the training "
-            "step); on a CPU this takes minutes")
+        say("[multilift] compiling the training step and the held-out evaluation; on a CPU "
+            "this takes minutes")
         untrained = prepare_folder(setup, env, training_env, command)
         ev = setup.cfg.evaluation
         summary = train(training_env, setup.train_cfg, setup.run_dir, resume=setup.resumed,
