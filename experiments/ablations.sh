@@ -8,13 +8,13 @@
 # A 3-MAV cell (3 x 201 M env steps) is estimated at ~8 min of an H200 (three seeds as one
 # program ran at 1.38 M env steps/s there, bf16 networks, per_state critic samples; 1.13 M
 # per_agent; reports/benchmarks.md), the suite's 18 cells at ~3 GPU-hours (team sizes 4-6 cost
-# more); on an H100 it is not timed yet. The critic's float32 per_agent cells take ~23 min of an
-# H100 (its centralized cell: 1,345 s, 574 k env steps/s for 3 seeds, session 21, against
-# 640 k for one float32 seed alone on an H100 in session 3's benchmark): if
-# `bench_seeds_gpu.sh b` shows 3 seeds together below one seed's rate on an H100, train with
-# EXTRA="ablation.seeds_per_program=1" (one seed per program, in turn). Checkpoints stay on
-# the machine: send the same command again at once while it is warm, or the interrupted cell
-# starts over on the next machine. Three seeds of a cell need ~3 x 16 GiB of training
+# more); on an H100 three bf16 seeds together make 1.06 M env steps/s, 1.15x one seed
+# (session 22), so a cell's seeds stay in one program (`ablation.seeds_per_program=1` would
+# train them in turn). The critic's float32 per_agent cells take ~19 min of H100 training
+# (2.98 s per iteration for 3 seeds, session 22) plus ~3 min of compiles and evaluation.
+# Checkpoints stay on the machine: send the same command again at once while it is warm
+# (the resume loads its programs from the compile cache), or the interrupted cell starts over
+# on the next machine. Three seeds of a cell need ~3 x 16 GiB of training
 # temporaries: keep PARALLEL=false on an 80 GB card, and give the team sizes
 # EXTRA_team_size="train.microbatches=2" (half the temporaries, the same update).
 # The revision-1 cells (26,214,400 steps, 2 seeds) ran as
