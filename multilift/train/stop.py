@@ -4,8 +4,8 @@ can checkpoint it and then raise KeyboardInterrupt; a second SIGINT interrupts a
 
 A run stopped so resumes from the iteration it stopped at, not from its last periodic
 checkpoint, so the periodic ones (`train.checkpoint_every`) can be rare: on an H100 one
-checkpoint of a 3-seed paper cell takes 2-3 s, a fifth of an iteration's wall time when taken
-every 5 iterations (reports/provenance.md, session 22).
+checkpoint of a 3-seed paper cell takes 2-3 s, 15 % of the training time when taken every 5
+iterations of 3 s (reports/provenance.md, session 22).
 """
 
 import logging
