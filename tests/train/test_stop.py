@@ -1,6 +1,7 @@
 """The graceful stop: the first SIGINT finishes the iteration and checkpoints it, the run
 resumes from there; a second SIGINT interrupts at once; an ignored SIGINT stays ignored."""
 
+import gc
 import os
 import signal
 import threading
@@ -20,11 +21,15 @@ def _interrupt():
 
 
 def test_first_sigint_is_a_request_and_the_second_interrupts():
-    with StopRequest() as stop:
-        _interrupt()
-        assert stop.requested
-        with pytest.raises(KeyboardInterrupt):
+    gc.disable()  # else the second one's KeyboardInterrupt may land in (and die with) a GC hook
+    try:
+        with StopRequest() as stop:
             _interrupt()
+            assert stop.requested
+            with pytest.raises(KeyboardInterrupt):
+                _interrupt()
+    finally:
+        gc.enable()
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     with pytest.raises(KeyboardInterrupt, match="after iteration 7"):
         StopRequest.stopped_after(7)
