@@ -100,6 +100,14 @@ def test_resume_reproduces_the_uninterrupted_run(tmp_path, toy_env):
     with pytest.raises(ValueError, match="train.lr_actor"):
         train(toy_env, tiny(total_env_steps=4 * steps, lr_actor=1e-3), broken, resume=True,
               progress=False)
+    # Fresh and restored states carry differently written shardings; the step is lowered for
+    # the abstract state, so a resume is the fresh run's program (a persistent-cache hit).
+    runners = [Runner(toy_env, tiny(total_env_steps=4 * steps), d, resume=True)
+               for d in (broken, tmp_path / "fresh")]
+    assert [r.resumed for r in runners] == [True, False]
+    assert runners[0].lower().as_text() == runners[1].lower().as_text()
+    for runner in runners:
+        runner.checkpoints.close()
     train(toy_env, tiny(total_env_steps=4 * steps), broken, resume=True, progress=False)
 
     expected, resumed = _rows(straight / "metrics.csv"), _rows(broken / "metrics.csv")
@@ -223,16 +231,3 @@ def test_resume_falls_back_past_unreadable_checkpoints(tmp_path, toy_env, capsys
         train(toy_env, dataclasses.replace(cfg, total_env_steps=5 * steps), tmp_path,
               resume=True, progress=False)
 
-
-def test_a_resumed_run_lowers_to_the_fresh_runs_program(tmp_path, toy_env):
-    """Fresh and restored states carry differently written shardings; the training step is
-    lowered for the abstract state, so a resume hits the persistent compilation cache."""
-    cfg = tiny(total_env_steps=tiny().steps_per_iteration)
-    train(toy_env, cfg, tmp_path / "done", progress=False)
-    more = tiny(total_env_steps=2 * tiny().steps_per_iteration)
-    resumed = Runner(toy_env, more, tmp_path / "done", resume=True)
-    fresh = Runner(toy_env, more, tmp_path / "fresh", resume=False)
-    assert resumed.resumed and not fresh.resumed
-    assert resumed.lower().as_text() == fresh.lower().as_text()
-    resumed.checkpoints.close()
-    fresh.checkpoints.close()

@@ -196,10 +196,15 @@ def test_resumed_seeds_lower_to_the_fresh_seeds_program(tmp_path, toy_env):
     """Seeds stacked from restored checkpoints lower to the fresh seeds' program (one
     persistent-cache entry), as a single run does."""
     steps = tiny().steps_per_iteration
-    done = [tmp_path / f"done{s}" for s in SEEDS]
-    train_seeds(toy_env, [tiny(seed=s, total_env_steps=steps) for s in SEEDS], done,
-                progress=False)
     more = [tiny(seed=s, total_env_steps=2 * steps) for s in SEEDS]
+    done = [tmp_path / f"done{s}" for s in SEEDS]
+    program = SeedsMAPPO(toy_env, more[0], len(SEEDS))
+    start = program.init_state(list(SEEDS))
+    for i, (cfg, folder) in enumerate(zip(more, done, strict=True)):  # as iteration 1 saves
+        checkpoints = Checkpointer(folder / "checkpoints")
+        checkpoints.save(1, seed_slice(start, i), {"config": cfg.to_dict(), "iteration": 1,
+                                                   "env_steps": steps, "wall_time_s": 1.0})
+        checkpoints.close()
     resumed = SeedsRunner(toy_env, more, done, resume=True)
     fresh = SeedsRunner(toy_env, more, [tmp_path / f"fresh{s}" for s in SEEDS], resume=False)
     assert resumed.resumed and not fresh.resumed
