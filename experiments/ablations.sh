@@ -104,7 +104,8 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
   python3 -m multilift.ablation.seed_sweep "reports/$ablation/cells" "$dir" 2>&1
   if [ "$left" -le 60 ]; then echo "[ablations] time is up before $ablation"; return; fi
   timeout --signal=INT --kill-after=30 "$left" "${cmd[@]}" 2>&1 \
-    | grep -v -i -E "warn|absl|it/s\]|step/s\]" | grep -E "^\[multilift|seed=|cells in|Error"
+    | grep -v -i -E "warn|absl|it/s\]|step/s\]" \
+    | grep -E "^\[multilift|seed=|cells in|Error|stopped after iteration"
 }
 
 archive() {  # the report of every sweep so far; with OUT set, also as $OUT/ablations.tar

@@ -38,8 +38,8 @@ class StopRequest:
     def _first(self, signum: int, frame) -> None:
         self.requested = True
         signal.signal(signal.SIGINT, signal.default_int_handler)  # the next one raises
-        _log.warning("interrupt: stopping after this iteration, with a checkpoint "
-                     "(interrupt again to stop at once)")
+        _log.info("interrupt: stopping after this iteration, with a checkpoint "
+                  "(interrupt again to stop at once)")
 
     def __exit__(self, kind: type | None, error: BaseException | None,
                  trace: TracebackType | None) -> None:
@@ -53,5 +53,5 @@ class StopRequest:
 
         Read `requested` once per iteration, decide the checkpoint by that reading and call
         this on it: a signal arriving between two readings would stop without a checkpoint."""
-        _log.warning("stopped after iteration %d (checkpointed)", iteration)
+        _log.info("stopped after iteration %d (checkpointed)", iteration)
         raise KeyboardInterrupt(f"stopped after iteration {iteration}")
