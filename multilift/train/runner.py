@@ -172,7 +172,7 @@ class Runner:
                         if on_log is not None:
                             on_log(row)
                     log.progress(env_steps, sps, row[names.EPISODE_RETURN])
-                    stopping = stop.requested and iteration != last
+                    stopping = stop.stops_after(iteration, last)
                     if iteration % cfg.checkpoint_every == 0 or iteration == last or stopping:
                         self.checkpoints.save(iteration, self.state, {
                             "config": cfg.to_dict(), "iteration": iteration,

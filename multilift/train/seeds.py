@@ -242,7 +242,7 @@ class SeedsRunner:
                         results = eval_fn([self._policy(i) for i in indices])
                         evaluated = dict(zip(indices, results, strict=True))
                         paused = time.perf_counter() - tick_eval
-                    stopping = stop.requested and iteration != last  # one reading for all
+                    stopping = stop.stops_after(iteration, last)  # one reading for all seeds
                     for i, folder in enumerate(self.folders):
                         if active[i]:
                             self._log(folder, i, iteration, metrics, now - tick, now - begin,

@@ -47,11 +47,14 @@ class StopRequest:
             signal.signal(signal.SIGINT, signal.default_int_handler)
             self._installed = False
 
+    def stops_after(self, iteration: int, last: int) -> bool:
+        """Whether the loop stops after `iteration` (of `last`; the last one just finishes).
+        Read it once per iteration and decide both the checkpoint and `stopped_after` by that
+        reading: a signal between two readings would stop without a checkpoint."""
+        return self.requested and iteration != last
+
     @staticmethod
     def stopped_after(iteration: int) -> None:
-        """Raise the KeyboardInterrupt of a requested stop, once its checkpoint is written.
-
-        Read `requested` once per iteration, decide the checkpoint by that reading and call
-        this on it: a signal arriving between two readings would stop without a checkpoint."""
+        """Raise the KeyboardInterrupt of a requested stop, once its checkpoint is written."""
         _log.info("stopped after iteration %d (checkpointed)", iteration)
         raise KeyboardInterrupt(f"stopped after iteration {iteration}")
