@@ -52,10 +52,21 @@ COMPARED = (("episode/return", "episode return (training)"),
             ("eval/final_att_err_deg", "held-out median final attitude error (deg)"))
 
 
+def run_labels(names: list[str]) -> list[str]:
+    """The folder names without the comma-separated parts every one of them shares, so that
+    sweep cells (`a=x,b=y,seed=0`) are told apart by what differs; a name left empty (or a
+    single name) stays whole."""
+    parts = [name.split(",") for name in names]
+    shared = set.intersection(*map(set, parts)) if len(parts) > 1 else set()
+    return [",".join(p for p in ps if p not in shared) or name
+            for name, ps in zip(names, parts, strict=True)]
+
+
 def compare_curves(run_dirs: list[Path], out_png: Path) -> tuple[Path, Path]:
     """One figure (and its CSV) of several runs against env steps: training return and, where
-    logged (`evaluation.every`), the periodic held-out errors. Each run is labelled with its
-    folder name and hardware; returns (csv, png)."""
+    logged (`evaluation.every`), the periodic held-out errors. Each run is labelled with what
+    differs between the folder names (`run_labels`) and its hardware; the CSV keeps the whole
+    folder names. Returns (csv, png)."""
     out_png = Path(out_png)
     frames = []
     for run_dir in map(Path, run_dirs):
@@ -75,8 +86,10 @@ def compare_curves(run_dirs: list[Path], out_png: Path) -> tuple[Path, Path]:
     out_png.parent.mkdir(parents=True, exist_ok=True)
     table.to_csv(csv_path, index=False)
     fig, axes = plt.subplots(1, len(COMPARED), figsize=(5 * len(COMPARED), 3.8))
-    for i, (name, frame) in enumerate(table.groupby("run", sort=False)):
-        label = f"{name} ({frame['hardware'].iloc[0].split(',')[0]})"
+    groups = list(table.groupby("run", sort=False))
+    labels = run_labels([name for name, _ in groups])
+    for i, ((_, frame), short) in enumerate(zip(groups, labels, strict=True)):
+        label = f"{short} ({frame['hardware'].iloc[0].split(',')[0]})"
         steps = frame["charts/env_steps"] / 1e6
         for ax, (col, ylabel) in zip(axes, COMPARED, strict=True):
             values = frame[col] if col in frame else None
