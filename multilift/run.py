@@ -91,5 +91,24 @@ def main(cfg: DictConfig) -> dict | list | None:
     return trial.metrics(setup.run_dir, summary) if trial else summary
 
 
+def stopped_message(err: KeyboardInterrupt) -> str:
+    """The line a run stopped by SIGINT ends with (multilift.train.stop): after a checkpointed
+    iteration (the first Ctrl-C, or a recipe's time limit), or at once (the second)."""
+    how = (f"{err}, checkpointed" if str(err) else
+           "interrupted at once; a resume goes on from the last checkpoint")
+    return (f"[multilift] {how}. To go on: the same command for an ablation sweep, "
+            "`resume=<run folder>` for a run or a seed set.")
+
+
+def cli() -> None:
+    """`python -m multilift.run`: `main`, where a stop by SIGINT ends with `stopped_message`
+    and exit status 130 (128 + SIGINT, as a shell reports Ctrl-C), not a traceback."""
+    try:
+        main()
+    except KeyboardInterrupt as err:
+        print(stopped_message(err), file=sys.stderr, flush=True)
+        sys.exit(130)
+
+
 if __name__ == "__main__":
-    main()
+    cli()

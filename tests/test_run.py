@@ -210,6 +210,28 @@ def test_cli_rejects_bad_key_without_traceback(tmp_path):
     assert not (tmp_path / "runs").exists()
 
 
+@pytest.mark.parametrize("err, expected", [
+    (KeyboardInterrupt("stopped after iteration 321"),
+     "[multilift] stopped after iteration 321, checkpointed. To go on:"),
+    (KeyboardInterrupt(), "[multilift] interrupted at once; a resume goes on from the last "
+                          "checkpoint. To go on:")])
+def test_a_stopped_run_ends_with_one_line_and_status_130(err, expected, monkeypatch, capsys):
+    """A SIGINT's KeyboardInterrupt (multilift.train.stop's after a checkpointed iteration, or
+    the bare one of a second Ctrl-C) leaves the entry point as a line, not a traceback."""
+    import multilift.run as run
+
+    def stopped():
+        raise err
+
+    monkeypatch.setattr(run, "main", stopped)
+    with pytest.raises(SystemExit) as exit_:
+        run.cli()
+    assert exit_.value.code == 130
+    err_text = capsys.readouterr().err
+    assert err_text.startswith(expected) and "resume=<run folder>" in err_text
+    assert "Traceback" not in err_text
+
+
 def test_cli_refuses_an_existing_run_folder_before_hydra_writes(tmp_path):
     """Neither the run's records nor Hydra's (.hydra/, run.log) are touched."""
     (tmp_path / "config.yaml").write_text("seed: 0\n")
