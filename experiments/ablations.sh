@@ -9,9 +9,11 @@
 # program ran at 1.38 M env steps/s there, bf16 networks, per_state critic samples; 1.13 M
 # per_agent; reports/benchmarks.md), the suite's 18 cells at ~3 GPU-hours (team sizes 4-6 cost
 # more); on an H100 three bf16 seeds together make 1.06 M env steps/s, 1.15x one seed
-# (session 22), so a cell's seeds stay in one program (`ablation.seeds_per_program=1` would
-# train them in turn). The critic's float32 per_agent cells take ~19 min of H100 training
-# (2.98 s per iteration for 3 seeds, session 22) plus ~3 min of compiles and evaluation.
+# (session 22), so a cell's seeds stay in one program. Not the critic's float32 per_agent
+# cells: there 3 seeds together ran at 0.90x one seed alone on an H100 (574 k against 640 k
+# env steps/s, sessions 21 and 3), so they train one seed per program
+# (`ablation.seeds_per_program=1`), each seed trained and evaluated before the next starts:
+# ~5-6 min of an H100 per seed, so a lease that ends mid-cell keeps the seeds it finished.
 # Checkpoints stay on the machine: send the same command again at once while it is warm
 # (the resume loads its programs from the compile cache), or the interrupted cell starts over
 # on the next machine. Three seeds of a cell need ~3 x 16 GiB of training
@@ -83,7 +85,7 @@ require_among NETWORK_DTYPE "$NETWORK_DTYPE" bfloat16 float32
 end=$((SECONDS + LIMIT_S))
 
 sweep_command() {  # sweep_command <ablation>: sets cmd, the sweep's command line
-  local seeds_key="SEEDS_$1" extra_key="EXTRA_$1" fast=()
+  local seeds_key="SEEDS_$1" extra_key="EXTRA_$1" fast=(ablation.seeds_per_program=1)
   [ "$1" = critic ] || fast=("train.critic_samples=$CRITIC_SAMPLES"
     "train.network_dtype=$NETWORK_DTYPE")
   cmd=(python3 -m multilift.run +ablation="$1" ablation.seeds="${!seeds_key:-$SEEDS}"

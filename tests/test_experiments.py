@@ -85,6 +85,9 @@ def test_ablation_settings_reach_only_their_own_sweep():
     assert {"train.critic_samples=per_state", "train.network_dtype=bfloat16"} <= set(team)
     for key in ("train.critic_samples", "train.network_dtype"):  # ... but the critic's defaults
         assert not any(a.startswith(key) for a in critic), key
+    # The critic's float32 cells one seed per program; the others' seeds as one program.
+    assert "ablation.seeds_per_program=1" in critic
+    assert not any(a.startswith("ablation.seeds_per_program") for a in team)
     assert all("ablation.budget_env_steps=1024" in s for s in (team, critic))
     assert "hydra.sweep.dir=runs/ablations/critic" in critic
     after = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()

@@ -1,7 +1,9 @@
 """The cells of one configuration (one Hydra multirun job), one per seed: skip those finished,
 train the others' seeds together as one program (`multilift.pipeline.seeds`), resuming the
 interrupted ones, record the failures, and evaluate them on the ablation's scenarios: per
-scenario, the seeds' policies as one compiled rollout (`evaluate_batch`).
+scenario, the seeds' policies as one compiled rollout (`evaluate_batch`). With
+`ablation.seeds_per_program=k` the seeds go in groups of k, each trained and evaluated before
+the next group starts (`program_groups`).
 
 The job's folder (`<overrides>,seed=<job seed>`, the default 0) is the first seed's cell; the
 other seeds' cells are its siblings `<overrides>,seed=<s>`, so every cell keeps the folder
@@ -112,8 +114,7 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
         job_dir.name)
     if spec.compilation_cache:
         enable_compilation_cache(job_dir.parent / layout.COMPILATION_CACHE_DIR)
-    job, started = Stopwatch(), now()
-    records, states = {}, {}
+    records, pending = {}, []
     for seed, cell_dir in cells.items():
         cell_dir.mkdir(parents=True, exist_ok=True)
         identity = _identity(node, seed, overrides)
@@ -128,9 +129,34 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
                     "skipped (failed before; ablation.retry_failed=true retries)")
                 continue
             (cell_dir / layout.FAILED_FILE).unlink()
-            state = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
-        _record_outcome(cell_dir, identity, "running")  # stays so if the process is killed
-        states[seed] = state
+        pending.append(seed)
+    for group in program_groups(pending, spec.seeds_per_program):
+        records.update(_train_and_evaluate(
+            cfg, command, spec, {s: cells[s] for s in group},
+            {s: _identity(node, s, overrides) for s in group}, job_dir.name))
+    return [records[s] for s in sorted(records)]
+
+
+def program_groups(seeds: list[int], per_program: int) -> list[list[int]]:
+    """The seeds left to bring to DONE, in the groups that train and are evaluated together:
+    all in one (per_program 0), else at most per_program each, in seed order, so that a group
+    is finished (trained and evaluated) before the next one starts."""
+    if not seeds:
+        return []
+    size = per_program if per_program > 0 else len(seeds)
+    return [seeds[i:i + size] for i in range(0, len(seeds), size)]
+
+
+def _train_and_evaluate(cfg: DictConfig, command: str, spec: AblationConfig,
+                        cells: dict[int, Path], identities: dict[int, dict],
+                        job_name: str) -> dict[int, dict]:
+    """Train the cells that need it as one program, evaluate what each lacks, record both
+    into each cell's timing.json and cell.json; {seed: cell.json record}."""
+    job, started = Stopwatch(), now()
+    records, states = {}, {}
+    for seed, cell_dir in cells.items():
+        _record_outcome(cell_dir, identities[seed], "running")  # stays so if it is killed
+        states[seed] = layout.cell_state(cell_dir, spec.eval, spec.scenarios)
     to_train = {s: cells[s] for s, state in states.items()
                 if state in (layout.NEW, layout.INTERRUPTED)}
     training = Stopwatch()
@@ -140,27 +166,26 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
         seeds it trained, and each cell's own evaluations."""
         shared, wall_s = (training.record() if to_train else None), job.stop().wall_s
         for seed in states:
-            append_run(cells[seed], run_record(started, job_dir.name, outcome_of(seed), shared,
+            append_run(cells[seed], run_record(started, job_name, outcome_of(seed), shared,
                                                len(to_train), evaluations.get(seed, {}), wall_s))
 
     try:
         with training:
             trained = _train(cfg, command, to_train, spec.seeds_per_program)
-        outcomes, evaluations = _evaluate({s: cells[s] for s in states}, spec, states, trained)
+        outcomes, evaluations = _evaluate(cells, spec, states, trained)
     except KeyboardInterrupt:  # a sweep's time limit (`timeout --signal=INT`): the seconds it
         record_runs(lambda seed: "interrupted", {})  # trained still count
         raise
     for seed, outcome in outcomes.items():
-        records[seed] = _record_outcome(cells[seed], _identity(node, seed, overrides), outcome)
-    if states:
-        record_runs(lambda seed: records[seed]["outcome"], evaluations)  # stops the job's watch
-        _note_compiles([cells[s] for s in states], job.compiles)
-        evaluated = sum(e["wall_s"] / e["shared_by"] for timed in evaluations.values()
-                        for e in timed.values())
-        say(f"[multilift.ablation] {job_dir.name}: {job.wall_s:.0f} s, of which training "
-            f"{training.wall_s:.0f} s ({len(trained)} seeds), evaluation {evaluated:.0f} s "
-            f"({layout.TIMING_FILE})")
-    return [records[s] for s in sorted(records)]
+        records[seed] = _record_outcome(cells[seed], identities[seed], outcome)
+    record_runs(lambda seed: records[seed]["outcome"], evaluations)  # stops the job's watch
+    _note_compiles(list(cells.values()), job.compiles)
+    evaluated = sum(e["wall_s"] / e["shared_by"] for timed in evaluations.values()
+                    for e in timed.values())
+    say(f"[multilift.ablation] {next(iter(cells.values())).name}: {job.wall_s:.0f} s, of which "
+        f"training {training.wall_s:.0f} s ({len(trained)} seeds), evaluation {evaluated:.0f} "
+        f"s ({layout.TIMING_FILE})")
+    return records
 
 
 def _note_compiles(cell_dirs: list[Path], compiles: list[dict]) -> None:

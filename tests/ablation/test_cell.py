@@ -98,3 +98,43 @@ def test_an_interrupted_job_records_its_training_seconds_and_stops(stage, tmp_pa
         assert run["eval"] == {} and run["train_wall_s"] >= 0.05
         assert run["cell"]["train_s"] == pytest.approx(run["train_wall_s"] / 2)
         assert run["job_wall_s"] >= run["train_wall_s"]
+
+
+@pytest.mark.parametrize(("seeds", "per_program", "groups"), [
+    ([0, 1, 2], 0, [[0, 1, 2]]), ([0, 1, 2], 1, [[0], [1], [2]]), ([0, 1, 2], 2, [[0, 1], [2]]),
+    ([1, 2], 2, [[1, 2]]), ([], 1, [])])
+def test_program_groups_are_the_pending_seeds_in_order(seeds, per_program, groups):
+    from multilift.ablation.cell import program_groups
+    assert program_groups(seeds, per_program) == groups
+
+
+def test_one_seed_per_program_finishes_each_seed_before_the_next(tmp_path, monkeypatch):
+    """ablation.seeds_per_program=1: each seed is trained and evaluated before the next one
+    trains, so a time limit that stops seed 2 leaves seeds 0 and 1 finished."""
+    from multilift.ablation import cell as cell_module
+
+    calls = []
+
+    def train(cfg, cells, command, **_):
+        calls.append(("train", sorted(cells)))
+        if 2 in cells:
+            raise KeyboardInterrupt
+        return {seed: {} for seed in cells}
+
+    def evaluate(cells, spec, states, trained):
+        calls.append(("evaluate", sorted(cells)))
+        return {seed: "trained" for seed in cells}, {seed: {} for seed in cells}
+
+    monkeypatch.setattr(cell_module, "train_folders", train)
+    monkeypatch.setattr(cell_module, "_evaluate", evaluate)
+    cfg = compose_config([*SWEEP, "ablation.seeds=3", "ablation.seeds_per_program=1"])
+    with pytest.raises(KeyboardInterrupt):
+        run_cell(cfg, tmp_path / "history=1,seed=0", COMMAND, [])
+    assert calls == [("train", [0]), ("evaluate", [0]), ("train", [1]), ("evaluate", [1]),
+                     ("train", [2])]
+    for seed, outcome in ((0, "trained"), (1, "trained"), (2, "interrupted")):
+        folder = tmp_path / f"history=1,seed={seed}"
+        (run,) = layout.read_json(folder / layout.TIMING_FILE)["runs"]
+        assert run["outcome"] == outcome and run["seeds_in_program"] == 1
+    first = layout.read_json(tmp_path / "history=1,seed=0" / layout.CELL_FILE)
+    assert first["outcome"] == "trained"
