@@ -16,6 +16,16 @@ from tests.train.conftest import tiny
 from tests.train.test_seeds import _assert_rows_close, _rows
 
 
+@pytest.fixture(autouse=True)
+def _default_sigint():
+    """Python's own SIGINT handler, as in a foreground command: a test run started in the
+    background of a non-interactive shell inherits an ignored SIGINT, which StopRequest
+    rightly leaves ignored."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def _interrupt():
     os.kill(os.getpid(), signal.SIGINT)
 
