@@ -285,8 +285,9 @@ def copy_inputs(rows: pd.DataFrame, dest: Path) -> None:
 
 def copy_small_files(folder: Path, target: Path, with_policy: bool = False) -> None:
     """Replace target with a run or cell folder's small files: its records (top-level JSON,
-    CSV, text and YAML files), its evaluations' JSON and CSV files, and policy/ if asked; no
-    checkpoints, events, MCAP or video. No stale file (an old failed.json) survives."""
+    CSV, text, YAML and log files: Hydra's run.log keeps every launch's compile and evaluation
+    lines), its evaluations' JSON and CSV files, and policy/ if asked; no checkpoints, events,
+    MCAP or video. No stale file (an old failed.json) survives."""
     shutil.rmtree(target, ignore_errors=True)
     for path in Path(folder).rglob("*"):
         rel = path.relative_to(folder)
@@ -298,7 +299,7 @@ def copy_small_files(folder: Path, target: Path, with_policy: bool = False) -> N
 def _kept(rel: Path) -> bool:
     if rel.parts[0] == "eval":
         return rel.suffix in (".json", ".csv")
-    return len(rel.parts) == 1 and rel.suffix in (".json", ".csv", ".txt", ".yaml")
+    return len(rel.parts) == 1 and rel.suffix in (".json", ".csv", ".txt", ".yaml", ".log")
 
 
 def write_report(name: str, rows: pd.DataFrame, out_root: Path,

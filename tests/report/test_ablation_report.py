@@ -13,6 +13,7 @@ from omegaconf import OmegaConf
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.markdown import unpadded
+from multilift.pipeline import layout
 from multilift.report import results
 from multilift.report.__main__ import main as report_main
 from multilift.report.ablation import REPORTS
@@ -31,12 +32,18 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
     make_cell(sweep, "action_space", "vel", 0,
               {"setpoint": [run(0.2, 20, crashed=1.0), run(0.2, 20)]}, held_out=HELD)
     make_cell(sweep, "action_space", "ctbr", 0, {"setpoint": []}, error="diverged at iteration 3")
+    (sweep / "action_space=accbr,seed=0" / "run.log").write_text("training step ready\n")
+    (sweep / "action_space=accbr,seed=0" / "checkpoints").mkdir()
+    (sweep / "action_space=accbr,seed=0" / "checkpoints" / "state").write_text("big")
     resumed = sweep / "action_space=accbr,seed=1" / "command.txt"  # a resumed cell: two launches
     resumed.write_text(resumed.read_text() + "python -m multilift.run +ablation=action_space x=1\n")
     with open(resumed.parent / "hardware.txt", "a") as launches:  # relaunched elsewhere
         launches.write("GPU: W\n")
     report_main([str(sweep), "--out", str(tmp_path / "reports")])
     out = tmp_path / "reports" / "action_space"
+    kept = out / "cells" / "action_space=accbr,seed=0"  # the log travels, checkpoints do not
+    assert (kept / "run.log").read_text() == "training step ready\n"
+    assert not (kept / "checkpoints").exists() and (kept / layout.SUMMARY_FILE).exists()
     table = pd.read_csv(out / "table.csv").set_index("cell")
     assert list(table.index) == ["accbr", "ctbr", "acc", "vel"]  # the paper's order
     assert table.loc["acc", "seeds"] == 0  # not run: a row all the same
