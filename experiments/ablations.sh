@@ -107,7 +107,7 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
   if [ "$left" -le 60 ]; then echo "[ablations] time is up before $ablation"; return; fi
   timeout --signal=INT --kill-after=30 "$left" "${cmd[@]}" 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" \
-    | grep -E "^\[multilift|seed=|cells in|Error|stopped after iteration"
+    | grep -E "^\[multilift|seed=|cells in|Error|stopped after iteration|step ready in"
 }
 
 archive() {  # the report of every sweep so far; with OUT set, also as $OUT/ablations.tar
