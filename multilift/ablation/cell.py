@@ -25,7 +25,7 @@ from multilift.console import say
 from multilift.pipeline import layout
 from multilift.pipeline.compiles import enable_compilation_cache, record_compiles
 from multilift.pipeline.evaluation import EvalSetup, configure_eval, evaluate_batch, run_values
-from multilift.pipeline.seeds import train_folders
+from multilift.pipeline.seeds import program_groups, train_folders
 from multilift.pipeline.timing import Stopwatch, append_run, now, run_record
 
 ConfigStore.instance().store(name="schema_ablation", node=base_node(), package="_global_")
@@ -130,21 +130,11 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
                 continue
             (cell_dir / layout.FAILED_FILE).unlink()
         pending.append(seed)
-    for group in program_groups(pending, spec.seeds_per_program):
+    for group in program_groups(pending, spec.seeds_per_program):  # each finished in turn
         records.update(_train_and_evaluate(
             cfg, command, spec, {s: cells[s] for s in group},
             {s: _identity(node, s, overrides) for s in group}, job_dir.name))
     return [records[s] for s in sorted(records)]
-
-
-def program_groups(seeds: list[int], per_program: int) -> list[list[int]]:
-    """The seeds left to bring to DONE, in the groups that train and are evaluated together:
-    all in one (per_program 0), else at most per_program each, in seed order, so that a group
-    is finished (trained and evaluated) before the next one starts."""
-    if not seeds:
-        return []
-    size = per_program if per_program > 0 else len(seeds)
-    return [seeds[i:i + size] for i in range(0, len(seeds), size)]
 
 
 def _train_and_evaluate(cfg: DictConfig, command: str, spec: AblationConfig,

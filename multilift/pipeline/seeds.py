@@ -102,6 +102,15 @@ def _train_group(group: list[RunSetup], command: str) -> list:
     return outcomes
 
 
+def program_groups(items: list, per_program: int) -> list[list]:
+    """`items` (seeds, or their setups) in the groups that train as one program each, in
+    order: all in one (per_program 0), else at most per_program each."""
+    if not items:
+        return []
+    size = per_program if per_program > 0 else len(items)
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
 def train_folders(cfg: DictConfig, folders: dict[int, Path], command: str,
                   overrides: list[str] | None = None, per_program: int = 0) -> dict:
     """Train (or continue) cfg at every seed of {seed: run folder} in one program per group of
@@ -118,9 +127,8 @@ def train_folders(cfg: DictConfig, folders: dict[int, Path], command: str,
         for setup in setups:
             groups.setdefault(layout.latest_checkpoint(setup.run_dir), []).append(setup)
         outcomes: dict = {}
-        size = per_program if per_program > 0 else len(setups)
-        programs = [group[i:i + size] for group in groups.values()
-                    for i in range(0, len(group), size)]
+        programs = [chunk for group in groups.values()
+                    for chunk in program_groups(group, per_program)]
         for group in programs:
             for setup, outcome in zip(group, _train_group(group, command), strict=True):
                 outcomes[setup.train_cfg.seed] = outcome
