@@ -53,7 +53,8 @@ from multilift.sim.physics import build_team_model, mav_wrench_xfrc, spawn_qpos
 from multilift.sim.rotations import quat_from_euler, quat_from_z, quat_mul
 from multilift.sim.statics import hover_mav_forces_n
 
-_GRAVITY = jnp.array([0.0, 0.0, -c.GRAVITY_M_S2])
+# numpy, not jnp: importing this module must not start a JAX backend (train.deterministic)
+_GRAVITY = np.array([0.0, 0.0, -c.GRAVITY_M_S2], np.float32)
 
 
 class MultiLiftEnv(PipelineEnv):

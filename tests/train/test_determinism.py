@@ -49,6 +49,28 @@ _RUN = textwrap.dedent("""
 """)
 
 
+_IMPORT_ALL = textwrap.dedent("""
+    import importlib, pkgutil
+    import multilift
+    from jax._src import xla_bridge
+
+    for module in pkgutil.walk_packages(multilift.__path__, "multilift."):
+        if not module.name.endswith("__main__"):
+            importlib.import_module(module.name)
+            assert not xla_bridge.backends_are_initialized(), module.name
+""")
+
+
+def test_importing_the_package_starts_no_backend():
+    """determinism.apply must still be possible after any import: `python -m multilift.bench
+    --deterministic` applies it after its imports, and a module-level jnp.array there (the
+    env's gravity) had started the backend, so every --deterministic row was refused."""
+    env = {**os.environ, "JAX_PLATFORMS": "cpu", "PYTHONPATH": str(REPO)}
+    proc = subprocess.run([sys.executable, "-c", _IMPORT_ALL], env=env, cwd=REPO,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
 def _metrics(run_dir: Path) -> list[dict]:
     with (run_dir / "metrics.csv").open(newline="") as f:
         return [{k: v for k, v in r.items() if k not in TIMING_METRICS}
