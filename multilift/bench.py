@@ -42,14 +42,22 @@ from multilift.train.networks import make_actor, make_policy_fn
 from multilift.train.seeds import SeedsMAPPO
 
 
-def _median_rate(fn, work: float, repeats: int) -> float:
+def first_and_rate(fn, work: float, repeats: int) -> tuple[float, float]:
+    """(seconds of fn's first call: its compile or cache load and one run, `work` units per
+    second over the median of `repeats` later calls)."""
+    start = time.perf_counter()
     jax.block_until_ready(fn())
+    first = time.perf_counter() - start
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
         jax.block_until_ready(fn())
         times.append(time.perf_counter() - start)
-    return work / statistics.median(times)
+    return first, work / statistics.median(times)
+
+
+def _median_rate(fn, work: float, repeats: int) -> float:
+    return first_and_rate(fn, work, repeats)[1]
 
 
 def env_steps_per_s(team: int, batch: int, steps: int, repeats: int) -> float:
@@ -139,9 +147,10 @@ def _tiny_train() -> dict:
 
 def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
                       network_dtype: str = "float32", microbatches: int = 1,
-                      critic_samples: str = "per_agent") -> float:
-    """Aggregate env steps/s of `seeds` seeds of the paper cell trained as one program
-    (multilift.train.seeds), num_envs each; 0 seeds: the plain single-seed MAPPO."""
+                      critic_samples: str = "per_agent") -> tuple[float, float]:
+    """(seconds of the first iteration, compile included; aggregate env steps/s) of `seeds`
+    seeds of the paper cell trained as one program (multilift.train.seeds), num_envs each;
+    0 seeds: the plain single-seed MAPPO."""
     algo = _paper_algo(3, num_envs=num_envs, network_dtype=network_dtype,
                        microbatches=microbatches, critic_samples=critic_samples,
                        **(_tiny_train() if tiny else {}))
@@ -159,7 +168,7 @@ def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
         state, metrics, *_ = step(state)
         return metrics
 
-    return _median_rate(iteration, max(seeds, 1) * algo.cfg.steps_per_iteration, repeats)
+    return first_and_rate(iteration, max(seeds, 1) * algo.cfg.steps_per_iteration, repeats)
 
 
 def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
@@ -171,16 +180,17 @@ def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
     rows = [(s, envs_per_seed) for s in seeds] + [(0, e) for e in single_envs]
     out = []
     for samples, (count, envs) in itertools.product(critic_samples, rows):
-        rate = seeds_steps_per_s(count, envs, repeats, tiny, network_dtype, microbatches,
-                                 samples)
+        first, rate = seeds_steps_per_s(count, envs, repeats, tiny, network_dtype,
+                                        microbatches, samples)
         out.append({"program": f"{count} seeds" if count else "single seed",
                     "envs_per_seed": envs, "train": "tiny" if tiny else "paper",
                     "network_dtype": network_dtype, "microbatches": microbatches,
                     "critic_samples": samples,
                     "deterministic": determinism.flag_set(), "env_steps_per_s": rate,
-                    "per_seed_env_steps_per_s": rate / max(count, 1)})
+                    "per_seed_env_steps_per_s": rate / max(count, 1),
+                    "first_iteration_s": first})
         print(f"seeds {out[-1]['program']} envs/seed={envs} critic {samples}: {rate:,.0f} "
-              "env steps/s aggregate", flush=True)
+              f"env steps/s aggregate (first iteration {first:.1f} s)", flush=True)
     return out
 
 

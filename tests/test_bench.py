@@ -1,6 +1,8 @@
-"""`python -m multilift.bench` refuses bad training-benchmark options before timing anything."""
+"""`python -m multilift.bench`: bad options are refused before anything is timed, and how a row
+is timed."""
 
 import json
+import time
 
 import pytest
 
@@ -56,3 +58,16 @@ def test_eval_rows_time_one_program_and_one_by_one(tmp_path):
     rows = json.loads((tmp_path / "bench_eval_cpu.json").read_text())["rows"]
     assert [(r["seeds"], r["mode"]) for r in rows] == [(2, "one program"), (2, "one by one")]
     assert all(r["first_call_s"] > 0 and r["median_ms"] > 0 for r in rows)
+
+
+def test_first_call_is_timed_apart_from_the_median_of_the_rest():
+    """The first call (compile or cache load) is reported, and kept out of the rate."""
+    delays = iter([0.3, 0.02, 0.05, 0.02])
+
+    def call():
+        time.sleep(next(delays))
+        return 0
+
+    first, rate = bench.first_and_rate(call, work=100.0, repeats=3)
+    assert 0.3 <= first < 0.5
+    assert 100.0 / 0.05 < rate <= 100.0 / 0.02  # the median call, 0.02 s, not the mean
