@@ -5,7 +5,9 @@
 # H100; the persistent compile cache, ~/.cache/multilift_jax, lets b and c reuse a's baseline):
 #   bash experiments/bench_seeds_gpu.sh a   # 1 and 2 seeds x 4,096 envs; one seed at 4,096, 16,384
 #   bash experiments/bench_seeds_gpu.sh b   # 3 and 4 seeds x 4,096 envs; one seed at 4,096
-#   bash experiments/bench_seeds_gpu.sh c   # b's 3-seed and baseline rows with train.deterministic
+#   bash experiments/bench_seeds_gpu.sh c   # b's 3-seed and baseline rows without, then with
+#                                           # train.deterministic (two processes: XLA reads its
+#                                           # flags once; after b the first loads from the cache)
 #   bash experiments/bench_seeds_gpu.sh d   # a cell's evaluation: 1 and 3 seeds as one program
 #                                           # and one by one (setpoint, 20 s, 10 repetitions)
 #   bash experiments/bench_seeds_gpu.sh e   # 3 seeds x 4,096 envs, train.critic_samples
@@ -21,10 +23,11 @@ export XLA_PYTHON_CLIENT_MEM_FRACTION=${MEM_FRACTION:-0.95}
 out=${OUT:-/tmp}
 common=(--teams --train-envs --memory-teams --seeds-envs 4096 --seeds-dtype "${DTYPE:-float32}"
   --seeds-microbatches "${MICROBATCHES:-1}")
+modes=("")  # one process per mode, each with its own rows file
 case "${1:-}" in
 a) args=(--seeds 1 2 --seeds-single-envs 4096 16384) ;;
 b) args=(--seeds 3 4 --seeds-single-envs 4096) ;;
-c) args=(--seeds 3 --seeds-single-envs 4096 --deterministic) ;;
+c) args=(--seeds 3 --seeds-single-envs 4096) modes=("" --deterministic) ;;
 d) common=(--teams --train-envs --memory-teams) args=(--eval-seeds 1 3) ;;
 e) args=(--seeds 3 --seeds-single-envs --seeds-critic-samples per_agent per_state) ;;
 *)
@@ -32,5 +35,11 @@ e) args=(--seeds 3 --seeds-single-envs --seeds-critic-samples per_agent per_stat
   exit 2
   ;;
 esac
-timeout 590 python3 -m multilift.bench "${common[@]}" "${args[@]}" --out "$out/bench_seeds_$1" \
-  2>&1 | grep -v -i -E "warn|absl"
+deadline=$((SECONDS + 590))
+for mode in "${modes[@]}"; do
+  left=$((deadline - SECONDS))
+  if ((left <= 0)); then echo "bench_seeds_gpu.sh: no time left for mode '$mode'" >&2; exit 124; fi
+  # shellcheck disable=SC2086  # an empty mode adds no argument
+  timeout "$left" python3 -m multilift.bench "${common[@]}" "${args[@]}" $mode \
+    --out "$out/bench_seeds_$1" 2>&1 | grep -v -i -E "warn|absl"
+done
