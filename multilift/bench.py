@@ -42,22 +42,19 @@ from multilift.train.networks import make_actor, make_policy_fn
 from multilift.train.seeds import SeedsMAPPO
 
 
-def first_and_rate(fn, work: float, repeats: int) -> tuple[float, float]:
-    """(seconds of fn's first call: its compile or cache load and one run, `work` units per
-    second over the median of `repeats` later calls)."""
-    start = time.perf_counter()
-    jax.block_until_ready(fn())
-    first = time.perf_counter() - start
+def first_and_median(fn, repeats: int) -> tuple[float, float]:
+    """(seconds of fn's first call: its compile or cache load and one run, median seconds of
+    `repeats` later calls), each waited for on the device."""
     times = []
-    for _ in range(repeats):
+    for _ in range(1 + repeats):
         start = time.perf_counter()
         jax.block_until_ready(fn())
         times.append(time.perf_counter() - start)
-    return first, work / statistics.median(times)
+    return times[0], statistics.median(times[1:])
 
 
 def _median_rate(fn, work: float, repeats: int) -> float:
-    return first_and_rate(fn, work, repeats)[1]
+    return work / first_and_median(fn, repeats)[1]
 
 
 def env_steps_per_s(team: int, batch: int, steps: int, repeats: int) -> float:
@@ -168,7 +165,8 @@ def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
         state, metrics, *_ = step(state)
         return metrics
 
-    return first_and_rate(iteration, max(seeds, 1) * algo.cfg.steps_per_iteration, repeats)
+    first, median = first_and_median(iteration, repeats)
+    return first, max(seeds, 1) * algo.cfg.steps_per_iteration / median
 
 
 def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
@@ -188,7 +186,7 @@ def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
                     "critic_samples": samples,
                     "deterministic": determinism.flag_set(), "env_steps_per_s": rate,
                     "per_seed_env_steps_per_s": rate / max(count, 1),
-                    "first_iteration_s": first})
+                    "first_call_s": first})
         print(f"seeds {out[-1]['program']} envs/seed={envs} critic {samples}: {rate:,.0f} "
               f"env steps/s aggregate (first iteration {first:.1f} s)", flush=True)
     return out
@@ -229,17 +227,10 @@ def eval_seconds(seeds: int, scenario_name: str, duration_s: float, repetitions:
 
     rows = []
     for mode, run in (("one program", together), ("one by one", one_by_one)):
-        start = time.perf_counter()
-        run()
-        first = time.perf_counter() - start
-        later = []
-        for _ in range(repeats):
-            start = time.perf_counter()
-            run()
-            later.append(time.perf_counter() - start)
+        first, median = first_and_median(run, repeats)
         rows.append({"seeds": seeds, "mode": mode, "scenario": scenario_name,
                      "duration_s": duration_s, "repetitions": repetitions,
-                     "first_call_s": first, "median_ms": 1e3 * statistics.median(later)})
+                     "first_call_s": first, "median_ms": 1e3 * median})
         print(f"eval {seeds} seeds {mode}: first {first:.1f} s, then "
               f"{rows[-1]['median_ms']:,.0f} ms", flush=True)
     return rows

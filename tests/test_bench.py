@@ -68,6 +68,6 @@ def test_first_call_is_timed_apart_from_the_median_of_the_rest():
         time.sleep(next(delays))
         return 0
 
-    first, rate = bench.first_and_rate(call, work=100.0, repeats=3)
+    first, median = bench.first_and_median(call, repeats=3)
     assert 0.3 <= first < 0.5
-    assert 100.0 / 0.05 < rate <= 100.0 / 0.02  # the median call, 0.02 s, not the mean
+    assert 0.02 <= median < 0.05  # the median later call, not the mean nor the first
