@@ -8,10 +8,10 @@
 # A 3-MAV cell (3 x 201 M env steps) took 701 s of H200 commands (ACCBR, session 23: 1.19 M
 # env steps/s for the three seeds as one program, bf16 networks, per_state critic samples,
 # checkpoints included; ~100 s of first compiles, 35 s of evaluation), the suite's 18 cells
-# ~3.5 GPU-hours (team sizes 4-6 cost more); on an H100 three bf16 seeds together make 1.06 M env steps/s, 1.15x one seed
-# (session 22), so a cell's seeds stay in one program. Not the critic's float32 per_agent
-# cells: there 3 seeds together ran at 0.90x one seed alone on an H100 (574 k against 640 k
-# env steps/s, sessions 21 and 3), so they train one seed per program
+# ~3.5 GPU-hours (team sizes 4-6 cost more); on an H100 three bf16 seeds together make 1.06 M
+# env steps/s, 1.15x one seed (session 22), so a cell's seeds stay in one program. Not the
+# critic's float32 per_agent cells: there 3 seeds together ran at 0.90x one seed alone on an
+# H100 (574 k against 640 k env steps/s, sessions 21 and 3), so they train one seed per program
 # (`ablation.seeds_per_program=1`), each seed trained and evaluated before the next starts:
 # ~5-6 min of an H100 per seed, so a lease that ends mid-cell keeps the seeds it finished.
 # Checkpoints stay on the machine: send the same command again at once while it is warm
