@@ -54,6 +54,12 @@
 # With OUT set, the report of what has finished is rebuilt into $OUT/ablations.tar every
 # SNAPSHOT_S s (default 60) when a run or evaluation finished, so a killed command still returns
 # every cell it finished. DRY_RUN=true prints each sweep's command line and runs nothing.
+# The compile cache travels too: with OUT set, runs/jax_cache is packed into $OUT/jax_cache.tgz
+# with each archive when it fits a returned file (16 MiB; else its size is printed and it stays),
+# and a runs/jax_cache.tgz carried to a fresh machine (carry ["runs/jax_cache.tgz", ".whl"]) is
+# unpacked before the first sweep, so that machine loads the programs an earlier machine of the
+# same GPU model and software compiled (~100 s of training and ~25 s of evaluation compiles
+# per cell shape on an H200, session 23) instead of compiling them again.
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-runs/jax_cache}
@@ -120,6 +126,21 @@ archive() {  # the report of every sweep so far; with OUT set, also as $OUT/abla
     [ -n "$present" ] && tar cf "$OUT/ablations.tar.part" $present \
       && mv "$OUT/ablations.tar.part" "$OUT/ablations.tar" && du -sh "$OUT/ablations.tar"
   fi
+  pack_cache
+}
+
+pack_cache() {  # $OUT/jax_cache.tgz, when the cache changed since the last one and fits
+  local cache=$JAX_COMPILATION_CACHE_DIR packed=$OUT/jax_cache.tgz newer=()
+  [ "$OUT" != "." ] && [ -d "$cache" ] || return 0
+  [ -e "$packed" ] && newer=(-newer "$packed")
+  [ -n "$(find "$cache" -type f "${newer[@]}" -print -quit)" ] || return 0
+  tar czf "$packed.part" -C "$(dirname "$cache")" "$(basename "$cache")" || return 0
+  if [ "$(stat -c %s "$packed.part")" -le $((16 * 1024 * 1024)) ]; then
+    mv "$packed.part" "$packed" && echo "[ablations] compile cache: $(du -h "$packed" | cut -f1)"
+  else
+    echo "[ablations] compile cache $(du -h "$packed.part" | cut -f1) packed: too large to return"
+    rm -f "$packed.part"
+  fi
 }
 
 finished_since_archive() {  # prints a summary.json written after $OUT/ablations.tar, if any
@@ -139,6 +160,10 @@ running() {  # how many of the given process ids are still alive
 
 mkdir -p runs/ablations
 rm -f runs/ablations/.done
+if [ -f runs/jax_cache.tgz ] && [ "$JAX_COMPILATION_CACHE_DIR" = runs/jax_cache ]; then
+  tar xzf runs/jax_cache.tgz -C runs && echo "[ablations] compile cache unpacked:" \
+    "$(find runs/jax_cache -type f | wc -l) files"
+fi
 snapshot_pid=""
 if [ "$OUT" != "." ]; then
   mkdir -p "$OUT"  # an OUT that does not exist yet would lose every archive

@@ -224,3 +224,60 @@ def test_gpu_entry_points_import_without_the_host_only_packages():
     proc = subprocess.run(["python", "-c", code], cwd=REPO, capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0, proc.stderr
+
+
+def _stub_machine(root: Path, cache_bytes: int) -> dict:
+    """A copy of the recipes under `root`, with a `python3` whose sweep writes one compile-cache
+    entry of `cache_bytes` random bytes (after noting whether the cache held entries before)
+    and one finished cell, and a `nvidia-smi` that prints a name: ablations.sh's own shell
+    code runs, nothing of the package."""
+    shutil.copytree(REPO / "experiments", root / "experiments")
+    shutil.copytree(REPO / "conf" / "ablation", root / "conf" / "ablation")
+    bin_dir = root / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "nvidia-smi").write_text("#!/bin/sh\necho 'Stub GPU, 1 MiB'\n")
+    (bin_dir / "python3").write_text(
+        "#!/bin/sh\n"
+        'case "$*" in *multilift.run*)\n'
+        '  ls "$JAX_COMPILATION_CACHE_DIR" > runs/cache_before.txt 2>/dev/null\n'
+        '  mkdir -p "$JAX_COMPILATION_CACHE_DIR" runs/ablations/critic/cell\n'
+        f'  head -c {cache_bytes} /dev/urandom > "$JAX_COMPILATION_CACHE_DIR/jit_step-$$"\n'
+        "  echo '{}' > runs/ablations/critic/cell/summary.json;;\n"
+        "esac\n")
+    for stub in bin_dir.iterdir():
+        stub.chmod(0o755)
+    env = {k: v for k, v in os.environ.items() if k != "JAX_COMPILATION_CACHE_DIR"}
+    return {**env, "PATH": f"{bin_dir}:{os.environ['PATH']}", "ABLATIONS": "critic",
+            "OUT": str(root / "out"), "SNAPSHOT_S": "1", "LIMIT_S": "120"}
+
+
+def _ablations(root: Path, env: dict) -> str:
+    proc = subprocess.run(["bash", "experiments/ablations.sh"], cwd=root, capture_output=True,
+                          text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout
+
+
+def test_ablations_return_the_compile_cache_and_unpack_a_carried_one(tmp_path):
+    first = tmp_path / "first"
+    env = _stub_machine(first, cache_bytes=4096)
+    _ablations(first, env)
+    with tarfile.open(first / "out" / "jax_cache.tgz") as packed:
+        (entry,) = [m for m in packed.getnames() if m.startswith("jax_cache/jit_step-")]
+    assert (first / "runs" / "cache_before.txt").read_text() == ""  # it started empty
+    # A fresh machine given the returned cache as runs/jax_cache.tgz starts with its entry.
+    second = tmp_path / "second"
+    env = _stub_machine(second, cache_bytes=4096)
+    (second / "runs").mkdir()
+    shutil.copy(first / "out" / "jax_cache.tgz", second / "runs" / "jax_cache.tgz")
+    assert "compile cache unpacked: 1 files" in _ablations(second, env)
+    assert (second / "runs" / "cache_before.txt").read_text().split() == [Path(entry).name]
+    with tarfile.open(second / "out" / "jax_cache.tgz") as packed:
+        assert sum(m.startswith("jax_cache/jit_step-") for m in packed.getnames()) == 2
+
+
+def test_ablations_keep_a_compile_cache_too_large_to_return(tmp_path):
+    env = _stub_machine(tmp_path, cache_bytes=17 * 1024 * 1024)  # random: gzip cannot shrink it
+    assert "too large to return" in _ablations(tmp_path, env)
+    assert not (tmp_path / "out" / "jax_cache.tgz").exists()
+    assert not list((tmp_path / "out").glob("*.part"))
