@@ -54,12 +54,15 @@
 # With OUT set, the report of what has finished is rebuilt into $OUT/ablations.tar every
 # SNAPSHOT_S s (default 60) when a run or evaluation finished, so a killed command still returns
 # every cell it finished. DRY_RUN=true prints each sweep's command line and runs nothing.
-# The compile cache travels too: with OUT set, runs/jax_cache is packed into $OUT/jax_cache.tgz
-# with each archive when it fits a returned file (16 MiB; else its size is printed and it stays),
-# and a runs/jax_cache.tgz carried to a fresh machine (carry ["runs/jax_cache.tgz", ".whl"]) is
-# unpacked before the first sweep, so that machine loads the programs an earlier machine of the
-# same GPU model and software compiled (~100 s of training and ~25 s of evaluation compiles
-# per cell shape on an H200, session 23) instead of compiling them again.
+# The compile caches travel too. Each sweep keeps XLA's persistent cache in
+# runs/ablations/<ablation>/jax_cache (`ablation.compilation_cache`). With OUT set, each is packed
+# into $OUT/jax_cache_<ablation>.tgz with every archive, when it fits a returned file (16 MiB;
+# else its size is printed and it stays on the machine). A runs/jax_cache_<ablation>.tgz carried
+# to a fresh machine (carry ["runs/jax_cache_critic.tgz", ".whl"]: one at a time, as the tree,
+# the wheels and a cache share the 64 MiB a call carries) is unpacked into its sweep before the
+# sweep starts, so that machine loads the programs an earlier machine of the same GPU model and
+# software compiled (~60-100 s of training and ~20-25 s of evaluation compiles per cell shape)
+# instead of compiling them again.
 set -u
 export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
 export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-runs/jax_cache}
@@ -129,18 +132,23 @@ archive() {  # the report of every sweep so far; with OUT set, also as $OUT/abla
   pack_cache
 }
 
-pack_cache() {  # $OUT/jax_cache.tgz, when the cache changed since the last one and fits
-  local cache=$JAX_COMPILATION_CACHE_DIR packed=$OUT/jax_cache.tgz newer=()
-  [ "$OUT" != "." ] && [ -d "$cache" ] || return 0
-  [ -e "$packed" ] && newer=(-newer "$packed")
-  [ -n "$(find "$cache" -type f "${newer[@]}" -print -quit)" ] || return 0
-  tar czf "$packed.part" -C "$(dirname "$cache")" "$(basename "$cache")" || return 0
-  if [ "$(stat -c %s "$packed.part")" -le $((16 * 1024 * 1024)) ]; then
-    mv "$packed.part" "$packed" && echo "[ablations] compile cache: $(du -h "$packed" | cut -f1)"
-  else
-    echo "[ablations] compile cache $(du -h "$packed.part" | cut -f1) packed: too large to return"
-    rm -f "$packed.part"
-  fi
+pack_cache() {  # $OUT/jax_cache_<ablation>.tgz of each sweep whose cache changed, if it fits
+  local ablation cache packed newer size
+  [ "$OUT" != "." ] || return 0
+  for ablation in $ABLATIONS; do
+    cache=runs/ablations/$ablation/jax_cache packed=$OUT/jax_cache_$ablation.tgz newer=()
+    [ -d "$cache" ] || continue
+    [ -e "$packed" ] && newer=(-newer "$packed")
+    [ -n "$(find "$cache" -type f "${newer[@]}" -print -quit)" ] || continue
+    tar czf "$packed.part" -C "runs/ablations/$ablation" jax_cache || continue
+    size=$(du -h "$packed.part" | cut -f1)
+    if [ "$(stat -c %s "$packed.part")" -le $((16 * 1024 * 1024)) ]; then
+      mv "$packed.part" "$packed" && echo "[ablations] $ablation compile cache: $size"
+    else
+      echo "[ablations] $ablation compile cache $size packed: too large to return"
+      rm -f "$packed.part"
+    fi
+  done
 }
 
 finished_since_archive() {  # prints a summary.json written after $OUT/ablations.tar, if any
@@ -160,10 +168,14 @@ running() {  # how many of the given process ids are still alive
 
 mkdir -p runs/ablations
 rm -f runs/ablations/.done
-if [ -f runs/jax_cache.tgz ] && [ "$JAX_COMPILATION_CACHE_DIR" = runs/jax_cache ]; then
-  tar xzf runs/jax_cache.tgz -C runs && echo "[ablations] compile cache unpacked:" \
-    "$(find runs/jax_cache -type f | wc -l) files"
-fi
+for ablation in $ABLATIONS; do  # a carried compile cache, into its sweep
+  if [ -f "runs/jax_cache_$ablation.tgz" ]; then
+    mkdir -p "runs/ablations/$ablation"
+    tar xzf "runs/jax_cache_$ablation.tgz" -C "runs/ablations/$ablation" \
+      && echo "[ablations] $ablation compile cache unpacked:" \
+        "$(find "runs/ablations/$ablation/jax_cache" -type f | wc -l) files"
+  fi
+done
 snapshot_pid=""
 if [ "$OUT" != "." ]; then
   mkdir -p "$OUT"  # an OUT that does not exist yet would lose every archive

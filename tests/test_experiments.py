@@ -239,15 +239,15 @@ def _stub_machine(root: Path, cache_bytes: int) -> dict:
     (bin_dir / "python3").write_text(
         "#!/bin/sh\n"
         'case "$*" in *multilift.run*)\n'
-        '  ls "$JAX_COMPILATION_CACHE_DIR" > runs/cache_before.txt 2>/dev/null\n'
-        '  mkdir -p "$JAX_COMPILATION_CACHE_DIR" runs/ablations/critic/cell\n'
-        f'  head -c {cache_bytes} /dev/urandom > "$JAX_COMPILATION_CACHE_DIR/jit_step-$$"\n'
+        "  cache=runs/ablations/critic/jax_cache\n"  # the sweep's (ablation.compilation_cache)
+        '  ls "$cache" > runs/cache_before.txt 2>/dev/null\n'
+        '  mkdir -p "$cache" runs/ablations/critic/cell\n'
+        f'  head -c {cache_bytes} /dev/urandom > "$cache/jit_step-$$"\n'
         "  echo '{}' > runs/ablations/critic/cell/summary.json;;\n"
         "esac\n")
     for stub in bin_dir.iterdir():
         stub.chmod(0o755)
-    env = {k: v for k, v in os.environ.items() if k != "JAX_COMPILATION_CACHE_DIR"}
-    return {**env, "PATH": f"{bin_dir}:{os.environ['PATH']}", "ABLATIONS": "critic",
+    return {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "ABLATIONS": "critic",
             "OUT": str(root / "out"), "SNAPSHOT_S": "1", "LIMIT_S": "120"}
 
 
@@ -262,22 +262,22 @@ def test_ablations_return_the_compile_cache_and_unpack_a_carried_one(tmp_path):
     first = tmp_path / "first"
     env = _stub_machine(first, cache_bytes=4096)
     _ablations(first, env)
-    with tarfile.open(first / "out" / "jax_cache.tgz") as packed:
+    with tarfile.open(first / "out" / "jax_cache_critic.tgz") as packed:
         (entry,) = [m for m in packed.getnames() if m.startswith("jax_cache/jit_step-")]
     assert (first / "runs" / "cache_before.txt").read_text() == ""  # it started empty
     # A fresh machine given the returned cache as runs/jax_cache.tgz starts with its entry.
     second = tmp_path / "second"
     env = _stub_machine(second, cache_bytes=4096)
     (second / "runs").mkdir()
-    shutil.copy(first / "out" / "jax_cache.tgz", second / "runs" / "jax_cache.tgz")
-    assert "compile cache unpacked: 1 files" in _ablations(second, env)
+    shutil.copy(first / "out" / "jax_cache_critic.tgz", second / "runs" / "jax_cache_critic.tgz")
+    assert "critic compile cache unpacked: 1 files" in _ablations(second, env)
     assert (second / "runs" / "cache_before.txt").read_text().split() == [Path(entry).name]
-    with tarfile.open(second / "out" / "jax_cache.tgz") as packed:
+    with tarfile.open(second / "out" / "jax_cache_critic.tgz") as packed:
         assert sum(m.startswith("jax_cache/jit_step-") for m in packed.getnames()) == 2
 
 
 def test_ablations_keep_a_compile_cache_too_large_to_return(tmp_path):
     env = _stub_machine(tmp_path, cache_bytes=17 * 1024 * 1024)  # random: gzip cannot shrink it
     assert "too large to return" in _ablations(tmp_path, env)
-    assert not (tmp_path / "out" / "jax_cache.tgz").exists()
+    assert not (tmp_path / "out" / "jax_cache_critic.tgz").exists()
     assert not list((tmp_path / "out").glob("*.part"))

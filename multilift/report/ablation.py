@@ -88,11 +88,15 @@ def _seeds_text(group: pd.DataFrame) -> str:
     if group.empty:
         return "not run"
     done = int((group["state"] == layout.DONE).sum())
-    text = f"{done}/{len(group)}"
+    # A seed of the sweep that has no folder here (not started, or left on the machine that
+    # trains it) counts as not run: 2 of 3 seeds read "2/3, 1 not run", not "2/2".
+    asked = max([len(group), *(int(a) for a in group["seeds_asked"].dropna())])
+    text = f"{done}/{asked}"
     failed = int((group["state"] == layout.FAILED).sum())
     unfinished = len(group) - done - failed
     text += f", {failed} failed" if failed else ""
     text += f", {unfinished} unfinished" if unfinished else ""
+    text += f", {asked - len(group)} not run" if asked > len(group) else ""
     old = sorted({int(r) for r, state in zip(group["task_revision"], group["state"], strict=True)
                   if state == layout.DONE and int(r) < TASK_REVISION})
     return text + (f", old definitions (task revision {', '.join(map(str, old))})"

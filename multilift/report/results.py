@@ -49,6 +49,13 @@ def critic_samples(folder) -> str:
     return str(_config_value(folder, "train.critic_samples") or "per_agent")
 
 
+def seeds_asked(folder) -> int | None:
+    """How many seeds the sweep that made this cell folder asked for (`ablation.seeds` of its
+    config.yaml), None where it does not say."""
+    seeds = _config_value(folder, "ablation.seeds")
+    return None if seeds is None else int(seeds)
+
+
 def scenarios_of(rows: pd.DataFrame) -> list[str]:
     """Every scenario any cell was to be evaluated on, in first-seen order."""
     return list(dict.fromkeys(s for scenarios in rows["scenarios"] for s in scenarios))
@@ -74,7 +81,8 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
             "state": layout.cell_state(cell, info["eval"], info["scenarios"]),
             "error": _failure_text(cell), "env_steps": summary.get("env_steps"),
             "wall_time_s": summary.get("wall_time_s"),
-            "num_mavs": num_mavs(cell), "task_revision": recorded_revision(cell),
+            "num_mavs": num_mavs(cell), "seeds_asked": seeds_asked(cell),
+            "task_revision": recorded_revision(cell),
             "deterministic": deterministic(cell), "critic_samples": critic_samples(cell),
             **cell_seconds(cell),
             **{name: summary.get(name) for name in HELD_OUT},

@@ -33,7 +33,7 @@ def scenario_series(pos_err_m: float, steps: int = 40, repetitions: int = 2,
 def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict | None = None,
               returns=(0.0, 1.0, 2.0), held_out: dict | None = None, hardware: str = "GPU: X",
               error: str | None = None, num_mavs: int = 3,
-              task_revision: int | None = TASK_REVISION) -> Path:
+              task_revision: int | None = TASK_REVISION, seeds_asked: int | None = None) -> Path:
     """One cell folder under root.
 
     Args:
@@ -43,6 +43,7 @@ def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict |
       error: make a failed cell (failed.json, nothing trained) with this message.
       task_revision: the task revision it was trained under (None: no record, as cells
         trained before revisions were recorded).
+      seeds_asked: the sweep's `ablation.seeds` in its config.yaml (None: not written).
     """
     scenarios = scenarios or {}
     folder = root / f"{ablation}={cell},seed={seed}"
@@ -54,7 +55,9 @@ def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict |
         layout.write_json(folder / layout.FAILED_FILE, {
             "stage": "train", "type": "ValueError", "error": error, "traceback": ""})
         return folder
-    (folder / layout.CONFIG_FILE).write_text(f"seed: 0\nteam:\n  num_mavs: {num_mavs}\n")
+    (folder / layout.CONFIG_FILE).write_text(
+        f"seed: 0\nteam:\n  num_mavs: {num_mavs}\n"
+        + (f"ablation:\n  seeds: {seeds_asked}\n" if seeds_asked is not None else ""))
     if task_revision is not None:
         (folder / REVISION_FILE).write_text(f"{task_revision}\n")
     (folder / "command.txt").write_text(f"python -m multilift.run +ablation={ablation}\n")

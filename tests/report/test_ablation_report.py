@@ -231,6 +231,24 @@ def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path)
             "for 1 of 2 cells") in text
 
 
+def test_seeds_of_the_sweep_without_a_folder_count_as_not_run(tmp_path):
+    """Two finished seeds of a 3-seed sweep (the third left on the machine that trains it) read
+    "2/3, 1 not run", not "2/2"."""
+    sweep = tmp_path / "sweep"
+    for seed in (0, 1):
+        make_cell(sweep, "critic", "local", seed, {"setpoint": [run(0.2, 20)]}, held_out=HELD,
+                  seeds_asked=3)
+    for seed in (0, 1, 2):
+        make_cell(sweep, "critic", "centralized", seed, {"setpoint": [run(0.1, 10)]},
+                  held_out=HELD, seeds_asked=3)
+    report_main([str(sweep), "--out", str(tmp_path / "reports")])
+    rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in
+            (tmp_path / "reports" / "critic" / "table.md").read_text().splitlines()
+            if line.startswith("| ") and not line.startswith("| critic")}
+    assert rows["local"] == "2/3, 1 not run"
+    assert rows["centralized"] == "3/3"
+
+
 def test_a_new_sweep_replaces_the_committed_cells_of_an_older_revision(tmp_path):
     """The report's cells/ holds exactly the table's cells: one of an older task revision,
     left out of the new sweep (multilift.ablation.seed_sweep), does not survive its report."""
