@@ -44,7 +44,7 @@
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
 # EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), NETWORK_DTYPE
-# (bfloat16 or float32), LIMIT_S (default 540: the sweeps stop themselves, leaving the report
+# (bfloat16 or float32), LIMIT_S (default 530: the sweeps stop themselves, leaving the report
 # time inside a 10-minute command). A misspelt setting is refused by name.
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
 # (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
@@ -71,7 +71,7 @@ BUDGET=${BUDGET:-201326592}
 SEEDS=${SEEDS:-3}
 RETRY=${RETRY:-false}
 PARALLEL=${PARALLEL:-false}
-LIMIT_S=${LIMIT_S:-540}          # leaves the rest of a 10-minute command for the report
+LIMIT_S=${LIMIT_S:-530}  # + up to 45 s to stop + ~15 s of report: a 10-minute command
 ABLATIONS=${ABLATIONS:-"action_space observation critic history team_size"}
 OUT=${OUT:-.}
 MAX_JOBS=${MAX_JOBS:-3}
@@ -114,9 +114,11 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
   mkdir -p "$dir"
   python3 -m multilift.ablation.seed_sweep "reports/$ablation/cells" "$dir" 2>&1
   if [ "$left" -le 60 ]; then echo "[ablations] time is up before $ablation"; return; fi
-  timeout --signal=INT --kill-after=30 "$left" "${cmd[@]}" 2>&1 \
+  # SIGINT at the limit: training checkpoints its iteration, an evaluation finishes its
+  # scenario (a first compile and rollout of a 3-seed batch: ~35 s on an H200), then SIGKILL.
+  timeout --signal=INT --kill-after=45 "$left" "${cmd[@]}" 2>&1 \
     | grep -v -i -E "warn|absl|it/s\]|step/s\]" \
-    | grep -E "^\[multilift|seed=|cells in|Error|stopped after iteration|step ready in"
+    | grep -E "^\[multilift|seed=|cells in|Error|stopped after|step ready in"
 }
 
 archive() {  # the report of every sweep so far; with OUT set, also as $OUT/ablations.tar

@@ -213,6 +213,8 @@ def test_cli_rejects_bad_key_without_traceback(tmp_path):
 @pytest.mark.parametrize("err, expected", [
     (KeyboardInterrupt("stopped after iteration 321"),
      "[multilift] stopped after iteration 321, checkpointed. To go on:"),
+    (KeyboardInterrupt("stopped after evaluating history=1,seed=0 (done)"),
+     "[multilift] stopped after evaluating history=1,seed=0 (done). To go on:"),
     (KeyboardInterrupt(), "[multilift] interrupted at once; a resume goes on from the last "
                           "checkpoint. To go on:")])
 def test_a_stopped_run_ends_with_one_line_and_status_130(err, expected, monkeypatch, capsys):

@@ -27,6 +27,7 @@ from multilift.pipeline.compiles import enable_compilation_cache, record_compile
 from multilift.pipeline.evaluation import EvalSetup, configure_eval, evaluate_batch, run_values
 from multilift.pipeline.seeds import program_groups, train_folders
 from multilift.pipeline.timing import Stopwatch, append_run, now, run_record
+from multilift.train.stop import StopRequest
 
 ConfigStore.instance().store(name="schema_ablation", node=base_node(), package="_global_")
 
@@ -159,12 +160,19 @@ def _train_and_evaluate(cfg: DictConfig, command: str, spec: AblationConfig,
             append_run(cells[seed], run_record(started, job_name, outcome_of(seed), shared,
                                                len(to_train), evaluations.get(seed, {}), wall_s))
 
+    # A sweep's time limit (`timeout --signal=INT`) in training stops at the next iteration with
+    # a checkpoint (multilift.train.stop); in the evaluation, which is all a trained seed lacks,
+    # the first SIGINT lets the scenario in flight finish (seconds: one compiled rollout) and
+    # starts no other, so a one-scenario cell is done and recorded before the job stops. A
+    # second SIGINT, or one in between, interrupts at once.
+    finishing = f"evaluating {', '.join(c.name for c in cells.values())}"
     try:
         with training:
             trained = _train(cfg, command, to_train, spec.seeds_per_program)
-        outcomes, evaluations = _evaluate(cells, spec, states, trained)
-    except KeyboardInterrupt:  # a sweep's time limit (`timeout --signal=INT`): the seconds it
-        record_runs(lambda seed: "interrupted", {})  # trained still count
+        with StopRequest(finishing) as stop:
+            outcomes, evaluations = _evaluate(cells, spec, states, trained, stop)
+    except KeyboardInterrupt:  # the seconds it trained still count
+        record_runs(lambda seed: "interrupted", {})
         raise
     for seed, outcome in outcomes.items():
         records[seed] = _record_outcome(cells[seed], identities[seed], outcome)
@@ -175,6 +183,8 @@ def _train_and_evaluate(cfg: DictConfig, command: str, spec: AblationConfig,
     say(f"[multilift.ablation] {next(iter(cells.values())).name}: {job.wall_s:.0f} s, of which "
         f"training {training.wall_s:.0f} s ({len(trained)} seeds), evaluation {evaluated:.0f} "
         f"s ({layout.TIMING_FILE})")
+    if stop.requested:
+        raise KeyboardInterrupt(f"stopped after {finishing} (done)")
     return records
 
 
@@ -203,13 +213,15 @@ def _train(cfg: DictConfig, command: str, cells: dict[int, Path], per_program: i
 
 
 def _evaluate(cells: dict[int, Path], spec: AblationConfig, states: dict[int, str],
-              trained: dict) -> tuple[dict[int, str], dict[int, dict]]:
+              trained: dict, stop: StopRequest | None = None
+              ) -> tuple[dict[int, str], dict[int, dict]]:
     """Evaluate what is missing of each cell (trained unless its `trained` entry is an error,
     recorded already), per scenario the cells that need it as one program
     (`evaluate_batch`). Returns {seed: outcome} and {seed: {scenario: `Stopwatch.record()` of
     the batch it was in, with `shared_by`: the cells of that batch}}. A failure (of one cell's
     configuration, or of the batch: then every cell of it) fails those cells only; a failed
-    cell is not evaluated further."""
+    cell is not evaluated further. A requested `stop` starts no further scenario: it raises
+    KeyboardInterrupt, the scenarios evaluated so far kept (their summaries)."""
     failed, timed = set(), {seed: {} for seed in cells}
     for seed, cell_dir in cells.items():
         if isinstance(trained.get(seed), Exception):
@@ -219,8 +231,12 @@ def _evaluate(cells: dict[int, Path], spec: AblationConfig, states: dict[int, st
     missing = {seed: layout.missing_scenarios(cell_dir, spec.eval, spec.scenarios)
                for seed, cell_dir in cells.items() if seed not in failed}
     for scenario in spec.scenarios:
+        todo = [s for s, left in missing.items() if scenario in left and s not in failed]
+        if todo and stop is not None and stop.requested:
+            raise KeyboardInterrupt(f"stopped before evaluating {scenario}; the next run "
+                                    "evaluates the scenarios left")
         watch, setups = Stopwatch(), {}
-        for seed in [s for s, todo in missing.items() if scenario in todo and s not in failed]:
+        for seed in todo:
             try:
                 setups[seed] = cell_eval_setup(cells[seed], spec, scenario)
             except Exception as err:  # one failing cell must not stop the sweep

@@ -23,7 +23,9 @@ compiles included), total_s the two summed.
 An invocation interrupted in training or evaluation (SIGINT: the time limit of
 `experiments/ablations.sh`) appends its training so far, with outcome "interrupted" and no
 evaluation, so that a cell that took several commands counts all their seconds; a killed one
-(SIGKILL) writes nothing. Importing it imports no JAX (the report reads CELL_KEYS).
+(SIGKILL) writes nothing. (A first SIGINT in an evaluation lets the scenario in flight finish,
+`multilift.ablation.cell`: where that was the last, the run is recorded as finished.)
+Importing it imports no JAX (the report reads CELL_KEYS).
 """
 
 import datetime

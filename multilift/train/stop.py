@@ -17,15 +17,17 @@ _log = logging.getLogger(__name__)
 
 
 class StopRequest:
-    """Context manager: while inside, the first SIGINT sets `requested` instead of raising.
+    """Context manager: while inside, the first SIGINT sets `requested` instead of raising
+    (`finishing`: what the caller finishes first, for the log line).
 
     Only where SIGINT would raise KeyboardInterrupt anyway (Python's default handler, in the
     main thread): an ignored SIGINT stays ignored, a caller's own handler stays in place, and
     outside the main thread (where no handler can be set) `requested` stays False.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, finishing: str = "this iteration, with a checkpoint") -> None:
         self.requested = False
+        self.finishing = finishing
         self._installed = False
 
     def __enter__(self) -> "StopRequest":
@@ -38,8 +40,8 @@ class StopRequest:
     def _first(self, signum: int, frame) -> None:
         self.requested = True
         signal.signal(signal.SIGINT, signal.default_int_handler)  # the next one raises
-        _log.info("interrupt: stopping after this iteration, with a checkpoint "
-                  "(interrupt again to stop at once)")
+        _log.info("interrupt: stopping after %s (interrupt again to stop at once)",
+                  self.finishing)
 
     def __exit__(self, kind: type | None, error: BaseException | None,
                  trace: TracebackType | None) -> None:

@@ -100,6 +100,71 @@ def test_an_interrupted_job_records_its_training_seconds_and_stops(stage, tmp_pa
         assert run["job_wall_s"] >= run["train_wall_s"]
 
 
+def test_a_time_limit_in_the_evaluation_lets_it_finish_then_stops(tmp_path, monkeypatch):
+    """The first SIGINT during a trained seed's evaluation (seconds, all it lacks) lets the
+    evaluation finish: the seed is recorded done, then the job stops before the next seed
+    trains. Without this, session 25's seed 0 lost its evaluation 2 s before its end."""
+    import os
+    import signal
+
+    from multilift.ablation import cell as cell_module
+
+    calls = []
+
+    def train(cfg, cells, command, **_):
+        calls.append(("train", sorted(cells)))
+        return {seed: {} for seed in cells}
+
+    def evaluate(cells, spec, states, trained, stop):
+        os.kill(os.getpid(), signal.SIGINT)  # the time limit, mid-evaluation
+        calls.append(("evaluated", sorted(cells)))
+        return {seed: "trained" for seed in cells}, {seed: {} for seed in cells}
+
+    monkeypatch.setattr(cell_module, "train_folders", train)
+    monkeypatch.setattr(cell_module, "_evaluate", evaluate)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a foreground
+    try:                                                                 # command
+        cfg = compose_config([*SWEEP, "ablation.seeds=2", "ablation.seeds_per_program=1"])
+        with pytest.raises(KeyboardInterrupt, match=r"stopped after evaluating history=1,"
+                                                    r"seed=0 \(done\)"):
+            run_cell(cfg, tmp_path / "history=1,seed=0", COMMAND, [])
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert calls == [("train", [0]), ("evaluated", [0])]  # seed 1 not started
+    (run,) = layout.read_json(tmp_path / "history=1,seed=0" / layout.TIMING_FILE)["runs"]
+    assert run["outcome"] == "trained"
+    assert layout.read_json(tmp_path / "history=1,seed=0" / layout.CELL_FILE)["outcome"] == (
+        "trained")
+
+
+def test_a_requested_stop_finishes_the_scenario_in_flight_and_starts_no_other(tmp_path,
+                                                                              monkeypatch):
+    from types import SimpleNamespace
+
+    from multilift.ablation import cell as cell_module
+    from multilift.train.stop import StopRequest
+
+    stop, batches = StopRequest(), []
+
+    def evaluate_batch(setups):
+        batches.append(setups)
+        stop.requested = len(batches) == 1  # the time limit, during the first scenario
+
+    monkeypatch.setattr(cell_module, "cell_eval_setup", lambda cell, spec, scenario: scenario)
+    monkeypatch.setattr(cell_module, "evaluate_batch", evaluate_batch)
+    spec = SimpleNamespace(eval="gazebo_like", scenarios=["setpoint", "failure"])
+    cells = {0: tmp_path / "c0", 1: tmp_path / "c1"}
+    states = dict.fromkeys(cells, layout.TRAINED)
+    with pytest.raises(KeyboardInterrupt, match="stopped before evaluating failure"):
+        cell_module._evaluate(cells, spec, states, {}, stop)
+    assert batches == [["setpoint", "setpoint"]]  # both seeds' setpoint, as one program
+    stop.requested = False
+    outcomes, _ = cell_module._evaluate(cells, spec, states, {}, stop)  # no stop: both
+    assert batches[1:] == [["setpoint", "setpoint"], ["failure", "failure"]]
+    assert outcomes == {0: "evaluated", 1: "evaluated"}
+
+
 @pytest.mark.parametrize(("seeds", "per_program", "groups"), [
     ([0, 1, 2], 0, [[0, 1, 2]]), ([0, 1, 2], 1, [[0], [1], [2]]), ([0, 1, 2], 2, [[0, 1], [2]]),
     ([1, 2], 2, [[1, 2]]), ([], 1, [])])
@@ -121,7 +186,7 @@ def test_one_seed_per_program_finishes_each_seed_before_the_next(tmp_path, monke
             raise KeyboardInterrupt
         return {seed: {} for seed in cells}
 
-    def evaluate(cells, spec, states, trained):
+    def evaluate(cells, spec, states, trained, stop):
         calls.append(("evaluate", sorted(cells)))
         return {seed: "trained" for seed in cells}, {seed: {} for seed in cells}
 
