@@ -95,9 +95,7 @@ def stopped_message(err: KeyboardInterrupt) -> str:
     """The line a run stopped by SIGINT ends with (multilift.train.stop): after a checkpointed
     iteration or an ablation cell's evaluation (the first Ctrl-C, or a recipe's time limit),
     or at once (the second)."""
-    text = str(err)
-    how = (f"{text}, checkpointed" if text.startswith("stopped after iteration") else
-           text or "interrupted at once; a resume goes on from the last checkpoint")
+    how = str(err) or "interrupted at once; a resume goes on from the last checkpoint"
     return (f"[multilift] {how}. To go on: the same command for an ablation sweep, "
             "`resume=<run folder>` for a run or a seed set.")
 

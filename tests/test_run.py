@@ -211,7 +211,7 @@ def test_cli_rejects_bad_key_without_traceback(tmp_path):
 
 
 @pytest.mark.parametrize("err, expected", [
-    (KeyboardInterrupt("stopped after iteration 321"),
+    (KeyboardInterrupt("stopped after iteration 321, checkpointed"),
      "[multilift] stopped after iteration 321, checkpointed. To go on:"),
     (KeyboardInterrupt("stopped after evaluating history=1,seed=0 (done)"),
      "[multilift] stopped after evaluating history=1,seed=0 (done). To go on:"),

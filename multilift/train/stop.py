@@ -59,4 +59,4 @@ class StopRequest:
     def stopped_after(iteration: int) -> None:
         """Raise the KeyboardInterrupt of a requested stop, once its checkpoint is written."""
         _log.info("stopped after iteration %d (checkpointed)", iteration)
-        raise KeyboardInterrupt(f"stopped after iteration {iteration}")
+        raise KeyboardInterrupt(f"stopped after iteration {iteration}, checkpointed")
