@@ -265,7 +265,7 @@ def test_ablations_return_the_compile_cache_and_unpack_a_carried_one(tmp_path):
     with tarfile.open(first / "out" / "jax_cache_critic.tgz") as packed:
         (entry,) = [m for m in packed.getnames() if m.startswith("jax_cache/jit_step-")]
     assert (first / "runs" / "cache_before.txt").read_text() == ""  # it started empty
-    # A fresh machine given the returned cache as runs/jax_cache.tgz starts with its entry.
+    # A fresh machine given the returned cache as runs/jax_cache_critic.tgz starts with it.
     second = tmp_path / "second"
     env = _stub_machine(second, cache_bytes=4096)
     (second / "runs").mkdir()

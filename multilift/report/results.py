@@ -3,6 +3,7 @@
 Reads the files an ablation cell leaves (multilift/pipeline/layout.py); never imports jax.
 """
 
+import functools
 from pathlib import Path
 
 import pandas as pd
@@ -25,10 +26,20 @@ CURVES = (ENV_STEPS, EPISODE_RETURN, EPISODE_LENGTH, "reward/pos", "reward/ori")
 TEAM_RETURN = "episode/team_return"
 
 
+@functools.lru_cache(maxsize=256)
+def _load_config(path: str, stamp: tuple[int, int]):
+    """A config.yaml, parsed once per version (`stamp`: its mtime and size) for the several
+    keys a cell row reads (~20 ms a parse)."""
+    return OmegaConf.load(path)
+
+
 def _config_value(folder, key: str):
     """`key` of a run folder's config.yaml, None where the file or the key is missing."""
     config = Path(str(folder)) / layout.CONFIG_FILE
-    return OmegaConf.select(OmegaConf.load(config), key) if config.exists() else None
+    if not config.exists():
+        return None
+    stat = config.stat()
+    return OmegaConf.select(_load_config(str(config), (stat.st_mtime_ns, stat.st_size)), key)
 
 
 def num_mavs(folder) -> int | None:
