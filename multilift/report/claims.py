@@ -2,8 +2,9 @@
 
 A claim compares cell `a` with cell `b` on one quantity (`source`): an evaluation metric on a
 scenario, averaged over a seed's repetitions (`eval`); a training column averaged over the
-last convergence window (`training`, multilift/report/convergence.py); or, without `b`, the
-change of `a`'s training return over the last 20 % of training (`trend`). `direction` says
+last convergence window (`training`, multilift/report/convergence.py); or the fall of a
+training column from its peak to the end of training (`fall`, in % of the peak; cell b, whose
+fall is as much a maximum over noisy windows, is the control). `direction` says
 what the paper finds for a - b: "less" (< 0), "greater" (> 0), or "equal" (|a - b| within
 `margin_percent` % of b's mean). multilift/report/verdicts.py turns each into a verdict row.
 """
@@ -13,7 +14,7 @@ import dataclasses
 from multilift.eval import metrics as m
 from multilift.report.results import TEAM_RETURN
 
-SOURCES = ("eval", "training", "trend")
+SOURCES = ("eval", "training", "fall")
 CELL_LABELS = {"history": "H = {}", "team_size": "{} MAVs"}  # how a cell value reads
 DIRECTIONS = ("less", "greater", "equal")
 
@@ -28,8 +29,8 @@ class Claim:
     source: str  # one of SOURCES
     metric: str  # a column of the evaluation's or the training's metrics.csv
     a: str
-    b: str | None  # None for a trend of `a` alone
-    direction: str  # one of DIRECTIONS, for a - b (a trend: for a's change)
+    b: str
+    direction: str  # one of DIRECTIONS, for a - b
     paper: str  # the paper's numbers behind the claim
     scenario: str | None = None  # for source "eval"
     margin_percent: float = 0.0  # for direction "equal"
@@ -42,9 +43,7 @@ class Claim:
                              f"{', '.join(DIRECTIONS)}")
         if (self.source == "eval") != (self.scenario is not None):
             raise ValueError(f"claim scenario={self.scenario!r}: an eval claim needs a "
-                             "scenario, a training or trend claim has none")
-        if (self.source == "trend") != (self.b is None):
-            raise ValueError(f"claim b={self.b!r}: a trend claim has no cell b, others need one")
+                             "scenario, a training or fall claim has none")
         if (self.direction == "equal") != (self.margin_percent > 0):
             raise ValueError(f"claim margin_percent={self.margin_percent}: an 'equal' claim "
                              "needs a margin > 0, others none")
@@ -55,9 +54,8 @@ class Claim:
 
     @property
     def contrast(self) -> str:
-        """`vel - accbr`, `H = 3 - H = 1`, or the trend's cell alone."""
-        return self.label(self.a) if self.b is None else f"{self.label(self.a)} - " \
-                                                          f"{self.label(self.b)}"
+        """`vel - accbr`, `H = 3 - H = 1`."""
+        return f"{self.label(self.a)} - {self.label(self.b)}"
 
 
 _ACTION = "§4.2 Action space, RMSE table"
@@ -112,8 +110,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("critic", "the setup with the local critic fails to converge to the same performance "
           "as with the centralized critic", _CRITIC, "training", TEAM_RETURN, "local",
           "centralized", "less", "training curves only"),
-    Claim("critic", "and even collapses at the end", _CRITIC, "trend", TEAM_RETURN, "local",
-          None, "less", "training curves only"),
+    Claim("critic", "and even collapses at the end", _CRITIC, "fall", TEAM_RETURN, "local",
+          "centralized", "less", "training curves only"),
     Claim("critic", _REWARDS, _CRITIC, "training", "reward/pos", "local", "centralized", "less",
           "training curves only"),
     Claim("critic", _REWARDS, _CRITIC, "training", "reward/ori", "local", "centralized", "less",

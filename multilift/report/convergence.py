@@ -4,6 +4,10 @@ Per seed: the mean logged `episode/return` over the last WINDOW of training (by 
 against the mean over the WINDOW before it, as a percentage of the earlier one. The team return
 the training curves plot is N times it, so the percentage is the same. Per cell: mean and 95 %
 t-interval over its seeds; a cell whose mean rise exceeds RISING_PERCENT is "still rising".
+
+The fall from the peak tests a collapse wherever in training it came: per seed, the mean over
+the last WINDOW against the best mean over any WINDOW of training (a window ending at each
+logged step, the last one included), in % of that peak, so 0 or below.
 """
 
 import math
@@ -39,6 +43,21 @@ def window_means(steps, values) -> tuple[float, float]:
     return _mean(values, early), _mean(values, late)
 
 
+def peak_mean(steps, values) -> float:
+    """The largest mean of values [I] logged at env steps [I] over a window of WINDOW of the
+    last logged step, one window (s - WINDOW * last, s] ending at each step s with a value at
+    or after WINDOW * last (full windows only; the last window is one of them). Blank values
+    are left out and end no window; NaN when none is left."""
+    steps, values = np.asarray(steps, float), np.asarray(values, float)
+    keep = ~np.isnan(values)
+    steps, values = steps[keep], values[keep]
+    if steps.size == 0:
+        return math.nan
+    width = WINDOW * steps.max()
+    ends = steps[steps >= width]
+    return max(_mean(values, (steps > end - width) & (steps <= end)) for end in ends)
+
+
 def _mean(values: np.ndarray, mask: np.ndarray) -> float:
     return float(values[mask].mean()) if mask.any() else math.nan
 
@@ -52,14 +71,18 @@ def change_percent(early: float, late: float) -> float:
 
 def seed_changes(curves: pd.DataFrame, column: str = RETURN) -> pd.DataFrame:
     """One row per (cell, seed) of learning curves (`results.learning_curves`): the column's
-    means over the two windows (`early`, `late`) and `change_percent`."""
+    means over the two windows (`early`, `late`) and `change_percent`; its `peak` window mean
+    and `fall_percent`, the late mean against the peak (`peak_mean`)."""
     rows = []
     if not curves.empty and column in curves:
         for (cell, seed), run in curves.groupby(["cell", "seed"], sort=True):
             early, late = window_means(run[STEPS], run[column])
+            peak = peak_mean(run[STEPS], run[column])
             rows.append({"cell": cell, "seed": seed, "early": early, "late": late,
-                         "change_percent": change_percent(early, late)})
-    return pd.DataFrame(rows, columns=["cell", "seed", "early", "late", "change_percent"])
+                         "change_percent": change_percent(early, late), "peak": peak,
+                         "fall_percent": change_percent(peak, late)})
+    return pd.DataFrame(rows, columns=["cell", "seed", "early", "late", "change_percent",
+                                       "peak", "fall_percent"])
 
 
 def cell_change(changes: pd.DataFrame, cell: str) -> Interval:

@@ -2,8 +2,8 @@
 
 The rules (docs/metrics.md, "Verdicts"): a claim is inconclusive when a cell has fewer than
 MIN_SEEDS seeds with a value, a cell has a seed under an older task revision ("old
-definitions"), a cell is still rising (multilift/report/convergence.py; not for a trend
-claim, which is about that change), or the 95 % interval does not decide; else reproduced
+definitions"), a cell is still rising (multilift/report/convergence.py; not for a fall
+claim, which is about the curve's shape), or the 95 % interval does not decide; else reproduced
 when the interval lies on the claimed side (inside the margin, for "equal"), contradicted when
 it lies on the other (wholly outside the margin, for "equal").
 
@@ -26,7 +26,7 @@ from multilift.markdown import table as markdown
 from multilift.pipeline import layout
 from multilift.report import convergence, results
 from multilift.report.claims import CLAIMS, Claim
-from multilift.report.intervals import Interval, seed_difference, t_interval
+from multilift.report.intervals import Interval, seed_difference
 from multilift.report.tables import survivors_only
 
 REPRODUCED, CONTRADICTED, INCONCLUSIVE = "reproduced", "contradicted", "inconclusive"
@@ -54,7 +54,7 @@ SURVIVOR_METRICS = (m.POS_RMSE, m.ATT_RMSE, m.OSCILLATION)
 class Evidence:
     """What our cells say about one claim."""
 
-    effect: Interval  # a - b (a trend: a's change, in %)
+    effect: Interval  # a - b (a fall: in percentage points of the peak)
     seeds: dict  # {cell: seeds with a value}
     old: tuple[str, ...] = ()  # cells with a seed under an older task revision
     rising: tuple[str, ...] = ()  # cells still rising (convergence.still_rising)
@@ -92,7 +92,7 @@ def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
         reasons.append(f"{fewest} seed{'s' if fewest > 1 else ''}")
     if evidence.old:
         reasons.append("old definitions")
-    if evidence.rising and claim.source != "trend":
+    if evidence.rising and claim.source != "fall":
         reasons.append("still rising: " + ", ".join(map(claim.label, evidence.rising)))
     said = reading(claim.direction, evidence.effect, evidence.margin)
     if said not in (AS_CLAIMED, AGAINST) and fewest:
@@ -165,7 +165,7 @@ def _eval_values(claim: Claim, cells: _Cells) -> tuple[dict, str, dict]:
 
 
 def _seed_values(claim: Claim, cells: _Cells, column: str) -> dict:
-    """{cell: {seed: value}} of a training or trend claim: column of convergence.seed_changes."""
+    """{cell: {seed: value}} of a training or fall claim: column of convergence.seed_changes."""
     changes = convergence.seed_changes(cells.curves, claim.metric).dropna(subset=[column])
     return {c: {int(s): float(v) for s, v in zip(g["seed"], g[column], strict=True)}
             for c, g in changes.groupby("cell")}
@@ -173,16 +173,13 @@ def _seed_values(claim: Claim, cells: _Cells, column: str) -> dict:
 
 def evidence(claim: Claim, cells: _Cells) -> Evidence:
     """The effect of one claim with its interval, seeds, and the flags of its cells."""
-    members = (claim.a,) if claim.b is None else (claim.a, claim.b)
-    if claim.source == "trend":
-        change = _seed_values(claim, cells, "change_percent").get(claim.a, {})
-        return Evidence(t_interval(list(change.values())), {claim.a: len(change)},
-                        cells.old(members))
+    members = (claim.a, claim.b)
     if claim.source == "eval":
         reps, note, missing = _eval_values(claim, cells)
         means = {c: {s: float(v.mean()) for s, v in r.items()} for c, r in reps.items()}
     else:
-        reps, note, missing, means = {}, "", {}, _seed_values(claim, cells, "late")
+        column = "fall_percent" if claim.source == "fall" else "late"
+        reps, note, missing, means = {}, "", {}, _seed_values(claim, cells, column)
     a, b = means.get(claim.a, {}), means.get(claim.b, {})
     effect = seed_difference(a, b, reps.get(claim.a), reps.get(claim.b))
     margin = (claim.margin_percent / 100 * abs(float(np.mean(list(b.values()))))
@@ -195,19 +192,19 @@ def quantity(claim: Claim) -> str:
     """`setpoint: att RMSE (deg)`, `training return (team), mean over the last 10 % of
     training`."""
     label, unit = UNITS[claim.metric][:2]
-    unit = f" ({unit})" if unit and claim.source != "trend" else ""
+    unit = f" ({unit})" if unit and claim.source != "fall" else ""
     if claim.source == "eval":
         return f"{claim.scenario}: {label}{unit}"
     window = f"{100 * convergence.WINDOW:.0f} %"
-    if claim.source == "trend":
-        return f"{label}: change, last {window} of training vs the {window} before (%)"
+    if claim.source == "fall":
+        return f"{label}: fall from the best {window} window to the last (% of the peak)"
     return f"{label}{unit}, mean over the last {window} of training"
 
 
 def effect_text(claim: Claim, effect: Interval) -> str:
-    """The effect and its interval in the metric's unit (a trend: in %)."""
+    """The effect and its interval in the metric's unit (a fall: in pp of the peak)."""
     _, _, scale, digits = UNITS[claim.metric]
-    return effect.text(1) if claim.source == "trend" else effect.text(digits, scale)
+    return effect.text(1) if claim.source == "fall" else effect.text(digits, scale)
 
 
 def verdict_frame(name: str, rows: pd.DataFrame) -> pd.DataFrame:

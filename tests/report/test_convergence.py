@@ -1,4 +1,5 @@
-"""The convergence number (return change over the last 20 % of training) on synthetic cells."""
+"""The convergence numbers (return change over the last 20 % of training, fall from the peak)
+on synthetic cells."""
 
 import math
 
@@ -28,6 +29,25 @@ def test_window_means_split_by_env_steps_and_skip_blank_rows():
     assert convergence.change_percent(10.0, 13.0) == pytest.approx(30.0)
     assert convergence.change_percent(-10.0, -9.0) == pytest.approx(10.0)  # a rise, negative
     assert math.isnan(convergence.change_percent(0.0, 1.0))
+
+
+def test_the_fall_from_the_peak_window_to_the_last_window():
+    steps = [1000 * (i + 1) for i in range(20)]  # windows of 2000 env steps: two rows each
+    collapse = [1.0] * 5 + [20.0, 30.0] + [1.0] * 11 + [5.0, 7.0]
+    # Best window (5000, 7000] = 25; last (18000, 20000] = 6: 100 (6 - 25) / 25 = -76 %.
+    assert convergence.peak_mean(steps, collapse) == 25.0
+    rising = list(range(20))  # the last window is the best
+    assert convergence.peak_mean(steps, rising) == 18.5
+    # Full windows only: the first ends at 2000 (50 alone at 1000 is no window).
+    assert convergence.peak_mean(steps, [50.0] + [1.0] * 19) == 25.5
+    # A blank row is no value and ends no window: (4000, 6000] holds 1 and 40, (6000, 8000]
+    # the 1 at 8000 alone.
+    assert convergence.peak_mean(steps, [1.0] * 5 + [40.0, math.nan] + [1.0] * 13) == 20.5
+    assert math.isnan(convergence.peak_mean(steps, [math.nan] * 20))
+    curves = pd.DataFrame({"cell": "local", "seed": 0, convergence.STEPS: steps,
+                           convergence.RETURN: collapse})
+    row = convergence.seed_changes(curves).iloc[0]
+    assert (row["peak"], row["late"], row["fall_percent"]) == pytest.approx((25.0, 6.0, -76.0))
 
 
 def test_cell_change_over_seeds_and_the_still_rising_flag(tmp_path):

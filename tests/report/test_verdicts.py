@@ -20,7 +20,7 @@ GREATER = Claim("critic", "q", "s", "training", "reward/pos", "local", "centrali
                 "p")
 EQUAL = Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "equal", "p",
               margin_percent=10.0)
-TREND = Claim("critic", "q", "s", "trend", "reward/pos", "local", None, "less", "p")
+FALL = Claim("critic", "q", "s", "fall", "reward/pos", "local", "centralized", "less", "p")
 SEEDS = {"local": 3, "centralized": 3}
 
 
@@ -56,9 +56,8 @@ def test_too_few_seeds_old_definitions_and_rising_cells_are_inconclusive():
     assert decide(LESS, _evidence(-2, -1, old=("local",))) == (INCONCLUSIVE, ["old definitions"])
     assert decide(LESS, _evidence(-2, -1, rising=("centralized",))) == (
         INCONCLUSIVE, ["still rising: centralized"])
-    # A claim about the change itself is not undone by the change.
-    trend = Evidence(Interval(-5.0, -8.0, -2.0), {"local": 3}, rising=("local",))
-    assert decide(TREND, trend) == (REPRODUCED, [])
+    # A claim about the curve's shape is not undone by a rise at its end.
+    assert decide(FALL, _evidence(-8.0, -2.0, rising=("local",))) == (REPRODUCED, [])
     empty = Evidence(Interval(float("nan")), {"local": 0, "centralized": 3},
                      missing={"local": "no survivors"})
     assert decide(LESS, empty) == (INCONCLUSIVE, ["no survivors: local"])
@@ -127,6 +126,36 @@ def test_verdict_rows_of_a_sweep_in_the_table_csv_and_readme(tmp_path):
     assert "| observation | not reported |" in written
     assert f"{len(CLAIMS) - len(rows)} claims" not in written  # counts only reported ones
     assert f"{len(rows)} claims: 3 reproduced" in written
+
+
+def test_a_collapse_is_the_fall_from_the_peak_against_the_control(tmp_path):
+    """The local critic's return peaks mid-training and falls; the centralized one's does not.
+    Its last 10 % against the 10 % before is flat, so only the fall from the peak sees it."""
+    falls = {}
+    for seed in range(3):
+        peak = 20.0 + 5 * seed  # 20, 25, 30 over (5000, 7000]
+        local = [1.0] * 5 + [peak, peak] + [2.0] * 13  # last window 2: -90, -92, -93.3 %
+        make_cell(tmp_path / "sweep", "critic", "local", seed, returns=local)
+        falls[seed] = 100 * (2.0 - peak) / peak
+        make_cell(tmp_path / "sweep", "critic", "centralized", seed,
+                  returns=[float(i) for i in range(20)])  # rising: falls 0 %
+    out = tmp_path / "reports"
+    report_main([str(tmp_path / "sweep"), "--out", str(out)])
+    rows = pd.read_csv(out / "critic" / verdicts.VERDICTS_FILE).set_index("claim")
+    row = rows.loc["and even collapses at the end"]
+    d = list(falls.values())
+    half = T_975_2 * pd.Series(d).std() / 3 ** 0.5
+    assert (row["effect"], row["low"], row["high"]) == pytest.approx(
+        (sum(d) / 3, sum(d) / 3 - half, sum(d) / 3 + half))
+    assert (row["contrast"], row["n"], row["verdict"]) == ("local - centralized", "3 seed pairs",
+                                                          REPRODUCED)
+    assert row["quantity"] == ("training return (team): fall from the best 10 % window to "
+                               "the last (% of the peak)")
+    # The centralized cell still rises, which leaves the other critic claims open.
+    converge = rows.loc["the setup with the local critic fails to converge to the same "
+                        "performance as with the centralized critic"]
+    assert (converge["verdict"], converge["reasons"]) == (INCONCLUSIVE,
+                                                          "still rising: centralized")
 
 
 def test_a_readme_without_the_markers_is_refused(tmp_path):
