@@ -261,8 +261,9 @@ RULES = (f"Verdict rules: the effect is cell a minus cell b over per-seed means 
          f"bootstrap over seed x repetition where a cell has fewer than 2. **inconclusive** "
          f"when a cell has fewer than {MIN_SEEDS} seeds, is under an old task revision, is "
          f"still rising (training return up more than {convergence.RISING_PERCENT:g} % over "
-         f"the last {100 * convergence.WINDOW:.0f} % of training; not for a claim about that "
-         f"change), or when the interval contains 0 (for a claim of no difference: overlaps "
+         f"the last {100 * convergence.WINDOW:.0f} % of training; not for a claimed collapse, "
+         f"tested as the fall from the best {100 * convergence.WINDOW:.0f} % window to the "
+         f"last), or when the interval contains 0 (for a claim of no difference: overlaps "
          f"the margin, a stated % of cell b's mean); **reproduced** when it excludes 0 on the "
          f"claimed side (lies inside the margin); **contradicted** when it excludes 0 on the "
          f"other (lies wholly outside the margin). docs/metrics.md, 'Verdicts'.")
