@@ -73,6 +73,7 @@ COLUMNS = {
     "return": ("return", lambda s, c: fmt(*value(s, c, m.RETURN), digits=1)),
 }
 CHANGE = "train/return_change_pct"  # table.csv: convergence.change_percent, mean over seeds
+FALL = "train/fall_from_peak_pct"  # table.csv: the fall_percent of convergence.seed_changes
 RUN_METRICS = (m.POS_RMSE, m.ATT_RMSE, m.FINAL_POS, m.FINAL_ATT, m.CRASHED, m.CRASH_TIME,
                m.OSCILLATION, m.TIME_TO_TARGET, m.GROUND_CONTACTS, m.RETURN)
 
@@ -172,9 +173,11 @@ def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
            "trained_on": " + ".join(results.train_hardware(group)),
            "evaluated_on": " + ".join(results.eval_hardware(group))}
     change = convergence.cell_change(stats.changes, cell)
-    row.update({CHANGE: change.estimate, f"{CHANGE}_low": change.low,
-                f"{CHANGE}_high": change.high, f"{CHANGE}_n": change.count,
-                "train/still_rising": convergence.still_rising(change)})
+    for key, over in ((CHANGE, change),
+                      (FALL, convergence.cell_change(stats.changes, cell, "fall_percent"))):
+        row.update({key: over.estimate, f"{key}_low": over.low, f"{key}_high": over.high,
+                    f"{key}_n": over.count})
+    row["train/still_rising"] = convergence.still_rising(change)
     row.update(timing.value_seconds(group[group["state"] == layout.DONE]))
     row.update(_statistics(stats, cell, [("held_out", stats.held, results.HELD_OUT)]))
     return {**row, **_paper_csv(name, cell, stats.scenarios)}

@@ -85,9 +85,10 @@ def seed_changes(curves: pd.DataFrame, column: str = RETURN) -> pd.DataFrame:
                                        "peak", "fall_percent"])
 
 
-def cell_change(changes: pd.DataFrame, cell: str) -> Interval:
-    """Mean and 95 % t-interval over the cell's seeds of change_percent (`seed_changes`)."""
-    return t_interval(changes.loc[changes["cell"] == cell, "change_percent"])
+def cell_change(changes: pd.DataFrame, cell: str, column: str = "change_percent") -> Interval:
+    """Mean and 95 % t-interval over the cell's seeds of change_percent (or fall_percent) of
+    `seed_changes`."""
+    return t_interval(changes.loc[changes["cell"] == cell, column])
 
 
 def still_rising(change: Interval) -> bool:

@@ -151,6 +151,10 @@ def test_a_collapse_is_the_fall_from_the_peak_against_the_control(tmp_path):
                                                           REPRODUCED)
     assert row["quantity"] == ("training return (team): fall from the best 10 % window to "
                                "the last (% of the peak)")
+    table = pd.read_csv(out / "critic" / "table.csv").set_index("cell")
+    assert table.loc["local", "train/fall_from_peak_pct"] == pytest.approx(sum(d) / 3)
+    assert table.loc["centralized", "train/fall_from_peak_pct"] == 0.0
+    assert table.loc["local", "train/fall_from_peak_pct_n"] == 3
     # The centralized cell still rises, which leaves the other critic claims open.
     converge = rows.loc["the setup with the local critic fails to converge to the same "
                         "performance as with the centralized critic"]
