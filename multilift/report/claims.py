@@ -6,7 +6,8 @@ last convergence window (`training`, multilift/report/convergence.py); or the fa
 training column from its peak to the end of training (`fall`, in % of the peak; cell b, whose
 fall is as much a maximum over noisy windows, is the control). `direction` says
 what the paper finds for a - b: "less" (< 0), "greater" (> 0), or "equal" (|a - b| within
-`margin_percent` % of b's mean). multilift/report/verdicts.py turns each into a verdict row.
+`margin_percent` % of b's mean); a directional claim may state a least size (`size`: a -
+b beyond +size or -size). multilift/report/verdicts.py turns each into a verdict row.
 """
 
 import dataclasses
@@ -17,6 +18,9 @@ from multilift.report.results import TEAM_RETURN
 SOURCES = ("eval", "training", "fall")
 CELL_LABELS = {"history": "H = {}", "team_size": "{} MAVs"}  # how a cell value reads
 DIRECTIONS = ("less", "greater", "equal")
+# A claim that a cell fails to fly where the other flies: the paper's failures are total (no
+# flight finished), so its crash rate must be more than 50 pp above the other's.
+FAILS_TO_FLY = 0.5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,6 +38,7 @@ class Claim:
     paper: str  # the paper's numbers behind the claim
     scenario: str | None = None  # for source "eval"
     margin_percent: float = 0.0  # for direction "equal"
+    size: float = 0.0  # "less" / "greater": the least |a - b| claimed, in the metric's unit
 
     def __post_init__(self):
         if self.source not in SOURCES:
@@ -47,6 +52,9 @@ class Claim:
         if (self.direction == "equal") != (self.margin_percent > 0):
             raise ValueError(f"claim margin_percent={self.margin_percent}: an 'equal' claim "
                              "needs a margin > 0, others none")
+        if self.size < 0 or (self.direction == "equal" and self.size):
+            raise ValueError(f"claim size={self.size}: a 'less' or 'greater' claim may state "
+                             "a size >= 0, an 'equal' claim none (it has a margin)")
 
     def label(self, cell: str) -> str:
         """How a cell of this claim's ablation reads: `vel`, `H = 3`, `4 MAVs`."""
@@ -80,7 +88,7 @@ CLAIMS: tuple[Claim, ...] = (
           m.ATT_RMSE, "acc", "accbr", "greater", "87.89 vs 33.87 deg", "setpoint"),
     Claim("action_space", "the widely used CTBR approach ... fails to learn effectively "
           "(not able to take off)", _ACTION, "eval", m.CRASHED, "ctbr", "accbr", "greater",
-          "CTBR: NaN (no flight); ACCBR flies", "setpoint"),
+          "CTBR: NaN (no flight); ACCBR flies", "setpoint", size=FAILS_TO_FLY),
     Claim("action_space", "while VEL achieves lower RMSE, ... it causes hazardous oscillations. "
           "ACCBR offers more stable hovering", "§4.2 Action space, error time series", "eval",
           m.OSCILLATION, "vel", "accbr", "greater", "time series only", "setpoint"),
@@ -96,7 +104,7 @@ CLAIMS: tuple[Claim, ...] = (
           "heterogeneous"),
     Claim("observation", "the fully observable policy fails under these conditions",
           "§4.1 In-flight failure of one MAV", "eval", m.CRASHED, "full", "partial", "greater",
-          "partial compensates; full oscillates (real flights)", "failure"),
+          "partial compensates; full oscillates (real flights)", "failure", size=FAILS_TO_FLY),
     Claim("observation", "the fully observable policy exhibits strong oscillatory behavior, "
           "causing the suspended MAV to repeatedly crash to the ground",
           "Appendix, In-flight failure of one MAV time series", "eval", m.GROUND_CONTACTS,

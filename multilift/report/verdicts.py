@@ -4,8 +4,9 @@ The rules (docs/metrics.md, "Verdicts"): a claim is inconclusive when a cell has
 MIN_SEEDS seeds with a value, a cell has a seed under an older task revision ("old
 definitions"), a cell is still rising (multilift/report/convergence.py; not for a fall
 claim, which is about the curve's shape), or the 95 % interval does not decide; else reproduced
-when the interval lies on the claimed side (inside the margin, for "equal"), contradicted when
-it lies on the other (wholly outside the margin, for "equal").
+when the interval lies on the claimed side of 0 (of the claim's size, where it states one;
+inside the margin, for "equal"), contradicted when it lies on the other (wholly outside the
+margin, for "equal").
 
 `python -m multilift.report.verdicts [--reports reports]` writes the "Verdicts" section of
 <reports>/README.md from the <ablation>/verdicts.csv files beside it. Never imports jax.
@@ -25,7 +26,7 @@ from multilift.eval import metrics as m
 from multilift.markdown import table as markdown
 from multilift.pipeline import layout
 from multilift.report import convergence, results
-from multilift.report.claims import CLAIMS, Claim
+from multilift.report.claims import CLAIMS, FAILS_TO_FLY, Claim
 from multilift.report.intervals import Interval, seed_difference
 from multilift.report.tables import survivors_only
 
@@ -63,8 +64,11 @@ class Evidence:
     missing: dict = dataclasses.field(default_factory=dict)  # {cell: why it has no value}
 
 
-def reading(direction: str, effect: Interval, margin: float = math.nan) -> str:
-    """What the interval alone says: AS_CLAIMED, AGAINST, or why it does not decide."""
+def reading(direction: str, effect: Interval, margin: float = math.nan,
+            size: float = 0.0) -> str:
+    """What the interval alone says: AS_CLAIMED, AGAINST, or why it does not decide. A
+    directional claim with a size > 0 reads the interval against +size ("greater") or -size
+    ("less") instead of 0."""
     if not effect.bounded:
         return "no interval"
     low, high = effect.low, effect.high
@@ -74,9 +78,11 @@ def reading(direction: str, effect: Interval, margin: float = math.nan) -> str:
         return AGAINST if low > margin or high < -margin else "overlaps the margin"
     if direction == "greater":
         low, high = -high, -low
-    if high < 0:
+    if high < -size:
         return AS_CLAIMED
-    return AGAINST if low > 0 else "contains 0"
+    if low > -size:
+        return AGAINST
+    return "contains the claimed size" if size else "contains 0"
 
 
 def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
@@ -94,7 +100,7 @@ def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
         reasons.append("old definitions")
     if evidence.rising and claim.source != "fall":
         reasons.append("still rising: " + ", ".join(map(claim.label, evidence.rising)))
-    said = reading(claim.direction, evidence.effect, evidence.margin)
+    said = reading(claim.direction, evidence.effect, evidence.margin, claim.size)
     if said not in (AS_CLAIMED, AGAINST) and fewest:
         reasons.append(f"interval: {said}")
     if reasons:
@@ -223,7 +229,8 @@ def verdict_frame(name: str, rows: pd.DataFrame) -> pd.DataFrame:
             "low": effect.low, "high": effect.high, "effect_text": effect_text(claim, effect),
             "n": effect.n, "method": effect.method,
             "seeds": " / ".join(str(n) for n in found.seeds.values()),
-            "reading": reading(claim.direction, effect, found.margin), "verdict": verdict,
+            "reading": reading(claim.direction, effect, found.margin, claim.size),
+            "verdict": verdict,
             "reasons": ", ".join(reasons), "note": found.note})
     return pd.DataFrame(out)
 
@@ -236,11 +243,15 @@ def verdict_text(row) -> str:
 
 
 def claimed_text(claim: Claim, margin: float) -> str:
-    """What the paper claims for the effect: `< 0`, `> 0`, `within ±4.1 (10 % of b)`."""
+    """What the paper claims for the effect: `< 0`, `> 0`, `> +50` (a size, in the effect's
+    unit), `within ±4.1 (10 % of b)`."""
     if claim.direction == "equal":
         size = f"±{margin:.3g}" if not math.isnan(margin) else "±"
         return f"within {size} ({claim.margin_percent:g} % of {claim.label(claim.b)})"
-    return "< 0" if claim.direction == "less" else "> 0"
+    less = claim.direction == "less"
+    bound = f"{(-1 if less else 1) * claim.size * UNITS[claim.metric][2]:+g}" if claim.size \
+        else "0"
+    return f"{'<' if less else '>'} {bound}"
 
 
 def verdict_table(frame: pd.DataFrame) -> str:
@@ -266,7 +277,10 @@ RULES = (f"Verdict rules: the effect is cell a minus cell b over per-seed means 
          f"last), or when the interval contains 0 (for a claim of no difference: overlaps "
          f"the margin, a stated % of cell b's mean); **reproduced** when it excludes 0 on the "
          f"claimed side (lies inside the margin); **contradicted** when it excludes 0 on the "
-         f"other (lies wholly outside the margin). docs/metrics.md, 'Verdicts'.")
+         f"other (lies wholly outside the margin). A claim that a cell fails to fly where the "
+         f"other flies (CTBR 'not able to take off', full observations that 'fail' in a MAV's "
+         f"failure) is read against a crash rate {100 * FAILS_TO_FLY:.0f} pp above the "
+         f"other's instead of 0. docs/metrics.md, 'Verdicts'.")
 
 
 def write_verdicts(name: str, rows: pd.DataFrame, out: Path) -> tuple[list[Path], str]:

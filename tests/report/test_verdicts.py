@@ -1,5 +1,6 @@
 """Verdict rows: each rule, the numbers of a synthetic sweep, the committed README and tables."""
 
+import dataclasses
 from pathlib import Path
 
 import pandas as pd
@@ -8,7 +9,7 @@ import pytest
 from multilift.markdown import unpadded
 from multilift.report import verdicts
 from multilift.report.__main__ import main as report_main
-from multilift.report.claims import CLAIMS, Claim
+from multilift.report.claims import CLAIMS, FAILS_TO_FLY, Claim
 from multilift.report.intervals import Interval
 from multilift.report.verdicts import CONTRADICTED, INCONCLUSIVE, REPRODUCED, Evidence, decide
 from tests.report.synthetic import make_cell, run
@@ -21,6 +22,8 @@ GREATER = Claim("critic", "q", "s", "training", "reward/pos", "local", "centrali
 EQUAL = Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "equal", "p",
               margin_percent=10.0)
 FALL = Claim("critic", "q", "s", "fall", "reward/pos", "local", "centralized", "less", "p")
+FAILS = Claim("action_space", "q", "s", "eval", "eval/crashed", "ctbr", "accbr", "greater", "p",
+              "setpoint", size=FAILS_TO_FLY)
 SEEDS = {"local": 3, "centralized": 3}
 
 
@@ -38,6 +41,28 @@ def test_the_interval_decides_a_directional_claim(claim, low, high, verdict):
         assert (found, reasons) == (INCONCLUSIVE, ["interval: contains 0"])
     else:
         assert (found, reasons) == (verdict, [])
+
+
+@pytest.mark.parametrize("low, high, verdict, reasons", [
+    (0.6, 1.0, REPRODUCED, []),  # crashes in most flights where the other flies
+    (0.0, 0.0, CONTRADICTED, []),  # flies as well as the other: not "not able to take off"
+    (0.1, 0.4, CONTRADICTED, []),  # crashes more often, but in fewer than half the flights
+    (0.2, 0.8, INCONCLUSIVE, ["interval: contains the claimed size"])])
+def test_a_claim_that_a_cell_fails_to_fly_reads_the_interval_against_its_size(low, high,
+                                                                              verdict, reasons):
+    assert FAILS_TO_FLY == 0.5
+    assert decide(FAILS, _evidence(low, high)) == (verdict, reasons)
+    assert verdicts.claimed_text(FAILS, float("nan")) == "> +50"
+    less = dataclasses.replace(FAILS, direction="less")  # the mirror image
+    assert decide(less, _evidence(-high, -low)) == (verdict, reasons)
+    assert verdicts.claimed_text(less, float("nan")) == "< -50"
+    assert verdicts.claimed_text(GREATER, float("nan")) == "> 0"
+
+
+def test_the_paper_s_failures_to_fly_are_claims_with_a_size():
+    sized = {(c.ablation, c.a, c.b) for c in CLAIMS if c.size}
+    assert sized == {("action_space", "ctbr", "accbr"), ("observation", "full", "partial")}
+    assert {c.metric for c in CLAIMS if c.size} == {"eval/crashed"}
 
 
 @pytest.mark.parametrize("low, high, verdict, reasons", [
@@ -70,6 +95,10 @@ def test_a_claim_names_its_allowed_values():
         Claim("critic", "q", "s", "eval", "reward/pos", "local", "centralized", "less", "p")
     with pytest.raises(ValueError, match="needs a margin"):
         Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "equal", "p")
+    with pytest.raises(ValueError, match="size=-0.5: a 'less' or 'greater' claim may state"):
+        dataclasses.replace(FAILS, size=-0.5)
+    with pytest.raises(ValueError, match="an 'equal' claim none"):
+        dataclasses.replace(EQUAL, size=0.5)
 
 
 def _action_space_sweep(root: Path) -> None:
