@@ -32,7 +32,11 @@
 # ones are skipped unless RETRY=true. Sweeps live in runs/ablations/<ablation>; on a fresh
 # machine they are seeded from the committed reports/<ablation>/cells/ of this code's task
 # revision (multilift.ablation.seed_sweep): cells of an older one are retrained, and the
-# rebuilt report lists only the new ones (replaced, not mixed).
+# rebuilt report lists only the new ones (replaced, not mixed). So are committed cells of
+# another budget than the ablation's: where returns still rise at the suite budget, retrain
+# the whole ablation at a larger one (e.g. BUDGET_critic=301989888: 576 iterations), and its
+# cells replace the committed ones as they finish. (A sweep folder on a warm machine that
+# already holds cells of the old budget refuses the new one by name.)
 #
 # Every ablation but the critic's trains the headline's fast path: the critic learns from each
 # env step once (CRITIC_SAMPLES, default per_state: 1.22x the throughput of per_agent on an
@@ -44,10 +48,11 @@
 # was trained so (session 21) before the suite's dtype was set; its two cells share them.
 #
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
-# SEEDS_<ablation>=k and EXTRA_<ablation>="key=value ..." for one ablation, EXTRA for all (e.g.
-# EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or per_agent), NETWORK_DTYPE
-# (bfloat16 or float32), LIMIT_S (default 530: the sweeps stop themselves, leaving the report
-# time inside a 10-minute command). A misspelt setting is refused by name.
+# SEEDS_<ablation>=k, BUDGET_<ablation>=n and EXTRA_<ablation>="key=value ..." for one
+# ablation, EXTRA for all (e.g. EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or
+# per_agent), NETWORK_DTYPE (bfloat16 or float32), LIMIT_S (default 530: the sweeps stop
+# themselves, leaving the report time inside a 10-minute command). A misspelt setting is
+# refused by name.
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
 # (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
 # 17.5 GiB, and more than three processes buy no throughput: reports/provenance.md, sessions 3
@@ -86,21 +91,26 @@ source "$(dirname "$0")/every.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
 known=$(for f in "$(dirname "$0")"/../conf/ablation/*.yaml; do basename "$f" .yaml; done)
 require_among ABLATIONS "$ABLATIONS" $known
-for var in $(compgen -v | grep -E '^(SEEDS|EXTRA)_'); do  # a misspelt one would be ignored
+for var in $(compgen -v | grep -E '^(SEEDS|BUDGET|EXTRA)_'); do  # a misspelt one: ignored
   require_among "$var names an ablation" "${var#*_}" $known
-  if [[ $var == SEEDS_* ]]; then require_int "$var"; fi
+  if [[ $var != EXTRA_* ]]; then require_int "$var"; fi
 done
 require_bool RETRY PARALLEL DRY_RUN
 require_among CRITIC_SAMPLES "$CRITIC_SAMPLES" per_agent per_state
 require_among NETWORK_DTYPE "$NETWORK_DTYPE" bfloat16 float32
 end=$((SECONDS + LIMIT_S))
 
+budget_of() {  # budget_of <ablation>: its env steps per cell (BUDGET_<ablation>, else BUDGET)
+  local key="BUDGET_$1"
+  echo "${!key:-$BUDGET}"
+}
+
 sweep_command() {  # sweep_command <ablation>: sets cmd, the sweep's command line
   local seeds_key="SEEDS_$1" extra_key="EXTRA_$1" fast=(ablation.seeds_per_program=1)
   [ "$1" = critic ] || fast=("train.critic_samples=$CRITIC_SAMPLES"
     "train.network_dtype=$NETWORK_DTYPE")
   cmd=(python3 -m multilift.run +ablation="$1" ablation.seeds="${!seeds_key:-$SEEDS}"
-    ablation.budget_env_steps="$BUDGET" ablation.retry_failed="$RETRY"
+    ablation.budget_env_steps="$(budget_of "$1")" ablation.retry_failed="$RETRY"
     "${fast[@]}" hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
 }
 
@@ -114,7 +124,8 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
   local ablation=$1 dir=runs/ablations/$1 left=$((end - SECONDS)) cmd
   sweep_command "$ablation"
   mkdir -p "$dir"
-  python3 -m multilift.ablation.seed_sweep "reports/$ablation/cells" "$dir" 2>&1
+  python3 -m multilift.ablation.seed_sweep "reports/$ablation/cells" "$dir" \
+    --budget "$(budget_of "$ablation")" 2>&1
   if [ "$left" -le 60 ]; then echo "[ablations] time is up before $ablation"; return; fi
   # SIGINT at the limit: training checkpoints its iteration, an evaluation finishes its
   # scenario (a first compile and rollout of a 3-seed batch: ~35 s on an H200), then SIGKILL.

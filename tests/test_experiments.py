@@ -46,6 +46,9 @@ def _overrides(words: list[str], module: str) -> list[str]:
     ("ablations.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
     ("ablations.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
     ("ablations.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
+    ("ablations.sh", {"BUDGET_critic": "3e8"}, "BUDGET_critic=3e8 must be a positive integer"),
+    ("ablations.sh", {"BUDGET_critics": "301989888"},
+     "BUDGET_critics names an ablation: 'critics' is not one of: action_space critic"),
     ("ablations.sh", {"CRITIC_SAMPLES": "shared"}, "CRITIC_SAMPLES: 'shared' is not one"),
     ("ablations.sh", {"NETWORK_DTYPE": "float16"}, "NETWORK_DTYPE: 'float16' is not one"),
     ("ablations.sh", {"ABLATIONS": "critic teamsize"},
@@ -75,7 +78,7 @@ def test_ablation_settings_reach_only_their_own_sweep():
     before = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()
     sweeps = {_overrides(w, "multilift.run")[0]: _overrides(w, "multilift.run")[1:]
               for w in _dry_run("ablations.sh", SEEDS_team_size="1", BUDGET="1024",
-                                EXTRA_team_size="train.microbatches=2",
+                                EXTRA_team_size="train.microbatches=2", BUDGET_critic="2048",
                                 ABLATIONS="team_size critic")}
     assert list(sweeps) == ["+ablation=team_size", "+ablation=critic"]
     team, critic = sweeps["+ablation=team_size"], sweeps["+ablation=critic"]
@@ -88,7 +91,9 @@ def test_ablation_settings_reach_only_their_own_sweep():
     # The critic's float32 cells one seed per program; the others' seeds as one program.
     assert "ablation.seeds_per_program=1" in critic
     assert not any(a.startswith("ablation.seeds_per_program") for a in team)
-    assert all("ablation.budget_env_steps=1024" in s for s in (team, critic))
+    assert "ablation.budget_env_steps=1024" in team  # BUDGET, and the critic's own budget
+    assert "ablation.budget_env_steps=2048" in critic
+    assert not any(a.startswith("ablation.budget_env_steps=1024") for a in critic)
     assert "hydra.sweep.dir=runs/ablations/critic" in critic
     after = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()
     assert after == before  # a dry run starts nothing
