@@ -85,6 +85,11 @@ def reading(direction: str, effect: Interval, margin: float = math.nan,
     return "contains the claimed size" if size else "contains 0"
 
 
+def claim_reading(claim: Claim, evidence: Evidence) -> str:
+    """`reading` of the claim's interval, against its direction, margin and size."""
+    return reading(claim.direction, evidence.effect, evidence.margin, claim.size)
+
+
 def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
     """(verdict, the reasons it is inconclusive; empty otherwise)."""
     reasons = []
@@ -100,7 +105,7 @@ def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
         reasons.append("old definitions")
     if evidence.rising and claim.source != "fall":
         reasons.append("still rising: " + ", ".join(map(claim.label, evidence.rising)))
-    said = reading(claim.direction, evidence.effect, evidence.margin, claim.size)
+    said = claim_reading(claim, evidence)
     if said not in (AS_CLAIMED, AGAINST) and fewest:
         reasons.append(f"interval: {said}")
     if reasons:
@@ -229,8 +234,7 @@ def verdict_frame(name: str, rows: pd.DataFrame) -> pd.DataFrame:
             "low": effect.low, "high": effect.high, "effect_text": effect_text(claim, effect),
             "n": effect.n, "method": effect.method,
             "seeds": " / ".join(str(n) for n in found.seeds.values()),
-            "reading": reading(claim.direction, effect, found.margin, claim.size),
-            "verdict": verdict,
+            "reading": claim_reading(claim, found), "verdict": verdict,
             "reasons": ", ".join(reasons), "note": found.note})
     return pd.DataFrame(out)
 
@@ -248,10 +252,9 @@ def claimed_text(claim: Claim, margin: float) -> str:
     if claim.direction == "equal":
         size = f"±{margin:.3g}" if not math.isnan(margin) else "±"
         return f"within {size} ({claim.margin_percent:g} % of {claim.label(claim.b)})"
-    less = claim.direction == "less"
-    bound = f"{(-1 if less else 1) * claim.size * UNITS[claim.metric][2]:+g}" if claim.size \
-        else "0"
-    return f"{'<' if less else '>'} {bound}"
+    sign, op = (-1, "<") if claim.direction == "less" else (1, ">")
+    bound = f"{sign * claim.size * UNITS[claim.metric][2]:+g}" if claim.size else "0"
+    return f"{op} {bound}"
 
 
 def verdict_table(frame: pd.DataFrame) -> str:
