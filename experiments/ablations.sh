@@ -66,7 +66,7 @@
 # into $OUT/jax_cache_<ablation>.tgz with every archive, when it fits a returned file (16 MiB;
 # else its size is printed and it stays on the machine). A runs/jax_cache_<ablation>.tgz carried
 # to a fresh machine (carry ["runs/jax_cache_critic.tgz", ".whl"]: one at a time, as the tree,
-# the wheels and a cache share the 64 MiB a call carries) is unpacked into its sweep before the
+# the wheels of experiments/device_wheels.sh and a cache share the 64 MiB a call carries) is unpacked into its sweep before the
 # sweep starts, so that machine loads the programs an earlier machine of the same GPU model and
 # software compiled (~60-100 s of training and ~20-25 s of evaluation compiles per cell shape)
 # instead of compiling them again.
