@@ -6,8 +6,9 @@ last convergence window (`training`, multilift/report/convergence.py); or the fa
 training column from its peak to the end of training (`fall`, in % of the peak; cell b, whose
 fall is as much a maximum over noisy windows, is the control). `direction` says
 what the paper finds for a - b: "less" (< 0), "greater" (> 0), or "equal" (|a - b| within
-`margin_percent` % of b's mean); a directional claim may state a least size (`size`: a -
-b beyond +size or -size). multilift/report/verdicts.py turns each into a verdict row.
+`margin_percent` % of b's mean); a directional claim may state a least size, in the
+metric's unit (`size`: a - b beyond +size or -size) or in % of b's mean over seeds
+(`size_percent`). multilift/report/verdicts.py turns each into a verdict row.
 """
 
 import dataclasses
@@ -21,6 +22,9 @@ DIRECTIONS = ("less", "greater", "equal")
 # A claim that a cell fails to fly where the other flies: the paper's failures are total (no
 # flight finished), so its crash rate must be more than 50 pp above the other's.
 FAILS_TO_FLY = 0.5
+# A claim that a cell fails to track or to learn a quantity (ACC's load orientation, the local
+# critic's rewards) claims a large effect: a - b more than 50 % of b's mean.
+FAILS_TO_TRACK = 50.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,6 +43,7 @@ class Claim:
     scenario: str | None = None  # for source "eval"
     margin_percent: float = 0.0  # for direction "equal"
     size: float = 0.0  # "less" / "greater": the least |a - b| claimed, in the metric's unit
+    size_percent: float = 0.0  # "less" / "greater": the least |a - b|, in % of b's mean
 
     def __post_init__(self):
         if self.source not in SOURCES:
@@ -52,9 +57,13 @@ class Claim:
         if (self.direction == "equal") != (self.margin_percent > 0):
             raise ValueError(f"claim margin_percent={self.margin_percent}: an 'equal' claim "
                              "needs a margin > 0, others none")
-        if self.size < 0 or (self.direction == "equal" and self.size):
-            raise ValueError(f"claim size={self.size}: a 'less' or 'greater' claim may state "
-                             "a size >= 0, an 'equal' claim none (it has a margin)")
+        for key, value in (("size", self.size), ("size_percent", self.size_percent)):
+            if value < 0 or (self.direction == "equal" and value):
+                raise ValueError(f"claim {key}={value}: a 'less' or 'greater' claim may state "
+                                 "a size >= 0, an 'equal' claim none (it has a margin)")
+        if self.size and self.size_percent:
+            raise ValueError(f"claim size={self.size}, size_percent={self.size_percent}: "
+                             "state one of them")
 
     def label(self, cell: str) -> str:
         """How a cell of this claim's ablation reads: `vel`, `H = 3`, `4 MAVs`."""
@@ -85,7 +94,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("action_space", _VEL, _ACTION, "eval", m.ATT_RMSE, "vel", "accbr", "less",
           "25.74 vs 33.87 deg", "setpoint"),
     Claim("action_space", "ACC fails to track the load orientation accurately", _ACTION, "eval",
-          m.ATT_RMSE, "acc", "accbr", "greater", "87.89 vs 33.87 deg", "setpoint"),
+          m.ATT_RMSE, "acc", "accbr", "greater", "87.89 vs 33.87 deg", "setpoint",
+          size_percent=FAILS_TO_TRACK),
     Claim("action_space", "the widely used CTBR approach ... fails to learn effectively "
           "(not able to take off)", _ACTION, "eval", m.CRASHED, "ctbr", "accbr", "greater",
           "CTBR: NaN (no flight); ACCBR flies", "setpoint", size=FAILS_TO_FLY),
@@ -120,10 +130,9 @@ CLAIMS: tuple[Claim, ...] = (
           "centralized", "less", "training curves only"),
     Claim("critic", "and even collapses at the end", _CRITIC, "fall", TEAM_RETURN, "local",
           "centralized", "less", "training curves only"),
-    Claim("critic", _REWARDS, _CRITIC, "training", "reward/pos", "local", "centralized", "less",
-          "training curves only"),
-    Claim("critic", _REWARDS, _CRITIC, "training", "reward/ori", "local", "centralized", "less",
-          "training curves only"),
+    *(Claim("critic", _REWARDS, _CRITIC, "training", reward, "local", "centralized", "less",
+            "training curves only", size_percent=FAILS_TO_TRACK)
+      for reward in ("reward/pos", "reward/ori")),
     *(Claim("history", _HISTORY, _HISTORY_SECTION, "eval", m.RETURN, h, "1", "equal",
             "bar chart only", "random_goals", 10.0) for h in ("2", "3", "5", "10")),
     Claim("team_size", _TEAM, "§4.1 Setpoint tracking", "eval", m.POS_RMSE, "4", "3", "greater",

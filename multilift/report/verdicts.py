@@ -26,7 +26,7 @@ from multilift.eval import metrics as m
 from multilift.markdown import table as markdown
 from multilift.pipeline import layout
 from multilift.report import convergence, results
-from multilift.report.claims import CLAIMS, FAILS_TO_FLY, Claim
+from multilift.report.claims import CLAIMS, FAILS_TO_FLY, FAILS_TO_TRACK, Claim
 from multilift.report.intervals import Interval, seed_difference
 from multilift.report.tables import survivors_only
 
@@ -60,6 +60,7 @@ class Evidence:
     old: tuple[str, ...] = ()  # cells with a seed under an older task revision
     rising: tuple[str, ...] = ()  # cells still rising (convergence.still_rising)
     margin: float = math.nan  # "equal": the absolute margin
+    size: float = math.nan  # a claim with size_percent: that % of b's mean, absolute
     note: str = ""
     missing: dict = dataclasses.field(default_factory=dict)  # {cell: why it has no value}
 
@@ -85,9 +86,18 @@ def reading(direction: str, effect: Interval, margin: float = math.nan,
     return "contains the claimed size" if size else "contains 0"
 
 
+def claim_size(claim: Claim, evidence: Evidence) -> float:
+    """The least |a - b| the claim states, in the metric's unit (0: none): its `size`, or
+    its `size_percent` of cell b's mean (NaN where b has no value)."""
+    return evidence.size if claim.size_percent else claim.size
+
+
 def claim_reading(claim: Claim, evidence: Evidence) -> str:
     """`reading` of the claim's interval, against its direction, margin and size."""
-    return reading(claim.direction, evidence.effect, evidence.margin, claim.size)
+    size = claim_size(claim, evidence)
+    if math.isnan(size):
+        return "no interval"
+    return reading(claim.direction, evidence.effect, evidence.margin, size)
 
 
 def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
@@ -193,10 +203,11 @@ def evidence(claim: Claim, cells: _Cells) -> Evidence:
         reps, note, missing, means = {}, "", {}, _seed_values(claim, cells, column)
     a, b = means.get(claim.a, {}), means.get(claim.b, {})
     effect = seed_difference(a, b, reps.get(claim.a), reps.get(claim.b))
-    margin = (claim.margin_percent / 100 * abs(float(np.mean(list(b.values()))))
-              if claim.direction == "equal" and b else math.nan)
+    b_mean = abs(float(np.mean(list(b.values())))) if b else math.nan
+    margin = claim.margin_percent / 100 * b_mean if claim.direction == "equal" else math.nan
+    size = claim.size_percent / 100 * b_mean if claim.size_percent else math.nan
     return Evidence(effect, {claim.a: len(a), claim.b: len(b)}, cells.old(members),
-                    cells.rising(members), margin, note, missing)
+                    cells.rising(members), margin, size, note, missing)
 
 
 def quantity(claim: Claim) -> str:
@@ -230,7 +241,8 @@ def verdict_frame(name: str, rows: pd.DataFrame) -> pd.DataFrame:
             "ablation": name, "claim": claim.quote, "section": claim.section,
             "contrast": claim.contrast, "quantity": quantity(claim), "paper": claim.paper,
             "direction": claim.direction, "margin": found.margin,
-            "claimed": claimed_text(claim, found.margin), "effect": effect.estimate,
+            "claimed": claimed_text(claim, found.margin, found.size),
+            "effect": effect.estimate,
             "low": effect.low, "high": effect.high, "effect_text": effect_text(claim, effect),
             "n": effect.n, "method": effect.method,
             "seeds": " / ".join(str(n) for n in found.seeds.values()),
@@ -246,13 +258,19 @@ def verdict_text(row) -> str:
     return f"inconclusive ({row['reasons']})"
 
 
-def claimed_text(claim: Claim, margin: float) -> str:
+def claimed_text(claim: Claim, margin: float, size: float = math.nan) -> str:
     """What the paper claims for the effect: `< 0`, `> 0`, `> +50` (a size, in the effect's
-    unit), `within ±4.1 (10 % of b)`."""
+    unit), `> +8.75 (50 % of accbr)` (a size_percent; `size`: its absolute value), `within
+    ±4.1 (10 % of b)`."""
     if claim.direction == "equal":
         size = f"±{margin:.3g}" if not math.isnan(margin) else "±"
         return f"within {size} ({claim.margin_percent:g} % of {claim.label(claim.b)})"
     sign, op = (-1, "<") if claim.direction == "less" else (1, ">")
+    if claim.size_percent:
+        share = f"{claim.size_percent:g} % of {claim.label(claim.b)}"
+        if math.isnan(size):
+            return f"{op} {'-' if sign < 0 else '+'}{share}"
+        return f"{op} {sign * size * UNITS[claim.metric][2]:+.3g} ({share})"
     bound = f"{sign * claim.size * UNITS[claim.metric][2]:+g}" if claim.size else "0"
     return f"{op} {bound}"
 
@@ -283,7 +301,9 @@ RULES = (f"Verdict rules: the effect is cell a minus cell b over per-seed means 
          f"other (lies wholly outside the margin). A claim that a cell fails to fly where the "
          f"other flies (CTBR 'not able to take off', full observations that 'fail' in a MAV's "
          f"failure) is read against a crash rate {100 * FAILS_TO_FLY:.0f} pp above the "
-         f"other's instead of 0. docs/metrics.md, 'Verdicts'.")
+         f"other's instead of 0, and one that a cell fails to track or learn a quantity "
+         f"(ACC's load orientation, the local critic's rewards) against a difference of "
+         f"{FAILS_TO_TRACK:g} % of the other cell's mean. docs/metrics.md, 'Verdicts'.")
 
 
 def write_verdicts(name: str, rows: pd.DataFrame, out: Path) -> tuple[list[Path], str]:

@@ -9,7 +9,7 @@ import pytest
 from multilift.markdown import unpadded
 from multilift.report import verdicts
 from multilift.report.__main__ import main as report_main
-from multilift.report.claims import CLAIMS, FAILS_TO_FLY, Claim
+from multilift.report.claims import CLAIMS, FAILS_TO_FLY, FAILS_TO_TRACK, Claim
 from multilift.report.intervals import Interval
 from multilift.report.verdicts import CONTRADICTED, INCONCLUSIVE, REPRODUCED, Evidence, decide
 from tests.report.synthetic import make_cell, run
@@ -24,6 +24,8 @@ EQUAL = Claim("critic", "q", "s", "training", "reward/pos", "local", "centralize
 FALL = Claim("critic", "q", "s", "fall", "reward/pos", "local", "centralized", "less", "p")
 FAILS = Claim("action_space", "q", "s", "eval", "eval/crashed", "ctbr", "accbr", "greater", "p",
               "setpoint", size=FAILS_TO_FLY)
+TRACKS = Claim("action_space", "q", "s", "eval", "eval/att_rmse_deg", "acc", "accbr", "greater",
+               "p", "setpoint", size_percent=FAILS_TO_TRACK)
 SEEDS = {"local": 3, "centralized": 3}
 
 
@@ -59,10 +61,33 @@ def test_a_claim_that_a_cell_fails_to_fly_reads_the_interval_against_its_size(lo
     assert verdicts.claimed_text(GREATER, float("nan")) == "> 0"
 
 
-def test_the_paper_s_failures_to_fly_are_claims_with_a_size():
+@pytest.mark.parametrize("low, high, verdict, reasons", [
+    (10.0, 20.0, REPRODUCED, []),  # over half again ACCBR's attitude RMSE
+    (-2.0, 3.0, CONTRADICTED, []),  # tracks about as well: not "fails to track"
+    (1.0, 4.0, CONTRADICTED, []),  # a little worse, far from failing
+    (5.0, 12.0, INCONCLUSIVE, ["interval: contains the claimed size"])])
+def test_a_claim_that_a_cell_fails_to_track_reads_the_interval_against_a_share_of_b(
+        low, high, verdict, reasons):
+    assert FAILS_TO_TRACK == 50.0
+    size = 8.75  # 50 % of ACCBR's 17.5 deg
+    assert decide(TRACKS, _evidence(low, high, size=size)) == (verdict, reasons)
+    assert verdicts.claimed_text(TRACKS, float("nan"), size) == "> +8.75 (50 % of accbr)"
+    assert verdicts.claimed_text(TRACKS, float("nan")) == "> +50 % of accbr"
+    less = dataclasses.replace(TRACKS, direction="less")  # the mirror image
+    assert decide(less, _evidence(-high, -low, size=size)) == (verdict, reasons)
+    assert verdicts.claimed_text(less, float("nan"), size) == "< -8.75 (50 % of accbr)"
+    # Without b's mean there is no size to read against.
+    assert verdicts.claim_reading(TRACKS, _evidence(10.0, 20.0)) == "no interval"
+
+
+def test_the_paper_s_failures_are_claims_with_a_size():
     sized = {(c.ablation, c.a, c.b) for c in CLAIMS if c.size}
     assert sized == {("action_space", "ctbr", "accbr"), ("observation", "full", "partial")}
     assert {c.metric for c in CLAIMS if c.size} == {"eval/crashed"}
+    shared = {(c.ablation, c.a, c.metric) for c in CLAIMS if c.size_percent}
+    assert shared == {("action_space", "acc", "eval/att_rmse_deg"),
+                      ("critic", "local", "reward/pos"), ("critic", "local", "reward/ori")}
+    assert {c.size_percent for c in CLAIMS if c.size_percent} == {FAILS_TO_TRACK}
 
 
 @pytest.mark.parametrize("low, high, verdict, reasons", [
@@ -99,6 +124,13 @@ def test_a_claim_names_its_allowed_values():
         dataclasses.replace(FAILS, size=-0.5)
     with pytest.raises(ValueError, match="an 'equal' claim none"):
         dataclasses.replace(EQUAL, size=0.5)
+    with pytest.raises(ValueError, match="size_percent=-5.0: a 'less' or 'greater' claim"):
+        dataclasses.replace(TRACKS, size_percent=-5.0)
+    with pytest.raises(ValueError, match="size_percent=5.0: a 'less' or 'greater' claim may "
+                                         "state a size >= 0, an 'equal' claim none"):
+        dataclasses.replace(EQUAL, size_percent=5.0)
+    with pytest.raises(ValueError, match="size=0.5, size_percent=50.0: state one of them"):
+        dataclasses.replace(TRACKS, size=0.5)
 
 
 def _action_space_sweep(root: Path) -> None:
@@ -135,6 +167,8 @@ def test_verdict_rows_of_a_sweep_in_the_table_csv_and_readme(tmp_path):
     assert (crash["effect"], crash["verdict"]) == (1.0, REPRODUCED)  # +100 pp in every seed
     acc = rows[rows["contrast"] == "acc - accbr"].iloc[0]
     assert (acc["verdict"], acc["reasons"]) == (INCONCLUSIVE, "old definitions")
+    # Its size is half ACCBR's attitude RMSE (30 deg in every seed): +50 deg lies beyond it.
+    assert (acc["claimed"], acc["reading"]) == ("> +15 (50 % of accbr)", "as claimed")
     table = pd.read_csv(out / "action_space" / "table.csv").set_index("cell")
     assert table.loc["accbr", "train/return_change_pct"] == 0.0
     assert table.loc["accbr", "train/return_change_pct_n"] == 3
