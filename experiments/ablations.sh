@@ -51,8 +51,11 @@
 # SEEDS_<ablation>=k, BUDGET_<ablation>=n and EXTRA_<ablation>="key=value ..." for one
 # ablation, EXTRA for all (e.g. EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or
 # per_agent), NETWORK_DTYPE (bfloat16 or float32), LIMIT_S (default 530: the sweeps stop
-# themselves, leaving the report time inside a 10-minute command). A misspelt setting is
-# refused by name.
+# themselves, leaving the report time inside a 10-minute command), DRAIN_AT_S (unset: off; s
+# seconds after the start, every sweep's program in flight trains and evaluates to its end
+# and none starts after it: runs/ablations/<ablation>/drain, multilift.ablation.drain; for
+# the last command of a lease, whose unfinished seed would be lost with the machine, with the
+# rest of the command left to a benchmark row). A misspelt setting is refused by name.
 # PARALLEL=true runs the ablations as concurrent processes on the one GPU, at most MAX_JOBS
 # (default 3; one 3-MAV cell peaks at ~10-12 GiB, 4 and 5 MAVs ask for single blocks of 13.6 and
 # 17.5 GiB, and more than three processes buy no throughput: reports/provenance.md, sessions 3
@@ -83,12 +86,14 @@ ABLATIONS=${ABLATIONS:-"action_space observation critic history team_size"}
 OUT=${OUT:-.}
 MAX_JOBS=${MAX_JOBS:-3}
 SNAPSHOT_S=${SNAPSHOT_S:-60}
+DRAIN_AT_S=${DRAIN_AT_S:-}
 DRY_RUN=${DRY_RUN:-false}
 CRITIC_SAMPLES=${CRITIC_SAMPLES:-per_state}
 NETWORK_DTYPE=${NETWORK_DTYPE:-bfloat16}
 source "$(dirname "$0")/check_env.sh"
 source "$(dirname "$0")/every.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
+[ -z "$DRAIN_AT_S" ] || require_int DRAIN_AT_S
 known=$(for f in "$(dirname "$0")"/../conf/ablation/*.yaml; do basename "$f" .yaml; done)
 require_among ABLATIONS "$ABLATIONS" $known
 for var in $(compgen -v | grep -E '^(SEEDS|BUDGET|EXTRA)_'); do  # a misspelt one: ignored
@@ -127,6 +132,9 @@ sweep() {  # sweep <ablation>: run (or resume) one ablation until done or the ti
   python3 -m multilift.ablation.seed_sweep "reports/$ablation/cells" "$dir" \
     --budget "$(budget_of "$ablation")" 2>&1
   if [ "$left" -le 60 ]; then echo "[ablations] time is up before $ablation"; return; fi
+  if [ -n "$DRAIN_AT_S" ] && [ "$SECONDS" -ge "$DRAIN_AT_S" ]; then
+    echo "[ablations] drained before $ablation"; return
+  fi
   # SIGINT at the limit: training checkpoints its iteration, an evaluation finishes its
   # scenario (a first compile and rollout of a 3-seed batch: ~35 s on an H200), then SIGKILL.
   timeout --signal=INT --kill-after=45 "$left" "${cmd[@]}" 2>&1 \
@@ -191,6 +199,18 @@ for ablation in $ABLATIONS; do  # a carried compile cache, into its sweep
         "$(find "runs/ablations/$ablation/jax_cache" -type f | wc -l) files"
   fi
 done
+drain_pid=""
+if [ -n "$DRAIN_AT_S" ]; then  # touched again every 5 s: a sweep started since sees it too
+  (sleep "$((DRAIN_AT_S > SECONDS ? DRAIN_AT_S - SECONDS : 0))"
+   echo "[ablations] drain: the programs in flight finish, none starts"
+   while :; do
+     for ablation in $ABLATIONS; do
+       mkdir -p "runs/ablations/$ablation" && touch "runs/ablations/$ablation/drain"
+     done
+     sleep 5
+   done) & drain_pid=$!
+  trap 'kill "$drain_pid" 2>/dev/null' EXIT
+fi
 snapshot_pid=""
 if [ "$OUT" != "." ]; then
   mkdir -p "$OUT"  # an OUT that does not exist yet would lose every archive
@@ -210,5 +230,6 @@ else
   for ablation in $ABLATIONS; do sweep "$ablation"; done
 fi
 touch runs/ablations/.done
+[ -n "$drain_pid" ] && kill "$drain_pid" 2>/dev/null
 [ -n "$snapshot_pid" ] && wait "$snapshot_pid"  # lets a snapshot in progress finish first
 archive

@@ -45,6 +45,7 @@ def _overrides(words: list[str], module: str) -> list[str]:
     ("ablations.sh", {"SEEDS": "0"}, "SEEDS=0 must be a positive integer"),
     ("ablations.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
     ("ablations.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
+    ("ablations.sh", {"DRAIN_AT_S": "5m"}, "DRAIN_AT_S=5m must be a positive integer"),
     ("ablations.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
     ("ablations.sh", {"BUDGET_critic": "3e8"}, "BUDGET_critic=3e8 must be a positive integer"),
     ("ablations.sh", {"BUDGET_critics": "301989888"},
@@ -286,3 +287,22 @@ def test_ablations_keep_a_compile_cache_too_large_to_return(tmp_path):
     assert "too large to return" in _ablations(tmp_path, env)
     assert not (tmp_path / "out" / "jax_cache_critic.tgz").exists()
     assert not list((tmp_path / "out").glob("*.part"))
+
+
+def test_ablations_drain_the_sweep_in_flight_and_start_no_other(tmp_path):
+    """DRAIN_AT_S: the sweep running then is told by its drain file (multilift.ablation.drain)
+    and the next ablation's sweep is not started."""
+    env = _stub_machine(tmp_path, cache_bytes=16)
+    (tmp_path / "bin" / "python3").write_text(  # a sweep that waits for its drain file
+        "#!/bin/sh\n"
+        'case "$*" in *multilift.run*)\n'
+        '  a=$(echo "$*" | sed -n "s/.*+ablation=\\([a-z_]*\\).*/\\1/p")\n'
+        '  for i in $(seq 100); do\n'
+        '    [ -e "runs/ablations/$a/drain" ] && { echo "$a" >> runs/drained.txt; break; }\n'
+        "    sleep 0.1\n"
+        "  done;;\n"
+        "esac\n")
+    out = _ablations(tmp_path, {**env, "ABLATIONS": "critic history", "DRAIN_AT_S": "1"})
+    assert (tmp_path / "runs" / "drained.txt").read_text().split() == ["critic"]
+    assert "[ablations] drain: the programs in flight finish, none starts" in out
+    assert "[ablations] drained before history" in out

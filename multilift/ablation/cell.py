@@ -3,7 +3,8 @@ train the others' seeds together as one program (`multilift.pipeline.seeds`), re
 interrupted ones, record the failures, and evaluate them on the ablation's scenarios: per
 scenario, the seeds' policies as one compiled rollout (`evaluate_batch`). With
 `ablation.seeds_per_program=k` the seeds go in groups of k, each trained and evaluated before
-the next group starts (`program_groups`).
+the next group starts (`program_groups`). A `<sweep>/drain` file made while the job runs lets
+the group in flight finish and starts no other (`multilift.ablation.drain`).
 
 The job's folder (`<overrides>,seed=<job seed>`, the default 0) is the first seed's cell; the
 other seeds' cells are its siblings `<overrides>,seed=<s>`, so every cell keeps the folder
@@ -20,6 +21,7 @@ from pathlib import Path
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
+from multilift.ablation import drain
 from multilift.ablation.config import AblationConfig, ablation_config, base_node, sweep_settings
 from multilift.console import say
 from multilift.pipeline import layout
@@ -132,6 +134,11 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
             (cell_dir / layout.FAILED_FILE).unlink()
         pending.append(seed)
     for group in program_groups(pending, spec.seeds_per_program):  # each finished in turn
+        if drain.requested(job_dir.parent):
+            left = [cells[s].name for s in pending if s not in records]
+            raise KeyboardInterrupt(
+                f"drained ({job_dir.parent / layout.DRAIN_FILE}): {len(left)} seed cell(s) "
+                f"not started, {', '.join(left)}")
         records.update(_train_and_evaluate(
             cfg, command, spec, {s: cells[s] for s in group},
             {s: _identity(node, s, overrides) for s in group}, job_dir.name))

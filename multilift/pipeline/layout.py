@@ -24,6 +24,9 @@ are defined here. An evaluation folder names its tables as a run folder does.
                                                     that worked on it (multilift.pipeline.timing)
     <sweep>/jax_cache/                              XLA's persistent cache of an ablation's
                                                     cells (ablation.compilation_cache)
+    <sweep>/drain                                   made by hand or a recipe: the sweep's
+                                                    processes start no new training program
+                                                    (multilift.ablation.drain)
 """
 
 import json
@@ -53,7 +56,8 @@ __all__ = [  # the names imported from lower layers, with those defined here
     "TB_DIR", "TIMESERIES_FILE", "TRAIN_CONFIG_FILE", "UNTRAINED_EVAL_FILE", "WEIGHTS_FILE",
     "CONF_DIR", "EVAL_DIR", "SEED_FOLDER",
     "FAILED_FILE", "CELL_FILE", "COMPILATION_FILE", "COMPILATION_CACHE_DIR", "TIMING_FILE",
-    "NEW", "INTERRUPTED", "TRAINED", "DONE", "FAILED", "read_json", "write_json", "write_failure",
+    "DRAIN_FILE", "NEW", "INTERRUPTED", "TRAINED", "DONE", "FAILED", "read_json", "write_json",
+    "write_failure",
     "eval_dir", "seed_folders", "missing_scenarios", "cell_state", "latest_checkpoint",
     "find_cells", "named_keys", "renamed_cells",
 ]
@@ -66,6 +70,7 @@ CELL_FILE = "cell.json"
 COMPILATION_FILE = "compilation.json"
 COMPILATION_CACHE_DIR = "jax_cache"
 TIMING_FILE = "timing.json"
+DRAIN_FILE = "drain"
 
 NEW, INTERRUPTED, TRAINED, DONE, FAILED = "new", "interrupted", "trained", "done", "failed"
 

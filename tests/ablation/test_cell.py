@@ -1,5 +1,6 @@
 """Ablation jobs: the seed cells of one job, and a sweep folder made under other settings."""
 
+import os
 from pathlib import Path
 
 import pytest
@@ -173,17 +174,16 @@ def test_program_groups_are_the_pending_seeds_in_order(seeds, per_program, group
     assert program_groups(seeds, per_program) == groups
 
 
-def test_one_seed_per_program_finishes_each_seed_before_the_next(tmp_path, monkeypatch):
-    """ablation.seeds_per_program=1: each seed is trained and evaluated before the next one
-    trains, so a time limit that stops seed 2 leaves seeds 0 and 1 finished."""
+def _one_seed_programs(monkeypatch, on_train) -> list:
+    """Stub training and evaluation of run_cell: each call is logged into the returned list
+    (("train" | "evaluate", seeds)), and on_train(cells) runs in each training."""
     from multilift.ablation import cell as cell_module
 
     calls = []
 
     def train(cfg, cells, command, **_):
         calls.append(("train", sorted(cells)))
-        if 2 in cells:
-            raise KeyboardInterrupt
+        on_train(cells)
         return {seed: {} for seed in cells}
 
     def evaluate(cells, spec, states, trained, stop):
@@ -192,6 +192,17 @@ def test_one_seed_per_program_finishes_each_seed_before_the_next(tmp_path, monke
 
     monkeypatch.setattr(cell_module, "train_folders", train)
     monkeypatch.setattr(cell_module, "_evaluate", evaluate)
+    return calls
+
+
+def test_one_seed_per_program_finishes_each_seed_before_the_next(tmp_path, monkeypatch):
+    """ablation.seeds_per_program=1: each seed is trained and evaluated before the next one
+    trains, so a time limit that stops seed 2 leaves seeds 0 and 1 finished."""
+    def interrupt_seed_2(cells):
+        if 2 in cells:
+            raise KeyboardInterrupt
+
+    calls = _one_seed_programs(monkeypatch, interrupt_seed_2)
     cfg = compose_config([*SWEEP, "ablation.seeds=3", "ablation.seeds_per_program=1"])
     with pytest.raises(KeyboardInterrupt):
         run_cell(cfg, tmp_path / "history=1,seed=0", COMMAND, [])
@@ -203,3 +214,38 @@ def test_one_seed_per_program_finishes_each_seed_before_the_next(tmp_path, monke
         assert run["outcome"] == outcome and run["seeds_in_program"] == 1
     first = layout.read_json(tmp_path / "history=1,seed=0" / layout.CELL_FILE)
     assert first["outcome"] == "trained"
+
+
+def test_a_drain_lets_the_program_in_flight_finish_and_starts_no_other(tmp_path, monkeypatch):
+    """`<sweep>/drain` made while seed 0 trains: seed 0 trains and is evaluated, seeds 1 and 2
+    are not started, and the job stops saying so; a drain file older than the process asks
+    nothing."""
+    from multilift.ablation import drain
+
+    def drain_in_the_first(cells):
+        if not drained:  # asked while the first program (seed 0's) is in flight
+            (tmp_path / layout.DRAIN_FILE).touch()
+            drained.append(True)
+
+    drained = []
+    calls = _one_seed_programs(monkeypatch, drain_in_the_first)
+    cfg = compose_config([*SWEEP, "ablation.seeds=3", "ablation.seeds_per_program=1"])
+    with pytest.raises(KeyboardInterrupt, match=r"drained \(.*drain\): 2 seed cell\(s\) not "
+                                                r"started, history=1,seed=1, history=1,seed=2"):
+        run_cell(cfg, tmp_path / "history=1,seed=0", COMMAND, [])
+    assert calls == [("train", [0]), ("evaluate", [0])]
+    assert layout.read_json(tmp_path / "history=1,seed=0" / layout.CELL_FILE)["outcome"] == \
+        "trained"
+    for seed in (1, 2):  # untouched: the next command trains them
+        folder = tmp_path / f"history=1,seed={seed}"
+        assert layout.cell_state(folder, "gazebo_like", ["random_goals"]) == layout.NEW
+        assert not (folder / layout.TIMING_FILE).exists()
+    # A drain file from before this process started (an earlier command's) asks nothing.
+    stale = drain.STARTED - 60.0
+    os.utime(tmp_path / layout.DRAIN_FILE, (stale, stale))
+    assert not drain.requested(tmp_path)
+    calls.append(("next command", []))
+    run_cell(cfg, tmp_path / "history=1,seed=0", COMMAND, [])  # the stubs leave seed 0 new
+    assert calls[3:] == [("train", [0]), ("evaluate", [0]), ("train", [1]), ("evaluate", [1]),
+                         ("train", [2]), ("evaluate", [2])]
+    assert not drain.requested(tmp_path / "nowhere")
