@@ -15,9 +15,10 @@
 # (`ablation.seeds_per_program=1`), each seed trained and evaluated before the next starts:
 # ~5-6 min of an H100 per seed, so a lease that ends mid-cell keeps the seeds it finished.
 # Checkpoints stay on the machine (one paper seed's networks and Adam moments are 19.3 MB: over
-# the 16 MiB a returned file may hold and the ~8 MiB a call can carry beside the tree and the
-# wheels): send the same command again at once while it is warm (the resume loads its programs
-# from the compile cache), or the interrupted cell starts over on the next machine. Three seeds
+# the 16 MiB a returned file may hold and the ~13 MB a call can carry beside the tree and the
+# wheels, session 28): send the same command again at once while it is warm (the resume loads
+# its programs from the compile cache), or the interrupted cell starts over on the next
+# machine; DRAIN_AT_S below keeps the last command of a lease from starting one. Three seeds
 # of a cell need ~3 x 16 GiB of training temporaries: keep PARALLEL=false on an 80 GB card, and
 # give the team sizes EXTRA_team_size="train.microbatches=2" (half the temporaries, the same
 # update).
