@@ -149,7 +149,7 @@ def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
                   spec: AblationReport, with_paper) -> list[str]:
     steps = group["env_steps"].dropna()
     held_pos = value(stats.held, cell, m.FINAL_POS_ERR)
-    row = [cell, _seeds_text(group), f"{int(steps.max()):,}" if len(steps) else "—",
+    row = [cell, _seeds_text(group), _steps_text(steps),
            convergence.change_text(convergence.cell_change(stats.changes, cell)),
            f"{fmt(*held_pos)} m / {fmt(*value(stats.held, cell, m.FINAL_ATT_ERR), digits=1)} "
            "deg" if held_pos[2] else "—", _percent(stats.held, cell, m.SURVIVAL)]
@@ -162,6 +162,15 @@ def _markdown_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled,
     return row
 
 
+def _steps_text(steps: pd.Series) -> str:
+    """`201,326,592`, or `**mixed**: 201,326,592 / 301,989,888` where the seeds differ."""
+    values = sorted({int(s) for s in steps})
+    if not values:
+        return "—"
+    text = " / ".join(f"{s:,}" for s in values)
+    return f"**mixed**: {text}" if len(values) > 1 else text
+
+
 def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
     steps = group["env_steps"].dropna()
     row = {"cell": cell, "seeds": len(group),
@@ -170,6 +179,7 @@ def _csv_row(name: str, cell: str, group: pd.DataFrame, stats: _Pooled) -> dict:
            "seeds_failed": int((group["state"] == layout.FAILED).sum()),
            "errors": "; ".join(sorted({e for e in group["error"] if e})),
            "env_steps": steps.max() if len(steps) else None,
+           "env_steps_min": steps.min() if len(steps) else None,
            "trained_on": " + ".join(results.train_hardware(group)),
            "evaluated_on": " + ".join(results.eval_hardware(group))}
     change = convergence.cell_change(stats.changes, cell)

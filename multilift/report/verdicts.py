@@ -2,7 +2,8 @@
 
 The rules (docs/metrics.md, "Verdicts"): a claim is inconclusive when a cell has fewer than
 MIN_SEEDS seeds with a value, a cell has a seed under an older task revision ("old
-definitions"), a cell is still rising (multilift/report/convergence.py; not for a fall
+definitions"), the two cells' seeds were not all trained for the same env steps ("budgets
+differ"), a cell is still rising (multilift/report/convergence.py; not for a fall
 claim, which is about the curve's shape), or the 95 % interval does not decide; else reproduced
 when the interval lies on the claimed side of 0 (of the claim's size, where it states one;
 inside the margin, for "equal"), contradicted when it lies on the other (wholly outside the
@@ -61,6 +62,7 @@ class Evidence:
     rising: tuple[str, ...] = ()  # cells still rising (convergence.still_rising)
     margin: float = math.nan  # "equal": the absolute margin
     size: float = math.nan  # a claim with size_percent: that % of b's mean, absolute
+    budgets: str = ""  # where the cells' finished seeds differ in env steps: each cell's
     note: str = ""
     missing: dict = dataclasses.field(default_factory=dict)  # {cell: why it has no value}
 
@@ -113,6 +115,8 @@ def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
         reasons.append(f"{fewest} seed{'s' if fewest > 1 else ''}")
     if evidence.old:
         reasons.append("old definitions")
+    if evidence.budgets:
+        reasons.append(f"budgets differ ({evidence.budgets})")
     if evidence.rising and claim.source != "fall":
         reasons.append("still rising: " + ", ".join(map(claim.label, evidence.rising)))
     said = claim_reading(claim, evidence)
@@ -141,6 +145,16 @@ class _Cells:
         return tuple(c for c in cells
                      if (self.done.loc[self.done["cell"] == c, "task_revision"]
                          < TASK_REVISION).any())
+
+    def budgets(self, cells, label) -> str:
+        """`local 301,989,888; centralized 201,326,592`: each cell's env steps over its
+        finished seeds, where they are not one number; empty where they are."""
+        steps = {c: sorted({int(s) for s in self.done.loc[self.done["cell"] == c, "env_steps"]
+                            .dropna()}) for c in cells}
+        if len({s for values in steps.values() for s in values}) <= 1:
+            return ""
+        return "; ".join(f"{label(c)} {' / '.join(f'{s:,}' for s in values)}"
+                         for c, values in steps.items() if values)
 
     def rising(self, cells) -> tuple[str, ...]:
         return tuple(c for c in cells
@@ -207,7 +221,8 @@ def evidence(claim: Claim, cells: _Cells) -> Evidence:
     margin = claim.margin_percent / 100 * b_mean if claim.direction == "equal" else math.nan
     size = claim.size_percent / 100 * b_mean if claim.size_percent else math.nan
     return Evidence(effect, {claim.a: len(a), claim.b: len(b)}, cells.old(members),
-                    cells.rising(members), margin, size, note, missing)
+                    cells.rising(members), margin, size, cells.budgets(members, claim.label),
+                    note, missing)
 
 
 def quantity(claim: Claim) -> str:
@@ -291,7 +306,8 @@ RULES = (f"Verdict rules: the effect is cell a minus cell b over per-seed means 
          f"rates beside them), with a 95 % t-interval paired by seed where the cells share 2 "
          f"or more seeds, Welch's t where they share fewer but each has 2 or more, and a "
          f"bootstrap over seed x repetition where a cell has fewer than 2. **inconclusive** "
-         f"when a cell has fewer than {MIN_SEEDS} seeds, is under an old task revision, is "
+         f"when a cell has fewer than {MIN_SEEDS} seeds or is under an old task revision, when "
+         f"the two cells' seeds were not all trained for the same env steps, when a cell is "
          f"still rising (training return up more than {convergence.RISING_PERCENT:g} % over "
          f"the last {100 * convergence.WINDOW:.0f} % of training; not for a claimed collapse, "
          f"tested as the fall from the best {100 * convergence.WINDOW:.0f} % window to the "

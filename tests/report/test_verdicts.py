@@ -1,6 +1,7 @@
 """Verdict rows: each rule, the numbers of a synthetic sweep, the committed README and tables."""
 
 import dataclasses
+import shutil
 from pathlib import Path
 
 import pandas as pd
@@ -189,6 +190,30 @@ def test_verdict_rows_of_a_sweep_in_the_table_csv_and_readme(tmp_path):
     assert "| observation | not reported |" in written
     assert f"{len(CLAIMS) - len(rows)} claims" not in written  # counts only reported ones
     assert f"{len(rows)} claims: 3 reproduced" in written
+
+
+def test_cells_trained_for_different_env_steps_are_not_compared(tmp_path):
+    """A vel seed trained longer (30,000 env steps against 20,000, as a retrain at a larger
+    budget copied in beside the old seeds): the table says its cell is mixed and every claim
+    on vel is inconclusive, naming each cell's budgets; the others still decide."""
+    _action_space_sweep(tmp_path / "sweep")
+    longer = tmp_path / "sweep" / "action_space=vel,seed=2"
+    shutil.rmtree(longer)
+    make_cell(tmp_path / "sweep", "action_space", "vel", 2,
+              {"setpoint": [run(0.4, 20), run(9.9, 99, crashed=1.0)]}, returns=[1.0] * 30)
+    out = tmp_path / "reports"
+    report_main([str(tmp_path / "sweep"), "--out", str(out)])
+    rows = pd.read_csv(out / "action_space" / verdicts.VERDICTS_FILE, keep_default_na=False)
+    for _, row in rows[rows["contrast"] == "vel - accbr"].iterrows():
+        assert row["verdict"] == INCONCLUSIVE
+        assert "budgets differ (vel 20,000 / 30,000; accbr 20,000)" in row["reasons"]
+    crash = rows[rows["contrast"] == "ctbr - accbr"].iloc[0]
+    assert (crash["verdict"], crash["reasons"]) == (REPRODUCED, "")
+    text = unpadded((out / "action_space" / "table.md").read_text())
+    assert "| vel | 3/3 | **mixed**: 20,000 / 30,000 |" in text
+    assert "| accbr | 3/3 | 20,000 |" in text
+    table = pd.read_csv(out / "action_space" / "table.csv").set_index("cell")
+    assert (table.loc["vel", "env_steps_min"], table.loc["vel", "env_steps"]) == (20000, 30000)
 
 
 def test_a_collapse_is_the_fall_from_the_peak_against_the_control(tmp_path):
