@@ -4,7 +4,10 @@ A seed is the unit of replication: a trained policy. Repetitions of one policy's
 differ only in their noise, so intervals are over per-seed means, paired by seed where both
 cells have it (docs/metrics.md, "Verdicts"). With fewer than 2 seeds in a cell, only a
 bootstrap over seed x repetition is left, which measures the evaluation noise, not the spread
-of training.
+of training. A rate (crashes: 0 or 1 per repetition) whose seeds agree exactly, as 0 crashes in
+every seed, has a t-interval of no width; `widened` extends such an interval to Newcombe's
+score interval of the two cells' pooled repetitions (`rate_difference`), which counts what a
+finite number of flights cannot rule out.
 """
 
 import dataclasses
@@ -19,6 +22,7 @@ BOOTSTRAP_SEED = 0  # fixed: `make report` writes the same numbers every time
 
 PAIRED, WELCH, ONE_SAMPLE, BOOTSTRAP, NONE = (
     "paired t", "Welch t", "t", "bootstrap seed x repetition", "none")
+NEWCOMBE = "Newcombe score, repetitions pooled"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -127,3 +131,40 @@ def seed_difference(a: dict, b: dict, reps_a: dict | None = None,
         return bootstrap_difference([reps_a[s] for s in sorted(a)], [reps_b[s] for s in sorted(b)])
     return Interval(float(np.mean(list(a.values())) - np.mean(list(b.values()))),
                     n=f"{len(a)} + {len(b)} seeds", count=min(len(a), len(b)))
+
+
+def wilson(successes: int, trials: int) -> tuple[float, float]:
+    """Wilson's score interval (95 %) of a proportion successes / trials."""
+    z = _z()
+    p, n = successes / trials, trials
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def _z() -> float:
+    return float(stats.norm.ppf(0.5 + CONFIDENCE / 2))
+
+
+def rate_difference(x_a: int, n_a: int, x_b: int, n_b: int) -> Interval:
+    """Rate a minus rate b (x of n repetitions each) with Newcombe's hybrid score interval
+    (his method 10: the Wilson intervals of both rates combined), repetitions pooled over
+    seeds as if independent."""
+    p_a, p_b = x_a / n_a, x_b / n_b
+    (low_a, high_a), (low_b, high_b) = wilson(x_a, n_a), wilson(x_b, n_b)
+    d = p_a - p_b
+    return Interval(d, max(-1.0, d - math.hypot(p_a - low_a, high_b - p_b)),
+                    min(1.0, d + math.hypot(high_a - p_a, p_b - low_b)),
+                    f"{x_a}/{n_a} - {x_b}/{n_b} repetitions", NEWCOMBE)
+
+
+def widened(interval: Interval, other: Interval) -> Interval:
+    """`interval` with bounds widened to contain `other`'s (its estimate, n and count kept);
+    its method names the widening where it changed a bound."""
+    if not (interval.bounded and other.bounded):
+        return interval
+    low, high = min(interval.low, other.low), max(interval.high, other.high)
+    if (low, high) == (interval.low, interval.high):
+        return interval
+    return dataclasses.replace(interval, low=low, high=high,
+                               method=f"{interval.method}, widened to {other.method}")

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from multilift.report import intervals
 from multilift.report.intervals import (
     BOOTSTRAP,
     PAIRED,
@@ -72,3 +73,35 @@ def test_one_seed_each_falls_back_to_a_bootstrap_over_repetitions():
     alone = seed_difference({0: 3.0}, {0: 1.0})
     assert alone.estimate == 2.0 and not alone.bounded
     assert math.isnan(seed_difference({}, {0: 1.0}).estimate)
+
+
+def test_wilson_interval_of_no_successes_by_hand():
+    # z = 1.959964: centre = half = (z^2 / 2n) / (1 + z^2 / n) = 0.0640243 / 1.1280486.
+    assert intervals.wilson(0, 30) == pytest.approx((0.0, 0.1135134), abs=1e-6)
+
+
+@pytest.mark.parametrize("counts, low, high", [
+    ((56, 70, 48, 80), 0.0524, 0.3339),  # Newcombe (1998), Table II, method 10
+    ((9, 10, 3, 10), 0.1705, 0.8090),
+    ((0, 10, 0, 20), -0.1611, 0.2775),
+])
+def test_rate_difference_is_newcombe_s_hybrid_score_interval(counts, low, high):
+    found = intervals.rate_difference(*counts)
+    assert found.estimate == pytest.approx(counts[0] / counts[1] - counts[2] / counts[3])
+    assert (found.low, found.high) == pytest.approx((low, high), abs=5e-5)
+    assert found.method == intervals.NEWCOMBE
+
+
+def test_a_rate_whose_seeds_agree_is_widened_to_the_repetitions_interval():
+    """0 crashes in every seed of both cells: the paired t has no width; the widened interval
+    is Newcombe's of 0/30 - 0/30, +-0.1135 (the Wilson bound of 0/30)."""
+    zero = intervals.seed_difference({0: 0.0, 1: 0.0, 2: 0.0}, {0: 0.0, 1: 0.0, 2: 0.0})
+    assert (zero.low, zero.high) == (0.0, 0.0)
+    wide = intervals.widened(zero, intervals.rate_difference(0, 30, 0, 30))
+    assert (wide.low, wide.high) == pytest.approx((-0.1135134, 0.1135134), abs=1e-6)
+    assert (wide.estimate, wide.n) == (zero.estimate, zero.n)
+    assert wide.method == f"paired t, widened to {intervals.NEWCOMBE}"
+    # A t-interval already wider keeps its bounds and its method.
+    spread = intervals.Interval(0.1, -0.5, 0.7, "3 seed pairs", intervals.PAIRED, 3)
+    assert intervals.widened(spread, intervals.rate_difference(0, 30, 0, 30)) == spread
+    assert intervals.widened(intervals.Interval(0.0), wide) == intervals.Interval(0.0)

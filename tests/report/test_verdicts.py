@@ -144,8 +144,8 @@ def _action_space_sweep(root: Path) -> None:
         vel = (0.3, 0.5, 0.4)[seed]  # vel - accbr = -0.3, -0.2, -0.4
         make_cell(root, "action_space", "vel", seed,  # a crash's RMSE is not the survivors'
                   {"setpoint": [run(vel, 20), run(9.9, 99, crashed=1.0)]}, returns=flat)
-        make_cell(root, "action_space", "ctbr", seed,
-                  {"setpoint": [run(1.0, 90, crashed=1.0)] * 2}, returns=flat)
+        make_cell(root, "action_space", "ctbr", seed,  # 30 crashes in 30, against 0 in 6:
+                  {"setpoint": [run(1.0, 90, crashed=1.0)] * 10}, returns=flat)  # > 50 pp
         make_cell(root, "action_space", "acc", seed, {"setpoint": [run(0.5, 80)] * 2},
                   returns=flat, task_revision=1)
 
@@ -166,6 +166,10 @@ def test_verdict_rows_of_a_sweep_in_the_table_csv_and_readme(tmp_path):
     assert pos["note"] == "survivors only; crash rate vel 50 %, accbr 0 %"
     crash = rows[rows["contrast"] == "ctbr - accbr"].iloc[0]
     assert (crash["effect"], crash["verdict"]) == (1.0, REPRODUCED)  # +100 pp in every seed
+    # Every seed agrees, so the paired t has no width: the bound is Newcombe's for 30/30 -
+    # 0/6, 1 - hypot(1 - 0.8865, 0.3903 - 0) = 0.594 (the Wilson bounds of 30/30 and 0/6).
+    assert (crash["low"], crash["high"]) == pytest.approx((0.5935, 1.0), abs=5e-4)
+    assert crash["method"] == "paired t, widened to Newcombe score, repetitions pooled"
     acc = rows[rows["contrast"] == "acc - accbr"].iloc[0]
     assert (acc["verdict"], acc["reasons"]) == (INCONCLUSIVE, "old definitions")
     # Its size is half ACCBR's attitude RMSE (30 deg in every seed): +50 deg lies beyond it.
