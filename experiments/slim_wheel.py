@@ -26,10 +26,8 @@ def slim(wheel: Path, prefixes: list[str]) -> dict[str, int]:
                              "relative, ending in '/'")
     with zipfile.ZipFile(wheel) as source:
         members = source.infolist()
-        dropped = {p: sum(m.file_size for m in members if m.filename.startswith(p))
-                   for p in prefixes}
-        empty = [p for p, size in dropped.items()
-                 if not any(m.filename.startswith(p) for m in members)]
+        under = {p: [m for m in members if m.filename.startswith(p)] for p in prefixes}
+        empty = [p for p, matched in under.items() if not matched]
         if empty:
             raise ValueError(f"{wheel.name} has nothing under {', '.join(empty)}; its members "
                              f"start with: {sorted({m.filename.split('/')[0] for m in members})}")
@@ -45,7 +43,7 @@ def slim(wheel: Path, prefixes: list[str]) -> dict[str, int]:
                 data = record.encode() if member is records[0] else source.read(member)
                 target.writestr(member, data)
     staged.replace(wheel)
-    return dropped
+    return {p: sum(m.file_size for m in matched) for p, matched in under.items()}
 
 
 def main(argv: list[str]) -> int:
