@@ -8,9 +8,9 @@
 # device commands of reports/provenance.md ran with since session 20. The GPU image's own
 # tabulate, tqdm, imageio and PyYAML are replaced by the pinned ones. Left out: what only the
 # viewer needs (mujoco-studio, glfw, pyopengl), an Optuna study's storage (SQLAlchemy, Alembic,
-# Mako), MCAP compression (zstandard, lz4), and mujoco-mjx's test models
-# (experiments/slim_wheel.py), so that the tree, the wheels and one compile cache fit the
-# 64 MiB a call carries. Every call that uses them carries ".whl" and starts its command with
+# Mako), MCAP compression (zstandard, lz4), mujoco-mjx's test models and mujoco-core's docs,
+# headers and test models (experiments/slim_wheel.py), so that the tree, the wheels and one
+# compile cache fit the 64 MiB a call carries. Every call that uses them carries ".whl" and starts its command with
 # the install line printed at the end.
 set -euo pipefail
 dest=.whl
@@ -30,6 +30,12 @@ ls "$dest"/antlr4_python3_runtime-4.9.3-*.whl >/dev/null 2>&1 ||
 mjx=("$dest"/mujoco_mjx-3.17.0-*.whl)
 if unzip -l "${mjx[0]}" 'mujoco/mjx/test_data/*' >/dev/null 2>&1; then
   python3 experiments/slim_wheel.py "${mjx[0]}" mujoco/mjx/test_data/
+fi
+# mujoco-core's reStructuredText docs, C headers and test models: ~1 MB of the 9.7 (session 29;
+# the env, physics and evaluation tests pass on the slimmed package).
+core=("$dest"/mujoco_core-4.0.1-*.whl)
+if unzip -l "${core[0]}" 'mujoco/doc/*' >/dev/null 2>&1; then
+  python3 experiments/slim_wheel.py "${core[0]}" mujoco/doc/ mujoco/include/ mujoco/testdata/
 fi
 # What a call carries besides caches: the tree (tracked and untracked-not-ignored files) and
 # the wheels, against the 64 MiB (67,108,864 bytes) limit.

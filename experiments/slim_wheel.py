@@ -6,7 +6,8 @@ the tree in the device's per-call limit.
 Every member whose path starts with a PREFIX (a folder inside the wheel, ending in '/') is
 dropped, and so is its line in the wheel's RECORD; the other members are copied unchanged.
 mujoco-mjx 3.17.0 ships 6.5 of its 7.3 MB as `mujoco/mjx/test_data/` (the models of its own
-tests), which nothing here imports: `experiments/device_wheels.sh` drops it. A PREFIX that
+tests), which nothing here imports: `experiments/device_wheels.sh` drops it, and mujoco-core's
+`doc/`, `include/` and `testdata/` (~1 MB compressed). A PREFIX that
 matches nothing, or one that is not a folder, is refused by name, so a new wheel layout cannot
 be "slimmed" by nothing unnoticed.
 """

@@ -291,18 +291,19 @@ def test_ablations_keep_a_compile_cache_too_large_to_return(tmp_path):
 
 def test_ablations_drain_the_sweep_in_flight_and_start_no_other(tmp_path):
     """DRAIN_AT_S: the sweep running then is told by its drain file (multilift.ablation.drain)
-    and the next ablation's sweep is not started."""
+    and the next ablation's sweep is not started. The drain comes 4 s in: a first sweep that
+    started later than that (a loaded machine) would itself be drained before it ran."""
     env = _stub_machine(tmp_path, cache_bytes=16)
     (tmp_path / "bin" / "python3").write_text(  # a sweep that waits for its drain file
         "#!/bin/sh\n"
         'case "$*" in *multilift.run*)\n'
         '  a=$(echo "$*" | sed -n "s/.*+ablation=\\([a-z_]*\\).*/\\1/p")\n'
-        '  for i in $(seq 100); do\n'
+        '  for i in $(seq 600); do\n'
         '    [ -e "runs/ablations/$a/drain" ] && { echo "$a" >> runs/drained.txt; break; }\n'
         "    sleep 0.1\n"
         "  done;;\n"
         "esac\n")
-    out = _ablations(tmp_path, {**env, "ABLATIONS": "critic history", "DRAIN_AT_S": "1"})
+    out = _ablations(tmp_path, {**env, "ABLATIONS": "critic history", "DRAIN_AT_S": "4"})
     assert (tmp_path / "runs" / "drained.txt").read_text().split() == ["critic"]
     assert "[ablations] drain: the programs in flight finish, none starts" in out
     assert "[ablations] drained before history" in out

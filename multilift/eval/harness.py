@@ -24,7 +24,7 @@ from multilift.eval.episodes import rollout, rollout_policies
 from multilift.eval.mcap_log import write_mcap
 from multilift.eval.plots import plot_scenario
 from multilift.eval.references import SCENARIOS, heterogeneous_offsets
-from multilift.eval.timeseries import TIMESERIES_FILE, error_series
+from multilift.eval.timeseries import TIMESERIES_FILE, write_error_series
 from multilift.eval.video import render_video
 from multilift.sim.mjcf import MAV_TIP_RADIUS_M
 from multilift.sim.rotations import quat_to_mat
@@ -210,7 +210,7 @@ def write_results(out: Path, scenario: Scenario, series: dict, rows: list[dict],
     """metrics.csv (one row per repetition), timeseries.csv, summary.json, plots, MCAP files."""
     out.mkdir(parents=True, exist_ok=True)
     pd.DataFrame(rows).to_csv(out / METRICS_FILE, index=False)
-    error_series(series).to_csv(out / TIMESERIES_FILE, index=False)
+    write_error_series(series, out / TIMESERIES_FILE)
     numeric = [{k: v for k, v in r.items() if isinstance(v, float)} for r in rows]
     summary = {"scenario": scenario.name, **meta, **m.aggregate(numeric),
                "crash_causes": sorted({r["crash_cause"] for r in rows if r["crash_cause"]}),

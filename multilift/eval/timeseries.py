@@ -14,6 +14,9 @@ TIMESERIES_FILE = "timeseries.csv"
 STRIDE = 4  # 25 Hz of the 100 Hz policy: smooth enough to plot, a quarter of the size
 # column -> (series key suffix, error of load vs goal)
 ERRORS = {"pos_err_m": ("pos", position_error), "att_err_deg": ("quat", attitude_error_deg)}
+# 7 significant digits: the states are float32 (~7 digits), so more would print only the
+# float64 arithmetic of the statistics. A third smaller than full precision.
+FLOAT_FORMAT = "%.7g"
 
 
 def _masked_stats(values: np.ndarray, alive: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -47,3 +50,8 @@ def error_series(series: dict, stride: int = STRIDE) -> pd.DataFrame:
         for axis, name in enumerate("xyz"):
             table[f"{body}_{name}_m"] = np.asarray(series[f"{body}_pos"])[0, :, axis]
     return pd.DataFrame(table).iloc[::stride].reset_index(drop=True)
+
+
+def write_error_series(series: dict, path) -> None:
+    """`error_series(series)` as the csv at path (timeseries.csv), to FLOAT_FORMAT."""
+    error_series(series).to_csv(path, index=False, float_format=FLOAT_FORMAT)

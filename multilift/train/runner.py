@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import jax
+import numpy as np
 
 from multilift.train import logger as names
 from multilift.train.checkpoint import Checkpointer, save_policy
@@ -58,17 +59,30 @@ def check_resumable(saved: dict, cfg: TrainConfig) -> None:
         raise ValueError(f"cannot resume: config differs from the checkpoint's ({detail})")
 
 
+def host_value(value) -> float:
+    """A device metric as a Python float whose repr is the shortest decimal of the metric's own
+    precision: a float32 0.005 prints as 0.005, not as its float64 widening
+    0.004999999888241291. It converts back to the same float32 (or bfloat16) bit for bit, so
+    metrics.csv loses nothing and carries no digits the value never had."""
+    array = np.asarray(value)
+    if array.dtype.kind == "f" and array.dtype.itemsize < 8:
+        return float(str(array.astype(np.float32)[()]))
+    return float(array)
+
+
 def host_metrics(metrics: dict, iteration: int, env_steps: int, sps: float,
                  wall_s: float) -> dict[str, float | None]:
-    """The metrics.csv row of one iteration (per-episode averages None where none ended)."""
+    """The metrics.csv row of one iteration (per-episode averages None where none ended).
+    Throughput to 0.1 env steps/s and wall time to the millisecond; the device metrics as
+    `host_value`."""
     row: dict[str, float | None] = {
-        names.ITERATION: iteration, names.ENV_STEPS: env_steps, names.SPS: sps,
-        names.WALL_TIME: wall_s,
+        names.ITERATION: iteration, names.ENV_STEPS: env_steps, names.SPS: round(sps, 1),
+        names.WALL_TIME: round(wall_s, 3),
     }
     ended = float(metrics["episode/count"]) > 0
     for name, value in metrics.items():
         undefined = not ended and name.startswith(_PER_EPISODE_PREFIXES)
-        row[name] = None if undefined else float(value)
+        row[name] = None if undefined else host_value(value)
     return row
 
 

@@ -1,9 +1,10 @@
 """timeseries.csv rows: error statistics over the repetitions still flying, hand-computed."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from multilift.eval.timeseries import error_series
+from multilift.eval.timeseries import error_series, write_error_series
 
 
 def test_error_series_counts_only_flying_repetitions():
@@ -32,3 +33,22 @@ def test_error_series_is_nan_where_every_repetition_crashed():
     rows = error_series(series, stride=1)
     assert rows["pos_err_m_mean"][0] == pytest.approx(np.sqrt(3.0))
     assert np.isnan(rows["pos_err_m_mean"][1]) and rows["alive"][1] == 0
+
+
+def test_written_series_keeps_seven_significant_digits(tmp_path):
+    third = np.float32(1.0) / np.float32(3.0)  # a float32 position: 0.3333333432674408 in f64
+    steps = 5  # rows at steps 0 and 4 (STRIDE 4); the repetition has crashed at step 4
+    series = {"t": np.arange(1, steps + 1) * 0.01,
+              "load_pos": np.full((1, steps, 3), third, np.float32),
+              "goal_pos": np.zeros((1, steps, 3)),
+              "load_quat": np.tile([1.0, 0, 0, 0], (1, steps, 1)),
+              "goal_quat": np.tile([1.0, 0, 0, 0], (1, steps, 1)),
+              "alive": np.array([[1.0, 1.0, 1.0, 1.0, 0.0]])}
+    path = tmp_path / "timeseries.csv"
+    write_error_series(series, path)
+    lines = path.read_text().splitlines()
+    assert lines[1].split(",")[:4] == ["0.01", "1", "1", "0.5773503"]  # sqrt(3)/3, 7 digits
+    assert lines[1].split(",")[7] == "0.3333333"
+    read = pd.read_csv(path)
+    assert np.isnan(read["pos_err_m_mean"][1]) and read["alive"].tolist() == [1, 0]
+    assert read["load_x_m"][0] == pytest.approx(float(third), rel=5e-7)

@@ -8,7 +8,7 @@ import pandas as pd
 
 from multilift.envs.revision import REVISION_FILE, TASK_REVISION
 from multilift.eval import metrics as m
-from multilift.eval.timeseries import TIMESERIES_FILE, error_series
+from multilift.eval.timeseries import TIMESERIES_FILE, write_error_series
 from multilift.pipeline import layout
 
 PRESET = "gazebo_like"
@@ -76,7 +76,7 @@ def make_cell(root: Path, ablation: str, cell: str, seed: int, scenarios: dict |
         crash = next((i for i, r in enumerate(runs) if r.get(m.CRASHED)), None)
         series = scenario_series(runs[0][m.POS_RMSE], repetitions=len(runs),
                                  crash_at=20 if crash is not None else None)
-        error_series(series).to_csv(out / TIMESERIES_FILE, index=False)
+        write_error_series(series, out / TIMESERIES_FILE)
         (out / layout.SUMMARY_FILE).write_text(json.dumps(
             {"scenario": scenario, "hardware": "CPU: Y", **m.aggregate(runs)}) + "\n")
     return folder

@@ -20,7 +20,14 @@ from multilift.train.checkpoint import (
 )
 from multilift.train.logger import FIXED_METRICS, TIMING_METRICS
 from multilift.train.mappo import MAPPO
-from multilift.train.runner import RESPAWNED, Runner, TrainingDiverged, train
+from multilift.train.runner import (
+    RESPAWNED,
+    Runner,
+    TrainingDiverged,
+    host_metrics,
+    host_value,
+    train,
+)
 from tests.train.conftest import rollout_return, tiny
 from tests.train.toy_env import NaNRewardAfter
 
@@ -32,6 +39,28 @@ def _rows(path):
 
 def _without_timing(rows):
     return [{k: v for k, v in row.items() if k not in TIMING_METRICS} for row in rows]
+
+
+def test_host_values_print_the_shortest_decimal_of_their_own_precision():
+    import ml_dtypes
+
+    assert repr(float(np.float32(0.005))) == "0.004999999888241291"  # the digits it had
+    assert repr(host_value(np.float32(0.005))) == "0.005"
+    assert repr(host_value(np.float32(1) / np.float32(24))) == "0.041666668"
+    assert repr(host_value(ml_dtypes.bfloat16(0.3))) == "0.30078125"
+    assert host_value(np.float64(0.1) + np.float64(0.2)) == 0.30000000000000004  # kept
+    values = np.random.default_rng(0).standard_normal(1000).astype(np.float32) * 1e3
+    back = np.array([float(repr(host_value(v))) for v in values], np.float32)
+    np.testing.assert_array_equal(back, values)  # bit for bit
+
+
+def test_host_metrics_row():
+    metrics = {"episode/count": np.float32(0), "episode/return": np.float32(3.0),
+               "losses/value": np.float32(0.005)}
+    row = host_metrics(metrics, 7, 3584, 796898.8310387591, 35.1839137410002)
+    assert row == {"charts/iteration": 7, "charts/env_steps": 3584, "charts/sps": 796898.8,
+                   "charts/wall_time_s": 35.184, "episode/count": 0.0, "episode/return": None,
+                   "losses/value": 0.005}
 
 
 def _check_outputs(run_dir, summary, cfg):
