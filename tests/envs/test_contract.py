@@ -33,19 +33,41 @@ def _policy_rates(action_space: str, action: np.ndarray) -> np.ndarray:
     return rates
 
 
-def _variants():
+def _variants(compiled: bool):
     """By default every action space (with the partial observation) and every observation set
     (with ACCBR) at 3 MAVs (rigid cables), and the paper's variant at 4 (segmented cables): each
-    registered piece at least once. The rest of the product is `slow` (CI time: each variant is
-    a fresh compile of ~1 min on a loaded 2-core machine; the pieces are independent modules)."""
+    registered piece at least once, traced (`compiled` false: shapes and keys, no XLA compile).
+    Compiled and run by default: the paper's variant at 3 and 4 MAVs and CTBR (the one action
+    space that bypasses the acceleration controller). The rest of the product is `slow` (CI
+    time: each variant is a fresh compile of 20-40 s on a 2-core machine; the pieces are
+    independent modules, each with its own tests)."""
     names = VARIANTS
     for action_space, observation, n in itertools.product(names["action_space"],
                                                           names["observation"], (3, 4)):
         paper = (action_space, observation) == ("accbr", "partial")
         one_piece = n == 3 and (observation == "partial" or action_space == "accbr")
         default = paper or one_piece
+        if compiled:
+            default = paper or (one_piece and action_space == "ctbr")
         yield pytest.param(action_space, observation, n,
                            marks=[] if default else [pytest.mark.slow])
+
+
+def _env(action_space, observation, n, history=2):
+    env = make_env(team=n, action_space=action_space, observation=observation, history=history)
+    assert env.num_agents == n and env.action_size == ACTION_SIZES[action_space]
+    assert env.observation_size == {"actor": history * OBS_SIZES[(observation, n)],
+                                    "critic": 30 + 18 * n}
+    return env
+
+
+def _reset_and_step(env, n):
+    """(reset, one step of a fixed action) of key k: the program each variant is checked on."""
+    def rollout(k):
+        state = env.reset(k)
+        action = 0.3 * jnp.sin(jnp.arange(n * env.action_size)).reshape(n, env.action_size)
+        return state, env.step(state, action)
+    return rollout
 
 
 def test_variants_are_the_registries_and_each_observation_has_a_default_history():
@@ -60,32 +82,37 @@ def test_a_config_built_around_env_config_is_still_checked_before_compiling():
         MultiLiftEnv(cfg)
 
 
-@pytest.mark.parametrize("action_space,observation,n", list(_variants()))
-def test_variant_contract(action_space, observation, n, key):
+@pytest.mark.parametrize("action_space,observation,n", list(_variants(compiled=False)))
+def test_variant_shapes(action_space, observation, n, key):
+    """Every variant traces reset and step to the documented shapes and metric keys."""
     history = 2
-    env = make_env(team=n, action_space=action_space, observation=observation, history=history)
-    assert env.num_agents == n and env.action_size == ACTION_SIZES[action_space]
+    env = _env(action_space, observation, n, history)
     obs_dim = OBS_SIZES[(observation, n)]
-    assert env.observation_size == {"actor": history * obs_dim, "critic": 30 + 18 * n}
+    first, state = jax.eval_shape(_reset_and_step(env, n), key)
+    for s in (first, state):
+        assert s.obs["actor"].shape == (n, history * obs_dim)
+        assert s.obs["critic"].shape == (n, 30 + 18 * n)
+        assert s.reward.shape == () and s.done.shape == ()
+    assert set(state.metrics) == {f"reward/{t}" for t in REWARD_TERMS} | {
+        f"termination/{t}" for t in TERMINATION_CAUSES
+    }
 
-    def rollout(k):
-        state = env.reset(k)
-        first = state
-        action = 0.3 * jnp.sin(jnp.arange(n * env.action_size)).reshape(n, env.action_size)
-        return first, env.step(state, action)
 
-    first, state = quick_jit(rollout, key)(key)
+@pytest.mark.parametrize("action_space,observation,n", list(_variants(compiled=True)))
+def test_variant_contract(action_space, observation, n, key):
+    """Compiled and run: finite observations, reward and state, the body-rate reward of the
+    commanded rates, alive after one step."""
+    history = 2
+    env = _env(action_space, observation, n, history)
+    obs_dim = OBS_SIZES[(observation, n)]
+    first, state = quick_jit(_reset_and_step(env, n), key)(key)
     action = 0.3 * np.sin(np.arange(n * env.action_size)).reshape(n, env.action_size)
     r_br = 0.5 * np.exp(-np.linalg.norm(_policy_rates(action_space, action) / n)) * env.dt
     assert float(state.metrics["reward/br"]) == pytest.approx(r_br, rel=1e-5)
     for s in (first, state):
         assert s.obs["actor"].shape == (n, history * obs_dim)
-        assert s.obs["critic"].shape == (n, 30 + 18 * n)
         for leaf in jax.tree_util.tree_leaves((s.obs, s.reward, s.pipeline_state.qpos)):
             assert np.all(np.isfinite(np.asarray(leaf)))
-    assert set(state.metrics) == {f"reward/{t}" for t in REWARD_TERMS} | {
-        f"termination/{t}" for t in TERMINATION_CAUSES
-    }
     assert float(state.done) == 0.0 and float(state.reward) > 0.0
     if n > 3:  # load-mass randomisation above three MAVs
         assert 1.0 <= float(state.info["load_mass_kg"]) <= 1.8

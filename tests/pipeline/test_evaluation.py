@@ -52,10 +52,14 @@ def _policy_run(folder, key: int, obs_size: int = 45):
     return folder
 
 
+@pytest.mark.slow
 def test_seeds_evaluated_as_one_program_score_as_they_do_alone(tmp_path):
     """evaluate_batch: two policies of one network in one compiled rollout, each written into
     its own folder with the metrics its own evaluation gives (to float32 rounding: batched
-    matmuls round differently, ~2e-5 relative here)."""
+    matmuls round differently, ~2e-5 relative here). Slow (two gazebo_like programs, 85-110 s
+    on a 2-core CPU with a cold compile cache); by default the batching itself is checked
+    against single rollouts in tests/eval/test_episodes.py and evaluate_batch end to end by the
+    tiny sweep (tests/ablation/test_sweep.py, both seeds' folders from one program)."""
     import numpy as np
     import pandas as pd
 
