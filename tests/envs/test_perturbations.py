@@ -103,8 +103,11 @@ def test_bad_perturbation_rejected():
         make_env(team=3, perturbations={"failed_mav": 5})
 
 
+@pytest.mark.slow
 def test_finer_physics_step_keeps_control_rate_and_agrees():
-    """900 Hz integration under the same 300 Hz control: same policy dt, nearby trajectory."""
+    """900 Hz integration under the same 300 Hz control: same policy dt, nearby trajectory.
+    Slow (two 30-step programs, 28-51 s on a 2-core CPU with a cold compile cache): no shipped
+    preset sets `physics_substeps`."""
     fine = make_env(team=3, history=1, perturbations={"physics_substeps": 3})
     base = make_env(team=3, history=1)
     assert float(fine.sys.opt.timestep) == pytest.approx(1 / 900)
