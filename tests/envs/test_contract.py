@@ -15,6 +15,7 @@ from multilift.envs.terminations import TERMINATION_CAUSES, TERMINATION_SETS
 from multilift.envs.variants import VARIANTS
 from tests.conftest import quick_jit
 
+HISTORY = 2  # steps of observation history in every variant checked
 ACTION_SIZES = {"accbr": 5, "ctbr": 4, "acc": 3, "vel": 3}
 OBS_SIZES = {  # per step, per agent (docs/task.md "Observations")
     ("partial", 3): 45, ("partial", 4): 46,
@@ -46,17 +47,15 @@ def _variants(compiled: bool):
                                                           names["observation"], (3, 4)):
         paper = (action_space, observation) == ("accbr", "partial")
         one_piece = n == 3 and (observation == "partial" or action_space == "accbr")
-        default = paper or one_piece
-        if compiled:
-            default = paper or (one_piece and action_space == "ctbr")
+        default = paper or (one_piece and (not compiled or action_space == "ctbr"))
         yield pytest.param(action_space, observation, n,
                            marks=[] if default else [pytest.mark.slow])
 
 
-def _env(action_space, observation, n, history=2):
-    env = make_env(team=n, action_space=action_space, observation=observation, history=history)
+def _env(action_space, observation, n):
+    env = make_env(team=n, action_space=action_space, observation=observation, history=HISTORY)
     assert env.num_agents == n and env.action_size == ACTION_SIZES[action_space]
-    assert env.observation_size == {"actor": history * OBS_SIZES[(observation, n)],
+    assert env.observation_size == {"actor": HISTORY * OBS_SIZES[(observation, n)],
                                     "critic": 30 + 18 * n}
     return env
 
@@ -85,12 +84,11 @@ def test_a_config_built_around_env_config_is_still_checked_before_compiling():
 @pytest.mark.parametrize("action_space,observation,n", list(_variants(compiled=False)))
 def test_variant_shapes(action_space, observation, n, key):
     """Every variant traces reset and step to the documented shapes and metric keys."""
-    history = 2
-    env = _env(action_space, observation, n, history)
+    env = _env(action_space, observation, n)
     obs_dim = OBS_SIZES[(observation, n)]
     first, state = jax.eval_shape(_reset_and_step(env, n), key)
     for s in (first, state):
-        assert s.obs["actor"].shape == (n, history * obs_dim)
+        assert s.obs["actor"].shape == (n, HISTORY * obs_dim)
         assert s.obs["critic"].shape == (n, 30 + 18 * n)
         assert s.reward.shape == () and s.done.shape == ()
     assert set(state.metrics) == {f"reward/{t}" for t in REWARD_TERMS} | {
@@ -102,15 +100,14 @@ def test_variant_shapes(action_space, observation, n, key):
 def test_variant_contract(action_space, observation, n, key):
     """Compiled and run: finite observations, reward and state, the body-rate reward of the
     commanded rates, alive after one step."""
-    history = 2
-    env = _env(action_space, observation, n, history)
+    env = _env(action_space, observation, n)
     obs_dim = OBS_SIZES[(observation, n)]
     first, state = quick_jit(_reset_and_step(env, n), key)(key)
     action = 0.3 * np.sin(np.arange(n * env.action_size)).reshape(n, env.action_size)
     r_br = 0.5 * np.exp(-np.linalg.norm(_policy_rates(action_space, action) / n)) * env.dt
     assert float(state.metrics["reward/br"]) == pytest.approx(r_br, rel=1e-5)
     for s in (first, state):
-        assert s.obs["actor"].shape == (n, history * obs_dim)
+        assert s.obs["actor"].shape == (n, HISTORY * obs_dim)
         for leaf in jax.tree_util.tree_leaves((s.obs, s.reward, s.pipeline_state.qpos)):
             assert np.all(np.isfinite(np.asarray(leaf)))
     assert float(state.done) == 0.0 and float(state.reward) > 0.0
