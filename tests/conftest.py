@@ -16,7 +16,10 @@ os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
 # XLA:CPU's loop emitters compile the MJX programs the tests are made of ~25 % faster than its
 # fusion emitters (one 3-MAV reset-and-step program: 11-13 s against 15-17 s with most
-# optimisations off, 15 s against 20 s with them on); the suite is compile-bound.
+# optimisations off, 15 s against 20 s with them on); the suite is compile-bound. Only the
+# tests: `make run` keeps XLA's default, under which it trains ~1.3x faster for ~12 s more of
+# compile (session 31, 393,216 env steps on the 2-core CPU, two runs each: 5,358-5,671 against
+# 4,126-4,201 env steps/s after 81-85 s against 70-73 s of compile).
 _EMITTERS = "--xla_cpu_use_fusion_emitters=false"
 if "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", ""):
     os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_EMITTERS}".strip()
