@@ -13,7 +13,8 @@
 #   bash experiments/bench_seeds_gpu.sh e   # 3 seeds x 4,096 envs, train.critic_samples
 #                                           # per_agent and per_state
 # Rows: $OUT/bench_seeds_<a|b|c|e>/bench_seeds_gpu[_deterministic].{json,md}, d's
-# $OUT/bench_seeds_d/bench_eval_gpu.{json,md}. DTYPE=bfloat16
+# $OUT/bench_seeds_d/bench_eval_gpu.{json,md}, rewritten as each row finishes (since session
+# 31), so a command cut at its limit still returns the rows it measured. DTYPE=bfloat16
 # times bf16 networks (the 0.90 M / 1.27 M one-seed numbers are bf16 rows).
 # Memory: one paper seed at 4,096 envs compiles to 15.8 GiB of float32 temporaries
 # (reports/benchmarks.md), S seeds to about S times that: 4 seeds need more than JAX's default

@@ -13,6 +13,7 @@ import os
 import statistics
 import sys
 import time
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 import jax
@@ -84,18 +85,16 @@ def native_policy_steps_per_s(team: int, seconds: float = 1.0) -> float:
     return count / (time.perf_counter() - start) / c.SUBSTEPS_PER_POLICY_STEP
 
 
-def env_benchmark(teams, batches, steps, repeats) -> list[dict]:
-    """Rows of the env-throughput table."""
-    rows = []
+def env_benchmark(teams, batches, steps, repeats) -> Iterator[dict]:
+    """Rows of the env-throughput table, each as it is measured."""
     for team in teams:
         base = native_policy_steps_per_s(team)
         for batch in batches:
             rate = env_steps_per_s(team, batch, steps, repeats)
-            rows.append({"team": team, "batch": batch, "env_steps_per_s": rate,
-                         "native_1core_steps_per_s": base, "ratio": rate / base})
             print(f"N={team} B={batch}: {rate:,.0f} env steps/s ({rate / base:.1f}x native core)",
                   flush=True)
-    return rows
+            yield {"team": team, "batch": batch, "env_steps_per_s": rate,
+                   "native_1core_steps_per_s": base, "ratio": rate / base}
 
 
 def _paper_algo(team: int, **train):
@@ -119,20 +118,19 @@ def train_steps_per_s(num_envs: int, network_dtype: str, advantage_filter: float
     return _median_rate(iteration, algo.cfg.steps_per_iteration, repeats)
 
 
-def train_benchmark(envs, dtypes, filters, repeats, microbatches=(1,)) -> list[dict]:
-    """Rows of the training-throughput table (3 MAVs, ACCBR, partial, H = 3, paper MAPPO)."""
-    rows = []
+def train_benchmark(envs, dtypes, filters, repeats, microbatches=(1,)) -> Iterator[dict]:
+    """Rows of the training-throughput table (3 MAVs, ACCBR, partial, H = 3, paper MAPPO),
+    each as it is measured."""
     for num_envs in envs:
         for dtype in dtypes:
             for fraction in filters:
                 for count in microbatches:
                     rate = train_steps_per_s(num_envs, dtype, fraction, repeats, count)
-                    rows.append({"num_envs": num_envs, "network_dtype": dtype,
-                                 "advantage_filter": fraction, "microbatches": count,
-                                 "env_steps_per_s": rate})
                     print(f"train envs={num_envs} {dtype} filter={fraction} "
                           f"microbatches={count}: {rate:,.0f} env steps/s", flush=True)
-    return rows
+                    yield {"num_envs": num_envs, "network_dtype": dtype,
+                           "advantage_filter": fraction, "microbatches": count,
+                           "env_steps_per_s": rate}
 
 
 def _tiny_train() -> dict:
@@ -171,25 +169,22 @@ def seeds_steps_per_s(seeds: int, num_envs: int, repeats: int, tiny: bool,
 
 def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
                     network_dtype="float32", microbatches=1,
-                    critic_samples=("per_agent",)) -> list[dict]:
-    """Rows of the seeds-in-one-program table: S seeds at envs_per_seed each, then one seed
-    (plain MAPPO) at each of single_envs, all in this process; all of them for each
-    train.critic_samples value."""
+                    critic_samples=("per_agent",)) -> Iterator[dict]:
+    """Rows of the seeds-in-one-program table, each as it is measured: S seeds at
+    envs_per_seed each, then one seed (plain MAPPO) at each of single_envs, all in this
+    process; all of them for each train.critic_samples value."""
     rows = [(s, envs_per_seed) for s in seeds] + [(0, e) for e in single_envs]
-    out = []
     for samples, (count, envs) in itertools.product(critic_samples, rows):
         first, rate = seeds_steps_per_s(count, envs, repeats, tiny, network_dtype,
                                         microbatches, samples)
-        out.append({"program": f"{count} seeds" if count else "single seed",
-                    "envs_per_seed": envs, "train": "tiny" if tiny else "paper",
-                    "network_dtype": network_dtype, "microbatches": microbatches,
-                    "critic_samples": samples,
-                    "deterministic": determinism.flag_set(), "env_steps_per_s": rate,
-                    "per_seed_env_steps_per_s": rate / max(count, 1),
-                    "first_call_s": first})
-        print(f"seeds {out[-1]['program']} envs/seed={envs} critic {samples}: {rate:,.0f} "
+        program = f"{count} seeds" if count else "single seed"
+        print(f"seeds {program} envs/seed={envs} critic {samples}: {rate:,.0f} "
               f"env steps/s aggregate (first iteration {first:.1f} s)", flush=True)
-    return out
+        yield {"program": program, "envs_per_seed": envs, "train": "tiny" if tiny else "paper",
+               "network_dtype": network_dtype, "microbatches": microbatches,
+               "critic_samples": samples, "deterministic": determinism.flag_set(),
+               "env_steps_per_s": rate, "per_seed_env_steps_per_s": rate / max(count, 1),
+               "first_call_s": first}
 
 
 def _eval_inputs(scenario_name: str, duration_s: float, seeds: int):
@@ -236,10 +231,10 @@ def eval_seconds(seeds: int, scenario_name: str, duration_s: float, repetitions:
     return rows
 
 
-def eval_benchmark(seeds, scenario_name, duration_s, repetitions, repeats) -> list[dict]:
-    """Rows of the evaluation table: eval_seconds for each seed count."""
-    return [row for count in seeds
-            for row in eval_seconds(count, scenario_name, duration_s, repetitions, repeats)]
+def eval_benchmark(seeds, scenario_name, duration_s, repetitions, repeats) -> Iterator[dict]:
+    """Rows of the evaluation table: eval_seconds for each seed count, a count at a time."""
+    for count in seeds:
+        yield from eval_seconds(count, scenario_name, duration_s, repetitions, repeats)
 
 
 def train_memory(team: int, num_envs: int, microbatches: int) -> dict:
@@ -252,16 +247,25 @@ def train_memory(team: int, num_envs: int, microbatches: int) -> dict:
             "state_gib": memory.argument_size_in_bytes / 2**30}
 
 
-def memory_benchmark(teams, num_envs, microbatches) -> list[dict]:
-    """Rows of the training-memory table (ACCBR, partial, H = 3, paper MAPPO)."""
-    rows = []
+def memory_benchmark(teams, num_envs, microbatches) -> Iterator[dict]:
+    """Rows of the training-memory table (ACCBR, partial, H = 3, paper MAPPO), each as it is
+    compiled."""
     for team in teams:
         for count in microbatches:
             row = train_memory(team, num_envs, count)
-            rows.append(row)
             print(f"memory N={team} envs={num_envs} microbatches={count}: "
                   f"{row['temp_gib']:.2f} GiB temporaries", flush=True)
-    return rows
+            yield row
+
+
+def record(kind: str, rows: Iterable[dict], out: Path, command: str) -> list[dict]:
+    """Measure `rows` one by one, rewriting the benchmark's report after each, so that a
+    process cut at a time limit leaves every row it finished on disk; the rows."""
+    done = []
+    for row in rows:
+        done.append(row)
+        write_report(kind, done, out, command)
+    return done
 
 
 def write_report(kind: str, rows: list[dict], out: Path, command: str) -> None:
@@ -370,24 +374,24 @@ def main(argv=None) -> None:
     command = "python -m multilift.bench " + " ".join(argv if argv is not None else sys.argv[1:])
     if args.teams:
         rows = env_benchmark(args.teams, args.batches, args.steps, args.repeats)
-        write_report(f"env_{tag}", rows, args.out, command)
+        record(f"env_{tag}", rows, args.out, command)
     if args.train_envs:
         rows = train_benchmark(args.train_envs, args.train_dtypes, args.train_filters,
                                args.repeats, args.train_microbatches)
-        write_report(f"train_{tag}", rows, args.out, command)
+        record(f"train_{tag}", rows, args.out, command)
     if args.seeds:
         rows = seeds_benchmark(args.seeds, args.seeds_envs, args.seeds_single_envs,
                                args.repeats, args.seeds_tiny, args.seeds_dtype,
                                args.seeds_microbatches, args.seeds_critic_samples)
         suffix = "_deterministic" if args.deterministic else ""
-        write_report(f"seeds_{tag}{suffix}", rows, args.out, command)
+        record(f"seeds_{tag}{suffix}", rows, args.out, command)
     if args.eval_seeds:
         rows = eval_benchmark(args.eval_seeds, args.eval_scenario, args.eval_duration,
                               args.eval_repetitions, args.repeats)
-        write_report(f"eval_{tag}", rows, args.out, command)
+        record(f"eval_{tag}", rows, args.out, command)
     if args.memory_teams:
         rows = memory_benchmark(args.memory_teams, args.memory_envs, args.memory_microbatches)
-        write_report(f"memory_{tag}", rows, args.out, command)
+        record(f"memory_{tag}", rows, args.out, command)
 
 
 if __name__ == "__main__":

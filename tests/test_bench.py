@@ -71,3 +71,22 @@ def test_first_call_is_timed_apart_from_the_median_of_the_rest():
     first, median = bench.first_and_median(call, repeats=3)
     assert 0.3 <= first < 0.5
     assert 0.02 <= median < 0.05  # the median later call, not the mean nor the first
+
+
+def test_every_finished_row_is_on_disk_before_the_next_is_measured(tmp_path):
+    """A process cut at a time limit (here: the third row raises) leaves the rows it finished
+    in the report, not nothing."""
+    def rows():
+        yield {"program": "2 seeds", "env_steps_per_s": 2.0}
+        assert json.loads((tmp_path / "bench_seeds_x.json").read_text())["rows"] == [
+            {"program": "2 seeds", "env_steps_per_s": 2.0}]
+        yield {"program": "single seed", "env_steps_per_s": 1.0}
+        raise KeyboardInterrupt  # the time limit's signal, mid-row
+
+    with pytest.raises(KeyboardInterrupt):
+        bench.record("seeds_x", rows(), tmp_path, "python -m multilift.bench --seeds 2")
+    record = json.loads((tmp_path / "bench_seeds_x.json").read_text())
+    assert [r["program"] for r in record["rows"]] == ["2 seeds", "single seed"]
+    assert record["command"] == "python -m multilift.bench --seeds 2"
+    assert "| single seed" in (tmp_path / "bench_seeds_x.md").read_text()
+    assert bench.record("seeds_y", iter([{"a": 1}]), tmp_path, "c") == [{"a": 1}]
