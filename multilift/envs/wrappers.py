@@ -35,6 +35,24 @@ def with_task_data(state: State, task: dict) -> State:
         k: jnp.broadcast_to(v, batch + jnp.shape(v)) for k, v in task.items()}})
 
 
+@jax.custom_batching.custom_vmap
+def _in_any_member(flag: jax.Array) -> jax.Array:
+    """`flag`; under vmap, whether it is set in any member of the batch, unbatched.
+
+    A `lax.cond` whose predicate is batched (the step of S seeds vmapped as one program)
+    becomes a `select` that computes both branches for every member: there, the whole-batch
+    reset on every step. Only for a choice between branches that give the same result, so that
+    each member may take the branch any other member needs."""
+    return flag
+
+
+@_in_any_member.def_vmap
+def _in_any_member_vmap(axis_size, in_batched, flag):
+    del axis_size
+    (batched,) = in_batched
+    return (jnp.any(flag) if batched else flag), False
+
+
 def _where_done(done: jax.Array, new: Any, old: Any) -> Any:
     """Select `new` where done, leaf by leaf; done [B] broadcasts over trailing axes."""
 
@@ -114,7 +132,9 @@ class TrainingEnv:
         Ended episodes restart from a fresh reset drawn from their own reset key. Only few envs
         end on any one step, so resets are computed for a slice of at most B // 32 of them
         (gathered, reset, scattered back); a step where more end resets the whole batch. Both
-        paths give identical states: the reset of an env depends on its key alone.
+        paths give identical states: the reset of an env depends on its key alone. So a step
+        vmapped over seeds takes one path for all of them (the whole reset where any seed
+        needs it) instead of computing both for each.
         """
         nstate = jax.vmap(self._advance)(state, action)
         done, keys = nstate.done, state.info["reset_key"]
@@ -130,4 +150,4 @@ class TrainingEnv:
             # Padding repeats index 0 with its own (reset or kept) state: duplicates agree.
             return jax.tree_util.tree_map(lambda x, y: x.at[idx].set(y), nstate, picked)
 
-        return jax.lax.cond(jnp.sum(done > 0) > width, whole, sliced, None)
+        return jax.lax.cond(_in_any_member(jnp.sum(done > 0) > width), whole, sliced, None)

@@ -48,6 +48,37 @@ def test_sliced_reset_equals_whole_batch_reset(ending):
     assert moved[~ended].all()
 
 
+def _ending_on_next_step(env, state, count, seed):
+    """`state` with `count` envs (spread out) at the step before their time limit."""
+    steps = np.full(BATCH, 3.0, np.float32)
+    steps[np.random.default_rng(seed).permutation(BATCH)[:count]] = EPISODE - 1
+    return state.replace(info={**state.info, "steps": jnp.asarray(steps)})
+
+
+def test_a_step_vmapped_over_seeds_branches_once_and_is_each_seeds_own():
+    """Seeds vmapped as one program: one seed needs the whole-batch reset (all its envs end),
+    the other the slice (one ends). The step keeps one branch point for both (a batched
+    predicate would make XLA compute both resets of every seed on every step) and gives each
+    seed the state its own step gives it."""
+    env = make_toy_env(episode_steps=EPISODE)
+    keys = jax.random.split(jax.random.PRNGKey(0), 2 * BATCH).reshape(2, BATCH, 2)
+    states = [_ending_on_next_step(env, env.reset(k), n, i)
+              for i, (k, n) in enumerate(zip(keys, (BATCH, 1), strict=True))]
+    action = 0.1 * jnp.ones((BATCH, env.num_agents, env.action_size))
+    stacked = jax.tree_util.tree_map(lambda *x: jnp.stack(x), *states)
+    seeds_step = jax.jit(jax.vmap(env.step, in_axes=(0, None)))
+    assert "stablehlo.case" in seeds_step.lower(stacked, action).as_text()
+
+    together = seeds_step(stacked, action)
+    for i, state in enumerate(states):
+        alone = jax.jit(env.step)(state, action)
+        got = jax.tree_util.tree_map(lambda x, i=i: x[i], together)
+        for a, b in zip(jax.tree_util.tree_leaves(got), jax.tree_util.tree_leaves(alone),
+                        strict=True):
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-6, atol=1e-7)
+    assert [int(np.sum(np.asarray(together.done[i]) > 0)) for i in (0, 1)] == [BATCH, 1]
+
+
 @pytest.fixture(scope="module")
 def weighted_steps(key):
     """The 2-MAV env at the paper's reward weights and with pos_scale doubled, and the text of
