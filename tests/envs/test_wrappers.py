@@ -22,16 +22,20 @@ def _reference_step(env, state, action):
     return _where_done(nstate.done, env._fresh(state.info["reset_key"], nstate), nstate)
 
 
+def _ending_on_next_step(env, state, count, seed):
+    """`state` with `count` envs (spread out) at the step before their time limit."""
+    steps = np.full(BATCH, 3.0, np.float32)
+    steps[np.random.default_rng(seed).permutation(BATCH)[:count]] = EPISODE - 1
+    return state.replace(info={**state.info, "steps": jnp.asarray(steps)})
+
+
 @pytest.mark.parametrize("ending", [0, 1, BATCH // RESET_SLICE_DIVISOR,
                                     BATCH // RESET_SLICE_DIVISOR + 1, BATCH])
 def test_sliced_reset_equals_whole_batch_reset(ending):
     env = make_toy_env(episode_steps=EPISODE)
-    state = env.reset(jax.random.split(jax.random.PRNGKey(0), BATCH))
-    # The last `ending` envs (spread out by a permutation) reach their time limit on this step.
-    order = np.random.default_rng(1).permutation(BATCH)
-    steps = np.full(BATCH, 3.0, np.float32)
-    steps[order[:ending]] = EPISODE - 1
-    state = state.replace(info={**state.info, "steps": jnp.asarray(steps)})
+    # `ending` envs (spread out by a permutation) reach their time limit on this step.
+    state = _ending_on_next_step(env, env.reset(jax.random.split(jax.random.PRNGKey(0), BATCH)),
+                                 ending, 1)
     action = 0.1 * jnp.ones((BATCH, env.num_agents, env.action_size))
 
     got = jax.jit(env.step)(state, action)
@@ -46,13 +50,6 @@ def test_sliced_reset_equals_whole_batch_reset(ending):
     np.testing.assert_array_equal(np.asarray(got.info["episode_length"])[ended], EPISODE)
     moved = np.asarray(got.info["pos"]) != np.asarray(state.info["pos"])
     assert moved[~ended].all()
-
-
-def _ending_on_next_step(env, state, count, seed):
-    """`state` with `count` envs (spread out) at the step before their time limit."""
-    steps = np.full(BATCH, 3.0, np.float32)
-    steps[np.random.default_rng(seed).permutation(BATCH)[:count]] = EPISODE - 1
-    return state.replace(info={**state.info, "steps": jnp.asarray(steps)})
 
 
 def test_a_step_vmapped_over_seeds_branches_once_and_is_each_seeds_own():
