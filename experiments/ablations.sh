@@ -51,7 +51,9 @@
 # Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k, BUDGET_<ablation>=n and EXTRA_<ablation>="key=value ..." for one
 # ablation, EXTRA for all (e.g. EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or
-# per_agent), NETWORK_DTYPE (bfloat16 or float32), LIMIT_S (default 530: the sweeps stop
+# per_agent), NETWORK_DTYPE (bfloat16 or float32), VIDEO (default false: no rep0.mp4 per
+# evaluation; the report keeps only each cell's .json and .csv files, so a device's videos never
+# come back, and rendering them costs host time in every evaluation), LIMIT_S (default 530: the sweeps stop
 # themselves, leaving the report time inside a 10-minute command), DRAIN_AT_S (unset: off; s
 # seconds after the start, every sweep's program in flight trains and evaluates to its end
 # and none starts after it: runs/ablations/<ablation>/drain, multilift.ablation.drain; for
@@ -91,6 +93,7 @@ DRAIN_AT_S=${DRAIN_AT_S:-}
 DRY_RUN=${DRY_RUN:-false}
 CRITIC_SAMPLES=${CRITIC_SAMPLES:-per_state}
 NETWORK_DTYPE=${NETWORK_DTYPE:-bfloat16}
+VIDEO=${VIDEO:-false}
 source "$(dirname "$0")/check_env.sh"
 source "$(dirname "$0")/every.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
@@ -101,7 +104,7 @@ for var in $(compgen -v | grep -E '^(SEEDS|BUDGET|EXTRA)_'); do  # a misspelt on
   require_among "$var names an ablation" "${var#*_}" $known
   if [[ $var != EXTRA_* ]]; then require_int "$var"; fi
 done
-require_bool RETRY PARALLEL DRY_RUN
+require_bool RETRY PARALLEL DRY_RUN VIDEO
 require_among CRITIC_SAMPLES "$CRITIC_SAMPLES" per_agent per_state
 require_among NETWORK_DTYPE "$NETWORK_DTYPE" bfloat16 float32
 end=$((SECONDS + LIMIT_S))
@@ -117,6 +120,7 @@ sweep_command() {  # sweep_command <ablation>: sets cmd, the sweep's command lin
     "train.network_dtype=$NETWORK_DTYPE")
   cmd=(python3 -m multilift.run +ablation="$1" ablation.seeds="${!seeds_key:-$SEEDS}"
     ablation.budget_env_steps="$(budget_of "$1")" ablation.retry_failed="$RETRY"
+    ablation.video="$VIDEO"
     "${fast[@]}" hydra.sweep.dir="runs/ablations/$1" ${EXTRA:-} ${!extra_key:-})
 }
 

@@ -46,6 +46,7 @@ def _overrides(words: list[str], module: str) -> list[str]:
     ("ablations.sh", {"PARALLEL": "yes"}, "PARALLEL=yes must be true or false"),
     ("ablations.sh", {"SNAPSHOT_S": "-1"}, "SNAPSHOT_S=-1 must be a positive integer"),
     ("ablations.sh", {"DRAIN_AT_S": "5m"}, "DRAIN_AT_S=5m must be a positive integer"),
+    ("ablations.sh", {"VIDEO": "no"}, "VIDEO=no must be true or false"),
     ("ablations.sh", {"SEEDS_critic": "0"}, "SEEDS_critic=0 must be a positive integer"),
     ("ablations.sh", {"BUDGET_critic": "3e8"}, "BUDGET_critic=3e8 must be a positive integer"),
     ("ablations.sh", {"BUDGET_critics": "301989888"},
@@ -96,6 +97,8 @@ def test_ablation_settings_reach_only_their_own_sweep():
     assert "ablation.budget_env_steps=2048" in critic
     assert not any(a.startswith("ablation.budget_env_steps=1024") for a in critic)
     assert "hydra.sweep.dir=runs/ablations/critic" in critic
+    for sweep in (team, critic):  # no videos: the report would not keep them
+        assert "ablation.video=false" in sweep
     after = set((REPO / "runs").rglob("*")) if (REPO / "runs").exists() else set()
     assert after == before  # a dry run starts nothing
 

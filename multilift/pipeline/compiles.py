@@ -5,25 +5,34 @@ its program, and a persistent-cache hit records an event inside that compile, be
 A tuning trial (or an ablation job: one cell and its seeds) reads the compiles since it
 started, to show (compilation.json) that they share their programs through the persistent
 cache: only what the sampled values (the cell's setting) change should compile again.
+The log also keeps the seconds JAX spent tracing programs to jaxprs and lowering them to
+StableHLO: host work that a cache hit does not save.
 """
 
 import json
 import threading
+import time
 from pathlib import Path
 
 from multilift.pipeline.layout import COMPILATION_FILE
 
 _CACHE_HIT = "/jax/compilation_cache/cache_hits"
 _BACKEND_COMPILE = "/jax/core/compile/backend_compile_duration"
+_STAGES = {"/jax/core/compile/jaxpr_trace_duration": "trace",
+           "/jax/core/compile/jaxpr_to_mlir_module_duration": "lower"}
 
 
 class CompileLog:
-    """Every backend compile of the process: {"program", "cache_hit", "seconds"}, in order."""
+    """Every backend compile of the process: {"program", "cache_hit", "seconds"}, in order;
+    and every trace and lowering: {"stage": "trace" or "lower", "end": time.perf_counter() at
+    its end, "seconds"} (a trace of a function holds the traces of the jitted functions it
+    calls: `stage_seconds` counts their overlap once)."""
 
     def __init__(self):
         import jax
 
         self.compiles: list[dict] = []
+        self.stages: list[dict] = []
         self._hit = threading.local()  # a compile and its cache event share a thread
         jax.monitoring.register_event_listener(self._on_event)
         jax.monitoring.register_event_duration_secs_listener(self._on_duration)
@@ -38,6 +47,9 @@ class CompileLog:
                                   "cache_hit": getattr(self._hit, "value", False),
                                   "seconds": float(duration_secs)})
             self._hit.value = False
+        elif event in _STAGES:
+            self.stages.append({"stage": _STAGES[event], "end": time.perf_counter(),
+                                "seconds": float(duration_secs)})
 
 
 def summarize(compiles: list[dict]) -> dict:
@@ -48,6 +60,24 @@ def summarize(compiles: list[dict]) -> dict:
             "compile_s": sum(c["seconds"] for c in missed),
             "cache_load_s": sum(c["seconds"] for c in compiles if c["cache_hit"]),
             "compiles": compiles}
+
+
+def covered_seconds(intervals: list[tuple[float, float]]) -> float:
+    """The length of the union of (start, end) intervals: nested or overlapping ones once."""
+    total, reach = 0.0, float("-inf")
+    for start, end in sorted(intervals):
+        if end > reach:
+            total += end - max(start, reach)
+            reach = end
+    return total
+
+
+def stage_seconds(stages: list[dict]) -> dict:
+    """{"trace_s", "lower_s"}: wall seconds spent tracing and lowering, each the union of its
+    stage's intervals (an outer trace holds the inner ones)."""
+    return {f"{name}_s": covered_seconds([(s["end"] - s["seconds"], s["end"])
+                                          for s in stages if s["stage"] == name])
+            for name in ("trace", "lower")}
 
 
 def record_compiles(folders, compiles: list[dict]) -> dict:

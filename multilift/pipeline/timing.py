@@ -7,16 +7,21 @@ done or failed gets none):
 
     {"runs": [{"started": ISO time, "job": job folder name, "outcome": cell.json's,
                "seeds_in_program": seed cells the job trained (0: it trained none),
-               "train_wall_s", "train_compile_s", "train_cache_load_s", "train_programs":
-                   the job's training, shared by its seeds_in_program cells,
-               "eval": {scenario: {"wall_s", "compile_s", "cache_load_s", "programs",
+               "train_wall_s", "train_compile_s", "train_cache_load_s", "train_trace_s",
+               "train_lower_s", "train_programs": the job's training, shared by its
+                   seeds_in_program cells,
+               "eval": {scenario: {"wall_s", "compile_s", "cache_load_s", "trace_s",
+                                   "lower_s", "programs",
                                    "shared_by": the seed cells evaluated in that program}},
                "job_wall_s": the job, from before its training to its last evaluation,
                "cell": {"train_s", "train_compile_s", "eval_s", "total_s"}}, ...]}
 
 Seconds are `time.perf_counter` wall time; compile and cache-load seconds are XLA's backend
-compiles of that stage (`multilift.pipeline.compiles`: cache misses vs persistent-cache loads;
-tracing and lowering are in the wall time but in neither). `cell` is this cell's share of the
+compiles of that stage (`multilift.pipeline.compiles`: cache misses vs persistent-cache loads),
+trace and lower seconds JAX's tracing to jaxprs and lowering to StableHLO, which a cache hit
+does not save (records written before session 32 have neither). What the four leave of the
+wall time is the programs' execution, the copies to the host and the host's own work (files,
+plots, videos). `cell` is this cell's share of the
 run: the job's training over its seeds_in_program (compile and cache loads together as
 train_compile_s), plus its evaluations, each over the cells that shared its program (their
 compiles included), total_s the two summed.
@@ -33,7 +38,7 @@ import time
 from pathlib import Path
 
 from multilift.pipeline import layout
-from multilift.pipeline.compiles import compile_log, summarize
+from multilift.pipeline.compiles import compile_log, stage_seconds, summarize
 
 CELL_KEYS = ("train_s", "train_compile_s", "eval_s", "total_s")  # timing.json runs' "cell"
 
@@ -45,13 +50,16 @@ class Stopwatch:
     def __init__(self):
         self._log = compile_log()
         self._first = len(self._log.compiles)
+        self._first_stage = len(self._log.stages)
         self._start = time.perf_counter()
         self.wall_s: float | None = None
         self.compiles: list[dict] = []
+        self.stages: list[dict] = []
 
     def stop(self) -> "Stopwatch":
         self.wall_s = time.perf_counter() - self._start
         self.compiles = self._log.compiles[self._first:]
+        self.stages = self._log.stages[self._first_stage:]
         return self
 
     def __enter__(self) -> "Stopwatch":
@@ -61,10 +69,12 @@ class Stopwatch:
         self.stop()
 
     def record(self) -> dict:
-        """{"wall_s", "compile_s", "cache_load_s", "programs"} of the stopped block."""
+        """{"wall_s", "compile_s", "cache_load_s", "trace_s", "lower_s", "programs"} of the
+        stopped block."""
         compiled = summarize(self.compiles)
         return {"wall_s": self.wall_s, "compile_s": float(compiled["compile_s"]),
-                "cache_load_s": float(compiled["cache_load_s"]), "programs": compiled["programs"]}
+                "cache_load_s": float(compiled["cache_load_s"]), **stage_seconds(self.stages),
+                "programs": compiled["programs"]}
 
 
 def now() -> str:
@@ -77,7 +87,8 @@ def run_record(started: str, job: str, outcome: str, training: dict | None,
     """One cell's run of timing.json (the module docstring); training: the job's
     `Stopwatch.record()` (None: it trained nothing), evaluations: {scenario: record} of the
     cell's own."""
-    training = training or {"wall_s": 0.0, "compile_s": 0.0, "cache_load_s": 0.0, "programs": 0}
+    training = training or {"wall_s": 0.0, "compile_s": 0.0, "cache_load_s": 0.0,
+                            "trace_s": 0.0, "lower_s": 0.0, "programs": 0}
     share = 1.0 / seeds_in_program if seeds_in_program else 0.0
     train_s = training["wall_s"] * share
     eval_s = float(sum(e["wall_s"] / e.get("shared_by", 1) for e in evaluations.values()))

@@ -68,11 +68,14 @@ def _check_timing(done: list[Path], failed: list[Path]) -> None:
     assert first["job"] == done[0].name and first["seeds_in_program"] == 2
     assert first["outcome"] == "trained" and first["train_programs"] > 0
     assert first["train_wall_s"] >= first["train_compile_s"] + first["train_cache_load_s"] > 0
+    assert 0 < first["train_trace_s"] < first["train_wall_s"]
+    assert 0 < first["train_lower_s"] < first["train_wall_s"]
     assert first["eval"] == second["eval"]  # both seeds' policies in one evaluation program
     for record in (first, second):
         (scenario,) = record["eval"].values()
         assert set(record["eval"]) == {"random_goals"} and scenario["shared_by"] == 2
         assert scenario["wall_s"] >= scenario["compile_s"] + scenario["cache_load_s"] >= 0
+        assert 0 < scenario["trace_s"] < scenario["wall_s"]
         cell = record["cell"]
         assert cell["train_s"] == pytest.approx(record["train_wall_s"] / 2)
         assert cell["eval_s"] == pytest.approx(scenario["wall_s"] / 2)
