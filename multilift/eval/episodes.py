@@ -3,7 +3,10 @@
 A controller is `policy(obs_actor [N, Da]) -> action [N, A]`, jittable (run inside one compiled
 scan) or host-side (`runs_on_host`: the env is stepped from Python around it); an optional goal
 reference replaces the env's goal at every step (scenarios). A crashed episode freezes at its
-crash and its `alive` flag drops to 0 from there on.
+crash and its `alive` flag drops to 0 from there on. In a compiled rollout a finished episode
+goes on stepping, as vmap steps every episode, but from its start state, whose step is
+discarded: a crash state (a MAV in the floor, a tangled cable) can keep the constraint solver
+at its iteration limit, and a vmapped solver iterates until its slowest episode converges.
 """
 
 import functools
@@ -51,11 +54,15 @@ def _with_goal(s, goal_ref, t):
                                               "quat": goal_ref["quat"][t]}})
 
 
-def _advance(env, s, alive, ret, action, t, override, record, mean_wind):
-    """One policy step of an episode: (next carry (s, alive, ret), recorded quantities)."""
+def _advance(env, s, alive, ret, action, t, override, record, mean_wind, start=None):
+    """One policy step of an episode: (next carry (s, alive, ret), recorded quantities). A
+    finished episode (alive 0) keeps s; given its `start` state, the step it discards is
+    taken from there instead of from s (the module docstring says why)."""
     if override is not None:
         action = override(s, t, action)
-    nxt = env.step(s, action)
+    stepped = s if start is None else jax.tree_util.tree_map(
+        lambda a, b: jnp.where(alive > 0, a, b), s, start)
+    nxt = env.step(stepped, action)
     ret = ret + alive * nxt.reward
     keep = alive * (1.0 - nxt.done)
     s = jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), nxt, s)
@@ -72,14 +79,15 @@ def _compiled_rollout(env, apply: Callable, steps: int, record: bool,
     mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
 
     def one(params, goal_ref, task, key):
-        state = with_task_data(env.reset(key), task)
+        start = state = with_task_data(env.reset(key), task)
 
         def policy_step(carry, t):
             s, alive, ret = carry
             if with_reference:
                 s = _with_goal(s, goal_ref, t)
             action = apply(params, s.obs["actor"])
-            return _advance(env, s, alive, ret, action, t, override, record, mean_wind)
+            return _advance(env, s, alive, ret, action, t, override, record, mean_wind,
+                            start)
 
         (state, _, ret), series = jax.lax.scan(
             policy_step, (state, jnp.ones(()), jnp.zeros(())), jnp.arange(steps)
@@ -101,14 +109,14 @@ def _compiled_policies_rollout(env, apply: Callable, steps: int, record: bool,
     on every trace, which the persistent compilation cache needs to find it again; a vmap over
     the weights around the whole episode lowered differently from one trace to the next."""
     mean_wind = jnp.asarray(env.pert.wind_mean_m_s, jnp.float32)
-    advance = jax.vmap(lambda s, alive, ret, action, t: _advance(
-        env, s, alive, ret, action, t, override, record, mean_wind),
-        in_axes=(0, 0, 0, 0, None))
+    advance = jax.vmap(lambda s, alive, ret, action, t, start: _advance(
+        env, s, alive, ret, action, t, override, record, mean_wind, start),
+        in_axes=(0, 0, 0, 0, None, 0))
     with_goal = jax.vmap(_with_goal, in_axes=(0, None, None))
     per_policy = jax.vmap(apply)
 
     def episodes(stacked, goal_ref, task, keys):
-        states = jax.vmap(lambda key: with_task_data(env.reset(key), task))(keys)
+        starts = states = jax.vmap(lambda key: with_task_data(env.reset(key), task))(keys)
         batch = keys.shape[0]
 
         def policy_step(carry, t):
@@ -117,7 +125,8 @@ def _compiled_policies_rollout(env, apply: Callable, steps: int, record: bool,
                 s = with_goal(s, goal_ref, t)
             obs = s.obs["actor"]
             actions = per_policy(stacked, obs.reshape(count, batch // count, *obs.shape[1:]))
-            return advance(s, alive, ret, actions.reshape(batch, *actions.shape[2:]), t)
+            return advance(s, alive, ret, actions.reshape(batch, *actions.shape[2:]), t,
+                           starts)
 
         (states, _, ret), series = jax.lax.scan(
             policy_step, (states, jnp.ones(batch), jnp.zeros(batch)), jnp.arange(steps))

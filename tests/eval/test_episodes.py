@@ -1,4 +1,7 @@
-"""Rollouts of several policies of one network as one program (a cell's seeds)."""
+"""Rollouts of several policies of one network as one program (a cell's seeds); what a
+finished episode steps."""
+
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -66,3 +69,36 @@ def test_held_out_scores_of_several_policies_are_each_policys_own():
         assert a.keys() == b.keys()
         assert a == pytest.approx(b, rel=1e-4, abs=1e-6)
     assert together[0] != together[1]  # two policies, two scores
+
+
+class _Toy(NamedTuple):
+    x: jax.Array
+    reward: jax.Array
+    done: jax.Array
+
+
+class _ToyEnv:
+    """x moves by the action; every step it is given is logged (called eagerly, not traced)."""
+
+    def __init__(self):
+        self.stepped_from = []
+
+    def step(self, s, action):
+        self.stepped_from.append(float(s.x))
+        return _Toy(s.x + action, jnp.ones(()), jnp.zeros(()))
+
+
+def test_a_finished_episode_steps_from_its_start_and_stays_frozen():
+    """A crashed episode keeps its crash state, return and alive flag; the step it discards
+    is taken from its start state, not from the crash (a solver can iterate long there). A
+    live episode steps its own state."""
+    env, one = _ToyEnv(), jnp.ones(())
+    crashed, start = _Toy(jnp.array(7.0), 0 * one, one), _Toy(jnp.array(0.0), 0 * one, 0 * one)
+    (s, alive, ret), _ = episodes._advance(env, crashed, 0 * one, 3 * one, one, 0, None, False,
+                                           None, start)
+    assert env.stepped_from == [0.0]
+    assert (float(s.x), float(alive), float(ret)) == (7.0, 0.0, 3.0)
+    (s, alive, ret), _ = episodes._advance(env, crashed, one, 3 * one, one, 0, None, False,
+                                           None, start)
+    assert env.stepped_from == [0.0, 7.0]
+    assert (float(s.x), float(alive), float(ret)) == (8.0, 1.0, 4.0)
