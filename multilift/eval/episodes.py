@@ -154,7 +154,9 @@ def _compiled_policy_step(env, record: bool, override: Callable | None,
 
 def _host_rollout(env, controller, keys, steps: int, goal_ref, record: bool, override):
     """Episodes one after another, the controller called on the host between jitted policy
-    steps; returns what the compiled rollout returns (arrays on the host)."""
+    steps; returns what the compiled rollout returns (arrays on the host). An episode that
+    has crashed is not stepped further: its state and record stay as they were (the compiled
+    rollout's frozen steps), so the controller is not asked again."""
     reset, step = _compiled_policy_step(env, record, override, goal_ref is not None)
     finals, series, returns = [], [], []
     # Host-side controllers are slow (an NMPC: minutes per repetition): show the progress.
@@ -166,6 +168,9 @@ def _host_rollout(env, controller, keys, steps: int, goal_ref, record: bool, ove
             action = jnp.asarray(controller(np.asarray(carry[0].obs["actor"])), jnp.float32)
             carry, out = step(*carry, action, jnp.asarray(t), goal_ref)
             outs.append(out)
+            if float(carry[1]) == 0.0:  # crashed: every later step repeats this one
+                outs.extend([out] * (steps - t - 1))
+                break
         finals.append(carry[0])
         returns.append(carry[2])
         if record:

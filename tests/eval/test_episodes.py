@@ -1,10 +1,12 @@
 """Rollouts of several policies of one network as one program (a cell's seeds); what a
 finished episode steps."""
 
+from types import SimpleNamespace
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 import pytest
 
 from multilift.envs.env import MultiLiftEnv
@@ -76,16 +78,29 @@ class _Toy(NamedTuple):
     reward: jax.Array
     done: jax.Array
 
+    @property
+    def obs(self):
+        return {"actor": self.x[None, None]}
+
 
 class _ToyEnv:
-    """x moves by the action; every step it is given is logged (called eagerly, not traced)."""
+    """x moves by the action and the episode ends at x >= 2; every step it is given is logged
+    (where it is called eagerly, not traced)."""
+
+    pert = SimpleNamespace(wind_mean_m_s=(0.0, 0.0, 0.0))
 
     def __init__(self):
         self.stepped_from = []
 
+    def reset(self, key):
+        del key
+        return _Toy(jnp.zeros(()), jnp.zeros(()), jnp.zeros(()))
+
     def step(self, s, action):
-        self.stepped_from.append(float(s.x))
-        return _Toy(s.x + action, jnp.ones(()), jnp.zeros(()))
+        if not isinstance(s.x, jax.core.Tracer):
+            self.stepped_from.append(float(s.x))
+        x = s.x + jnp.sum(action)
+        return _Toy(x, jnp.ones(()), (x >= 2.0).astype(jnp.float32))
 
 
 def test_a_finished_episode_steps_from_its_start_and_stays_frozen():
@@ -93,12 +108,35 @@ def test_a_finished_episode_steps_from_its_start_and_stays_frozen():
     is taken from its start state, not from the crash (a solver can iterate long there). A
     live episode steps its own state."""
     env, one = _ToyEnv(), jnp.ones(())
-    crashed, start = _Toy(jnp.array(7.0), 0 * one, one), _Toy(jnp.array(0.0), 0 * one, 0 * one)
+    crashed, start = _Toy(7 * one, 0 * one, one), _Toy(0 * one, 0 * one, 0 * one)
     (s, alive, ret), _ = episodes._advance(env, crashed, 0 * one, 3 * one, one, 0, None, False,
                                            None, start)
     assert env.stepped_from == [0.0]
     assert (float(s.x), float(alive), float(ret)) == (7.0, 0.0, 3.0)
     (s, alive, ret), _ = episodes._advance(env, crashed, one, 3 * one, one, 0, None, False,
                                            None, start)
-    assert env.stepped_from == [0.0, 7.0]
-    assert (float(s.x), float(alive), float(ret)) == (8.0, 1.0, 4.0)
+    assert env.stepped_from == [0.0, 7.0]  # from its own state, to x = 8: that ends it
+    assert (float(s.x), float(alive), float(ret)) == (8.0, 0.0, 4.0)
+
+
+def test_a_host_controller_is_not_asked_again_after_the_crash():
+    """The host loop (e.g. the NMPC: minutes per repetition) stops stepping an episode that has
+    ended, its state and return kept."""
+
+    class Counting:
+        runs_on_host, calls = True, 0
+
+        def reset(self):
+            pass
+
+        def __call__(self, obs):
+            Counting.calls += 1
+            return np.ones((1,), np.float32)
+
+    keys = jax.random.split(jax.random.PRNGKey(0), 2)
+    final, series, ret = episodes._host_rollout(_ToyEnv(), Counting(), keys, 6, None, False,
+                                                None)
+    assert Counting.calls == 2 * 2  # two steps reach x = 2 in each episode, then no more
+    np.testing.assert_array_equal(np.asarray(final.x), [2.0, 2.0])
+    np.testing.assert_array_equal(ret, [2.0, 2.0])
+    assert series is None
