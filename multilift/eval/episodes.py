@@ -58,14 +58,15 @@ def _advance(env, s, alive, ret, action, t, override, record, mean_wind, start=N
     """One policy step of an episode: (next carry (s, alive, ret), recorded quantities). A
     finished episode (alive 0) keeps s; given its `start` state, the step it discards is
     taken from there instead of from s (the module docstring says why)."""
+    def while_alive(live, finished):  # live's leaves while the episode flies, else finished's
+        return jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), live, finished)
+
     if override is not None:
         action = override(s, t, action)
-    stepped = s if start is None else jax.tree_util.tree_map(
-        lambda a, b: jnp.where(alive > 0, a, b), s, start)
-    nxt = env.step(stepped, action)
+    nxt = env.step(s if start is None else while_alive(s, start), action)
     ret = ret + alive * nxt.reward
     keep = alive * (1.0 - nxt.done)
-    s = jax.tree_util.tree_map(lambda a, b: jnp.where(alive > 0, a, b), nxt, s)
+    s = while_alive(nxt, s)
     out = _record(env, s, keep, mean_wind + s.info["gust"]) if record else None
     return (s, keep, ret), out
 
