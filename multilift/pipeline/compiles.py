@@ -25,8 +25,8 @@ _STAGES = {"/jax/core/compile/jaxpr_trace_duration": "trace",
 class CompileLog:
     """Every backend compile of the process: {"program", "cache_hit", "seconds"}, in order;
     and every trace and lowering: {"stage": "trace" or "lower", "end": time.perf_counter() at
-    its end, "seconds"} (a trace of a function holds the traces of the jitted functions it
-    calls: `stage_seconds` counts their overlap once)."""
+    its end, "seconds"} (traces may nest, e.g. an eager op run while a function traces:
+    `stage_seconds` counts their overlap once)."""
 
     def __init__(self):
         import jax
