@@ -21,7 +21,7 @@ from pathlib import Path
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
-from multilift.ablation import drain
+from multilift.ablation import drain, shared
 from multilift.ablation.config import AblationConfig, ablation_config, base_node, sweep_settings
 from multilift.console import say
 from multilift.pipeline import layout
@@ -66,7 +66,11 @@ def _identity(spec_node: dict, seed: int, overrides: list[str]) -> dict:
 
 
 def _record_outcome(cell_dir: Path, identity: dict, outcome: str) -> dict:
-    record = {**identity, "outcome": outcome, "updated": now()}
+    """Write cell.json; a cell copied from another ablation's keeps naming its source."""
+    before = layout.read_json(cell_dir / layout.CELL_FILE) or {}
+    source = ({shared.REUSED_FROM: before[shared.REUSED_FROM]}
+              if shared.REUSED_FROM in before and shared.REUSED_FROM not in identity else {})
+    record = {**identity, **source, "outcome": outcome, "updated": now()}
     layout.write_json(cell_dir / layout.CELL_FILE, record)
     return record
 
@@ -132,6 +136,9 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
                     "skipped (failed before; ablation.retry_failed=true retries)")
                 continue
             (cell_dir / layout.FAILED_FILE).unlink()
+        if state == layout.NEW and _reused(cfg, spec, node, seed, cell_dir):
+            records[seed] = _record_outcome(cell_dir, identity, "reused")
+            continue
         pending.append(seed)
     for group in program_groups(pending, spec.seeds_per_program):  # each finished in turn
         if drain.requested(job_dir.parent):
@@ -143,6 +150,23 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
             cfg, command, spec, {s: cells[s] for s in group},
             {s: _identity(node, s, overrides) for s in group}, job_dir.name))
     return [records[s] for s in sorted(records)]
+
+
+def _reused(cfg: DictConfig, spec: AblationConfig, node: dict, seed: int,
+            cell_dir: Path) -> bool:
+    """Copy the seed cell from another ablation's committed cell of the same training and
+    evaluation where ablation.reuse_from holds one (multilift.ablation.shared)."""
+    if spec.reuse_from is None or not Path(spec.reuse_from).is_dir():
+        return False
+    config = OmegaConf.to_container(OmegaConf.merge(cfg, {"seed": seed}), resolve=True)
+    source = shared.find_source(Path(spec.reuse_from), spec, config)
+    if source is None:
+        return False
+    name = shared.reuse(source, cell_dir, spec, node, Path(spec.reuse_from))
+    layout.write_json(cell_dir / layout.CELL_FILE, {shared.REUSED_FROM: name})
+    say(f"[multilift.ablation] {cell_dir.name}: the same training and evaluation as {name}, "
+        "copied from it (ablation.reuse_from=null trains it)")
+    return True
 
 
 def _train_and_evaluate(cfg: DictConfig, command: str, spec: AblationConfig,

@@ -14,7 +14,7 @@ from multilift.train.config import RUN_ONLY_FIELDS
 # Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting),
 # like the train keys that change neither the update nor the trajectory (checkpoint_every...).
 SWEEP_KEYS = ("seeds", "seeds_per_program", "budget_env_steps", "repetitions", "eval_seed",
-              "scenario_duration_s", "retry_failed", "video", "compilation_cache")
+              "scenario_duration_s", "retry_failed", "video", "compilation_cache", "reuse_from")
 # The sweep keys that change a finished cell's numbers: one sweep folder holds one setting of
 # them (seeds and scenarios may grow, retry_failed is bookkeeping, each preset has its folder).
 RESULT_KEYS = ("budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s")
@@ -44,6 +44,10 @@ class AblationConfig:
     # XLA's persistent cache in <sweep folder>/jax_cache: cells of one shape (and reruns)
     # load the programs an earlier cell compiled instead of compiling them again.
     compilation_cache: bool = True
+    # A reports folder (relative to the working directory) whose other ablations' committed
+    # cells of the same training and evaluation are copied instead of trained again
+    # (multilift.ablation.shared); null: train every cell. A missing folder holds none.
+    reuse_from: str | None = "reports"
 
     def __post_init__(self):
         object.__setattr__(self, "cell", str(self.cell))
@@ -61,6 +65,8 @@ class AblationConfig:
                              "(0: all seeds in one program)")
         if not self.scenarios:
             raise ValueError("ablation.scenarios is empty: name at least one conf/scenario option")
+        if self.reuse_from is not None and not isinstance(self.reuse_from, str):
+            raise ValueError(f"ablation.reuse_from={self.reuse_from!r} must be a folder or null")
         duration = self.scenario_duration_s
         if duration is not None and not float(duration) > 0:
             raise ValueError(f"ablation.scenario_duration_s={duration!r} must be > 0 or null")

@@ -280,8 +280,22 @@ def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
              "- critic samples (`train.critic_samples`): " + ", ".join(
                  f"{value} for {count} of {len(rows)} cells"
                  for value, count in sorted(rows["critic_samples"].value_counts().items())),
+             *_reused_lines(rows),
              f"- paper: {SOURCE.get(name, 'no reported numbers')}"]
     return title, "\n".join(lines)
+
+
+def _reused_lines(rows: pd.DataFrame) -> list[str]:
+    """One line per cell copied from another ablation's cells (multilift.ablation.shared)."""
+    reused = rows[rows["reused_from"] != ""] if "reused_from" in rows else rows.iloc[:0]
+    lines = []
+    for cell, group in reused.groupby("cell", sort=False):
+        seeds = ", ".join(str(s) for s in sorted(group["seed"]))
+        sources = ", ".join(f"`{s}`" for s in dict.fromkeys(  # a seed's: the same seed
+            s.rsplit("seed=", 1)[0].rstrip(",") for s in group["reused_from"]))
+        lines.append(f"- cell {cell} (seeds {seeds}): the same training and evaluation as "
+                     f"{sources} (the same seeds), copied from there, not trained again")
+    return lines
 
 
 def copy_inputs(rows: pd.DataFrame, dest: Path) -> None:

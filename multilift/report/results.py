@@ -9,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 from omegaconf import OmegaConf
 
+from multilift.ablation.shared import REUSED_FROM
 from multilift.envs.revision import recorded_revision
 from multilift.eval import metrics as m
 from multilift.eval.timeseries import TIMESERIES_FILE
@@ -100,6 +101,7 @@ def cell_rows(cells: list[Path]) -> pd.DataFrame:
             "hardware": tuple(hardware_of(cell).splitlines())  # one line per launch
             if (cell / layout.HARDWARE_FILE).exists() else (),
             "command": command.read_text().strip() if command.exists() else "",
+            "reused_from": info.get(REUSED_FROM, ""),
         })
     return pd.DataFrame(rows)
 

@@ -1,0 +1,8 @@
+- team=n3
+- +ablation=team_size
+- ablation.seeds=3
+- ablation.budget_env_steps=201326592
+- ablation.retry_failed=False
+- ablation.video=False
+- train.critic_samples=per_state
+- train.network_dtype=bfloat16
