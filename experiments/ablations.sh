@@ -39,6 +39,10 @@
 # cells replace the committed ones as they finish. (A sweep folder on a warm machine that
 # already holds cells of the old budget refuses the new one by name.)
 #
+# A cell that another ablation committed with the same training and evaluation is copied
+# from reports/, not trained (`ablation.reuse_from`, docs/ablations.md): the 3-MAV team cell is
+# ACCBR's, and partial's seeds evaluated on random goals besides
+# (EXTRA_observation="ablation.extra_scenarios=[random_goals]") are the history sweep's H = 3.
 # Every ablation but the critic's trains the headline's fast path: the critic learns from each
 # env step once (CRITIC_SAMPLES, default per_state: 1.22x the throughput of per_agent on an
 # H200, the same held-out numbers within the 95 % intervals of 3 seeds;

@@ -259,28 +259,35 @@ def _evaluate(cells: dict[int, Path], spec: AblationConfig, states: dict[int, st
             if not (cell_dir / layout.FAILED_FILE).exists():
                 _record_failure(cell_dir, "train", trained[seed])
             failed.add(seed)
-    missing = {seed: layout.missing_scenarios(cell_dir, spec.eval, spec.scenarios)
+    missing = {seed: layout.missing_scenarios(cell_dir, spec.eval, spec.evaluated)
                for seed, cell_dir in cells.items() if seed not in failed}
-    for scenario in spec.scenarios:
+    for scenario in spec.evaluated:
         todo = [s for s, left in missing.items() if scenario in left and s not in failed]
         if todo and stop is not None and stop.requested:
             raise KeyboardInterrupt(f"stopped before evaluating {scenario}; the next run "
                                     "evaluates the scenarios left")
         watch, setups = Stopwatch(), {}
+
+        def fail(seeds, err, scenario=scenario):  # an extra scenario's failure fails no cell
+            for seed in seeds:
+                if scenario in spec.scenarios:
+                    _record_failure(cells[seed], f"evaluate {scenario}", err)
+                    failed.add(seed)
+                else:
+                    say(f"[multilift.ablation] {cells[seed].name}: extra scenario {scenario} "
+                        f"failed, not kept: {type(err).__name__}: {err}")
+
         for seed in todo:
             try:
                 setups[seed] = cell_eval_setup(cells[seed], spec, scenario)
             except Exception as err:  # one failing cell must not stop the sweep
-                _record_failure(cells[seed], f"evaluate {scenario}", err)
-                failed.add(seed)
+                fail([seed], err)
         if not setups:
             continue
         try:
             evaluate_batch(list(setups.values()))
         except Exception as err:
-            for seed in setups:
-                _record_failure(cells[seed], f"evaluate {scenario}", err)
-            failed.update(setups)
+            fail(list(setups), err)
         record = {**watch.stop().record(), "shared_by": len(setups)}
         for seed in setups:
             timed[seed][scenario] = record

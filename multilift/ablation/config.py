@@ -14,7 +14,8 @@ from multilift.train.config import RUN_ONLY_FIELDS
 # Sweep-level knobs: left out of the cell folder names (one sweep folder holds one setting),
 # like the train keys that change neither the update nor the trajectory (checkpoint_every...).
 SWEEP_KEYS = ("seeds", "seeds_per_program", "budget_env_steps", "repetitions", "eval_seed",
-              "scenario_duration_s", "retry_failed", "video", "compilation_cache", "reuse_from")
+              "scenario_duration_s", "retry_failed", "video", "compilation_cache", "reuse_from",
+              "extra_scenarios")
 # The sweep keys that change a finished cell's numbers: one sweep folder holds one setting of
 # them (seeds and scenarios may grow, retry_failed is bookkeeping, each preset has its folder).
 RESULT_KEYS = ("budget_env_steps", "repetitions", "eval_seed", "scenario_duration_s")
@@ -35,6 +36,9 @@ class AblationConfig:
     seeds_per_program: int = 0
     budget_env_steps: int = 1_000_000_000  # training budget of every cell (paper: 1e9)
     scenarios: tuple[str, ...] = ()  # conf/scenario options evaluated after training
+    # Scenarios evaluated besides them while the policy is at hand, for another ablation that
+    # copies the cell (multilift.ablation.shared); not in this ablation's table or state.
+    extra_scenarios: tuple[str, ...] = ()
     eval: str = "gazebo_like"  # conf/eval preset of those evaluations
     repetitions: int = 10  # per scenario (the paper's Gazebo runs: 10)
     eval_seed: int = 0  # the same noise seeds for every cell
@@ -52,6 +56,7 @@ class AblationConfig:
     def __post_init__(self):
         object.__setattr__(self, "cell", str(self.cell))
         object.__setattr__(self, "scenarios", tuple(self.scenarios))
+        object.__setattr__(self, "extra_scenarios", tuple(self.extra_scenarios))
         for key in ("seeds", "seeds_per_program", "budget_env_steps", "repetitions", "eval_seed"):
             value = getattr(self, key)
             if isinstance(value, bool) or float(value) != int(value):
@@ -71,11 +76,17 @@ class AblationConfig:
         if duration is not None and not float(duration) > 0:
             raise ValueError(f"ablation.scenario_duration_s={duration!r} must be > 0 or null")
 
+    @property
+    def evaluated(self) -> tuple[str, ...]:
+        """The scenarios a freshly trained cell is evaluated on: its own, then the extra ones."""
+        return tuple(dict.fromkeys((*self.scenarios, *self.extra_scenarios)))
+
     def check_options(self, conf_dir: Path) -> None:
         """Raise ValueError unless the scenarios and the preset exist under conf_dir."""
-        for group, chosen in (("scenario", self.scenarios), ("eval", (self.eval,))):
+        for key, group, chosen in (("scenarios", "scenario", self.scenarios),
+                                   ("extra_scenarios", "scenario", self.extra_scenarios),
+                                   ("eval", "eval", (self.eval,))):
             options = sorted(p.stem for p in (Path(conf_dir) / group).glob("*.yaml"))
-            key = "scenarios" if group == "scenario" else "eval"
             for name in chosen:
                 if name not in options:
                     raise ValueError(f"ablation.{key}: {name!r} is not one of {options}")
@@ -101,7 +112,8 @@ def base_node() -> dict:
     defaults = {f.name: f.default for f in dataclasses.fields(AblationConfig)
                 if f.default is not dataclasses.MISSING}
     return {
-        "ablation": {"name": "???", "cell": "???", **defaults, "scenarios": []},
+        "ablation": {"name": "???", "cell": "???", **defaults, "scenarios": [],
+                     "extra_scenarios": []},
         "train": {"total_env_steps": "${ablation.budget_env_steps}"},  # the budget: one key
         "hydra": {
             "mode": "MULTIRUN",  # no `-m` needed

@@ -154,7 +154,8 @@ def test_a_requested_stop_finishes_the_scenario_in_flight_and_starts_no_other(tm
 
     monkeypatch.setattr(cell_module, "cell_eval_setup", lambda cell, spec, scenario: scenario)
     monkeypatch.setattr(cell_module, "evaluate_batch", evaluate_batch)
-    spec = SimpleNamespace(eval="gazebo_like", scenarios=["setpoint", "failure"])
+    spec = SimpleNamespace(eval="gazebo_like", scenarios=["setpoint", "failure"],
+                           evaluated=["setpoint", "failure"])
     cells = {0: tmp_path / "c0", 1: tmp_path / "c1"}
     states = dict.fromkeys(cells, layout.TRAINED)
     with pytest.raises(KeyboardInterrupt, match="stopped before evaluating failure"):

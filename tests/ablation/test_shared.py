@@ -56,6 +56,17 @@ def test_the_paper_cell_of_the_team_sizes_is_the_action_spaces_accbr(tmp_path):
     assert _find(tmp_path, [*TEAM3, "train.microbatches=2"]) == source
 
 
+def test_the_four_paper_cells_are_one_training():
+    """ACCBR, partial observations, H = 3 and 3 MAVs: the cell every ablation shares."""
+    identities = [shared.training_identity(_resolved([f"+ablation={name}", cell, *TINY]))
+                  for name, cell in (("action_space", "action_space=accbr"),
+                                     ("observation", "observation=partial"),
+                                     ("history", "history=3"), ("team_size", "team=n3"))]
+    assert all(identity == identities[0] for identity in identities[1:])
+    other = shared.training_identity(_resolved(["+ablation=history", "history=1", *TINY]))
+    assert other != identities[0]
+
+
 @pytest.mark.parametrize("change", [
     ["team=n4"],                        # another training
     ["train.lr_actor=0.0001"],          # a train key that changes the update
@@ -128,3 +139,37 @@ def test_the_table_names_the_copied_cells_and_their_source():
         "- cell 3 (seeds 0, 1): the same training and evaluation as `action_space/cells/a` "
         "(the same seeds), copied from there, not trained again"]
     assert _reused_lines(rows.iloc[2:]) == []
+
+
+def test_extra_scenarios_are_evaluated_and_their_failure_fails_no_cell(tmp_path, monkeypatch):
+    """`ablation.extra_scenarios` (for another ablation that copies the cell): evaluated after
+    the cell's own scenarios, kept beside them; one that fails is said and dropped, and the
+    cell stays done for its own."""
+    from multilift.ablation import cell as cell_module
+
+    evaluated = []
+
+    def batch(setups):
+        for cell_dir, spec, scenario in setups:
+            if scenario == "figure_eight":
+                raise RuntimeError("boom")
+            evaluated.append(scenario)
+            folder = layout.eval_dir(cell_dir, spec.eval, scenario)
+            folder.mkdir(parents=True)
+            layout.write_json(folder / layout.SUMMARY_FILE, {})
+
+    monkeypatch.setattr(cell_module, "cell_eval_setup", lambda c, spec, s: (c, spec, s))
+    monkeypatch.setattr(cell_module, "evaluate_batch", batch)
+    node = _resolved([*ACCBR, "ablation.extra_scenarios=[random_goals,figure_eight,setpoint]"]
+                     )["ablation"]
+    spec = ablation_config(node, layout.CONF_DIR)
+    assert spec.evaluated == ("setpoint", "random_goals", "figure_eight")
+    cell = tmp_path / "cell"
+    cell.mkdir()
+    layout.write_json(cell / layout.SUMMARY_FILE, {})
+    outcomes, _ = cell_module._evaluate({0: cell}, spec, {0: layout.NEW}, {0: {}})
+    assert evaluated == ["setpoint", "random_goals"] and outcomes == {0: "trained"}
+    assert not (cell / layout.FAILED_FILE).exists()
+    assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
+    with pytest.raises(ValueError, match=r"ablation.extra_scenarios: 'nowhere' is not one of"):
+        ablation_config({**node, "extra_scenarios": ["nowhere"]}, layout.CONF_DIR)
