@@ -70,8 +70,6 @@ class AblationConfig:
                              "(0: all seeds in one program)")
         if not self.scenarios:
             raise ValueError("ablation.scenarios is empty: name at least one conf/scenario option")
-        if self.reuse_from is not None and not isinstance(self.reuse_from, str):
-            raise ValueError(f"ablation.reuse_from={self.reuse_from!r} must be a folder or null")
         duration = self.scenario_duration_s
         if duration is not None and not float(duration) > 0:
             raise ValueError(f"ablation.scenario_duration_s={duration!r} must be > 0 or null")

@@ -173,3 +173,8 @@ def test_extra_scenarios_are_evaluated_and_their_failure_fails_no_cell(tmp_path,
     assert layout.cell_state(cell, "gazebo_like", ["random_goals"]) == layout.DONE
     with pytest.raises(ValueError, match=r"ablation.extra_scenarios: 'nowhere' is not one of"):
         ablation_config({**node, "extra_scenarios": ["nowhere"]}, layout.CONF_DIR)
+    with pytest.raises(ValueError, match=r"ablation.extra_scenarios='random_goals' must be a "
+                                         r"list of strings"):
+        ablation_config({**node, "extra_scenarios": "random_goals"}, layout.CONF_DIR)
+    with pytest.raises(ValueError, match=r"ablation.reuse_from=3 must be a string or null"):
+        ablation_config({**node, "reuse_from": 3}, layout.CONF_DIR)
