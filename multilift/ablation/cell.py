@@ -154,15 +154,17 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
 
 def _reused(cfg: DictConfig, spec: AblationConfig, node: dict, seed: int,
             cell_dir: Path) -> bool:
-    """Copy the seed cell from another ablation's committed cell of the same training and
-    evaluation where ablation.reuse_from holds one (multilift.ablation.shared)."""
-    if spec.reuse_from is None or not Path(spec.reuse_from).is_dir():
+    """Copy the seed cell from another ablation's cell of the same training and evaluation,
+    committed under ablation.reuse_from or in a sweep folder beside this one
+    (multilift.ablation.shared)."""
+    if spec.reuse_from is None:
         return False
+    reports = Path(spec.reuse_from) if Path(spec.reuse_from).is_dir() else None
     config = OmegaConf.to_container(OmegaConf.merge(cfg, {"seed": seed}), resolve=True)
-    source = shared.find_source(Path(spec.reuse_from), spec, config)
+    source = shared.find_source(shared.candidates(reports, cell_dir.parent.parent), spec, config)
     if source is None:
         return False
-    name = shared.reuse(source, cell_dir, spec, node, Path(spec.reuse_from))
+    name = shared.reuse(source, cell_dir, spec, node)
     layout.write_json(cell_dir / layout.CELL_FILE, {shared.REUSED_FROM: name})
     say(f"[multilift.ablation] {cell_dir.name}: the same training and evaluation as {name}, "
         "copied from it (ablation.reuse_from=null trains it)")

@@ -5,7 +5,7 @@ The paper's configuration is a cell of several ablations (ACCBR is the action-sp
 ablation buys nothing but GPU time, and GPU runs are not reproducible bit for bit, so two
 trainings of one configuration would only differ by noise. A seed cell of a sweep is
 therefore copied from a committed cell of another ablation (`reports/<ablation>/cells/`)
-where:
+where (the committed cells first, then those of the sweep folders beside this one):
 
 - their configs (config.yaml) are equal but for the `ablation` node and the train keys that
   change neither the update nor the trajectory (`RUN_ONLY_FIELDS`, the budget excepted), the
@@ -52,30 +52,43 @@ def _evaluated_alike(source_node: dict, spec: AblationConfig) -> bool:
         source_node.get(k) == getattr(spec, k) for k in RESULT_KEYS)
 
 
-def find_source(reports_dir: Path, spec: AblationConfig, config: dict) -> Path | None:
-    """The committed cell of another ablation under reports_dir that this seed cell (its
-    resolved `config`, with the cell's seed) may be copied from, None where there is none."""
+def candidates(reports_dir: Path | None, sweeps_dir: Path | None) -> list[Path]:
+    """Cell folders another ablation may have made: the committed ones of
+    `<reports_dir>/<ablation>/cells/`, then those of the sweep folders beside this ablation's
+    (`<sweeps_dir>/<ablation>/`, e.g. runs/ablations/: on a machine that runs several sweeps
+    in turn, what an earlier one finished before its report is rebuilt)."""
+    found = []
+    if reports_dir is not None:
+        for cells in sorted(Path(reports_dir).glob("*/cells")):
+            found += layout.find_cells(cells)
+    if sweeps_dir is not None:  # only folders named for an ablation (conf/ablation/)
+        for name in sorted(p.stem for p in (Path(layout.CONF_DIR) / "ablation").glob("*.yaml")):
+            found += layout.find_cells(Path(sweeps_dir) / name)
+    return found
+
+
+def find_source(cells: list[Path], spec: AblationConfig, config: dict) -> Path | None:
+    """The first of `cells` (`candidates`) that this seed cell (its resolved `config`, with
+    the cell's seed) may be copied from: another ablation's, None where there is none."""
     want = training_identity(config)
-    for cells in sorted(Path(reports_dir).glob("*/cells")):
-        if cells.parent.name == spec.name:
+    for cell in cells:
+        path = cell / layout.CONFIG_FILE
+        if not path.exists() or recorded_revision(cell) != TASK_REVISION:
             continue
-        for cell in layout.find_cells(cells):
-            path = cell / layout.CONFIG_FILE
-            if not path.exists() or recorded_revision(cell) != TASK_REVISION:
-                continue
-            if layout.cell_state(cell, spec.eval, spec.scenarios) != layout.DONE:
-                continue
-            saved = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
-            if _evaluated_alike(saved.get("ablation") or {}, spec) and \
-                    training_identity(saved) == want:
-                return cell
+        if layout.cell_state(cell, spec.eval, spec.scenarios) != layout.DONE:
+            continue
+        saved = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
+        node = saved.get("ablation") or {}
+        if node.get("name") != spec.name and _evaluated_alike(node, spec) and \
+                training_identity(saved) == want:
+            return cell
     return None
 
 
-def reuse(source: Path, cell_dir: Path, spec: AblationConfig, node: dict,
-          reports_dir: Path) -> str:
+def reuse(source: Path, cell_dir: Path, spec: AblationConfig, node: dict) -> str:
     """Copy the source cell into cell_dir (this ablation's scenarios only) under this
-    ablation's `ablation` node; returns the source's name relative to reports_dir."""
+    ablation's `ablation` node; returns the source's place in a reports folder,
+    `<its ablation>/cells/<its folder>` (where its report keeps it)."""
     cell_dir = Path(cell_dir)
     cell_dir.mkdir(parents=True, exist_ok=True)
     for item in Path(source).iterdir():
@@ -85,6 +98,7 @@ def reuse(source: Path, cell_dir: Path, spec: AblationConfig, node: dict,
         shutil.copytree(layout.eval_dir(source, spec.eval, scenario),
                         layout.eval_dir(cell_dir, spec.eval, scenario), dirs_exist_ok=True)
     saved = OmegaConf.to_container(OmegaConf.load(Path(source) / layout.CONFIG_FILE))
+    name = f"{saved['ablation']['name']}/cells/{Path(source).name}"
     saved["ablation"] = node
     (cell_dir / layout.CONFIG_FILE).write_text(OmegaConf.to_yaml(OmegaConf.create(saved)))
-    return str(Path(source).relative_to(reports_dir))
+    return name

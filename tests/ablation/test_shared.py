@@ -44,8 +44,8 @@ def _committed(reports, overrides, seed=0, scenarios=("setpoint",), name=SOURCE)
 
 def _find(reports, overrides, seed=0):
     config = _resolved(overrides, seed)
-    return shared.find_source(reports, ablation_config(config["ablation"], layout.CONF_DIR),
-                              config)
+    return shared.find_source(shared.candidates(reports, None),
+                              ablation_config(config["ablation"], layout.CONF_DIR), config)
 
 
 def test_the_paper_cell_of_the_team_sizes_is_the_action_spaces_accbr(tmp_path):
@@ -129,6 +129,24 @@ def test_a_job_copies_the_seeds_it_can_and_trains_the_others(tmp_path, monkeypat
     run_cell(compose_config([*TEAM3, "ablation.seeds=1", "ablation.reuse_from=null"]),
              tmp_path / "off" / "team=n3,seed=0", COMMAND, [])
     assert calls == [("train", [0]), ("evaluate", [0])]
+
+
+def test_a_sweep_folder_beside_the_jobs_is_searched_too(tmp_path, monkeypatch):
+    """Sweeps run in turn on one machine (runs/ablations/<ablation>/): a cell an earlier sweep
+    finished is found there before its report is rebuilt, and named where its report will
+    keep it; a folder not named for an ablation is not searched."""
+    made = _committed(tmp_path / "reports", ACCBR)
+    sweeps = tmp_path / "runs" / "ablations"
+    (sweeps / "action_space").mkdir(parents=True)
+    made.rename(sweeps / "action_space" / made.name)
+    (sweeps / "elsewhere").mkdir()
+    _committed(tmp_path / "stray", ACCBR, seed=1).rename(sweeps / "elsewhere" / "x,seed=1")
+    _one_seed_programs(monkeypatch, lambda cells: None)
+    overrides = [*TEAM3, "ablation.seeds=2", f"ablation.reuse_from={tmp_path / 'none'}"]
+    records = run_cell(compose_config(overrides), sweeps / "team_size" / "team=n3,seed=0",
+                       COMMAND, [])
+    assert [r["outcome"] for r in records] == ["reused", "trained"]
+    assert records[0][shared.REUSED_FROM] == f"action_space/cells/{SOURCE.format(0)}"
 
 
 def test_the_table_names_the_copied_cells_and_their_source():
