@@ -136,8 +136,10 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
                     "skipped (failed before; ablation.retry_failed=true retries)")
                 continue
             (cell_dir / layout.FAILED_FILE).unlink()
-        if state == layout.NEW and _reused(cfg, spec, node, seed, cell_dir):
-            records[seed] = _record_outcome(cell_dir, identity, "reused")
+        source = _reused(cfg, spec, node, seed, cell_dir) if state == layout.NEW else None
+        if source is not None:
+            records[seed] = _record_outcome(cell_dir, {**identity, shared.REUSED_FROM: source},
+                                            "reused")
             continue
         pending.append(seed)
     for group in program_groups(pending, spec.seeds_per_program):  # each finished in turn
@@ -153,22 +155,21 @@ def run_cell(cfg: DictConfig, job_dir: Path, command: str, overrides: list[str])
 
 
 def _reused(cfg: DictConfig, spec: AblationConfig, node: dict, seed: int,
-            cell_dir: Path) -> bool:
+            cell_dir: Path) -> str | None:
     """Copy the seed cell from another ablation's cell of the same training and evaluation,
     committed under ablation.reuse_from or in a sweep folder beside this one
-    (multilift.ablation.shared)."""
+    (multilift.ablation.shared); returns the source's name, None where there is none."""
     if spec.reuse_from is None:
-        return False
+        return None
     reports = Path(spec.reuse_from) if Path(spec.reuse_from).is_dir() else None
     config = OmegaConf.to_container(OmegaConf.merge(cfg, {"seed": seed}), resolve=True)
     source = shared.find_source(shared.candidates(reports, cell_dir.parent.parent), spec, config)
     if source is None:
-        return False
+        return None
     name = shared.reuse(source, cell_dir, spec, node)
-    layout.write_json(cell_dir / layout.CELL_FILE, {shared.REUSED_FROM: name})
     say(f"[multilift.ablation] {cell_dir.name}: the same training and evaluation as {name}, "
         "copied from it (ablation.reuse_from=null trains it)")
-    return True
+    return name
 
 
 def _train_and_evaluate(cfg: DictConfig, command: str, spec: AblationConfig,

@@ -32,9 +32,9 @@ from multilift.pipeline import layout
 from multilift.train.config import RUN_ONLY_FIELDS
 
 REUSED_FROM = "reused_from"  # cell.json: the source cell, relative to the reports folder
-# Files a reused cell leaves behind: its policy and checkpoints (a report keeps none) and the
-# source's own bookkeeping of its sweep.
-_NOT_COPIED = (layout.CELL_FILE, layout.FAILED_FILE, layout.EVAL_DIR)
+# The source's cell.json is its own sweep's record: the job writes the copy's. (Only files
+# are copied, so no policy or checkpoints either: a report keeps none.)
+_NOT_COPIED = (layout.CELL_FILE,)
 
 
 def training_identity(config: dict) -> dict:
