@@ -264,14 +264,17 @@ def tables(name: str, rows: pd.DataFrame, spec: AblationReport,
 
 
 def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
-    """(one-line hardware title for figures, markdown lines: hardware, command, source)."""
+    """(figure title: hardware, then commands; markdown lines: hardware, command, source)."""
     trained = results.train_hardware(rows)
     evaluated = results.eval_hardware(rows)
-    title = (f"{name} ablation — trained on {' + '.join(trained) or 'hardware not recorded'}; "
-             f"evaluated on {' + '.join(evaluated) or '—'}")
     # A resumed cell's command.txt has one line per launch: each line is one command.
     commands = list(dict.fromkeys(line for c in rows["command"] for line in c.splitlines()
                                   if line.strip()))
+    more = f" and {len(commands) - 1} more (table.md)" if len(commands) > 1 else ""
+    title = (f"{name} ablation — trained on {' + '.join(trained) or 'hardware not recorded'}; "
+             f"evaluated on {' + '.join(evaluated) or '—'}\n"
+             f"cells of `{commands[0] if commands else 'command not recorded'}`{more}; "
+             "drawn by `python -m multilift.report` (make report)")
     lines = [f"- trained on: {', '.join(trained) or 'hardware not recorded'}",
              f"- evaluated on: {', '.join(evaluated) or '—'}",
              *[f"- command: `{c}`" for c in commands],

@@ -9,8 +9,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from multilift.pipeline.layout import HARDWARE_FILE, METRICS_FILE, SUMMARY_FILE  # noqa: E402
+from multilift.pipeline.layout import (  # noqa: E402
+    COMMAND_FILE,
+    HARDWARE_FILE,
+    METRICS_FILE,
+    SUMMARY_FILE,
+)
 from multilift.report.csv_files import read_csv  # noqa: E402
+from multilift.report.titles import fitted  # noqa: E402
 
 CURVE_COLUMNS = ("charts/env_steps", "episode/return", "episode/length", "reward/pos",
                  "reward/ori", "charts/sps")
@@ -20,6 +26,15 @@ def hardware_of(run_dir: Path) -> str:
     """The hardware a run names in hardware.txt, or 'hardware not recorded'."""
     path = Path(run_dir) / HARDWARE_FILE
     return path.read_text().strip() if path.exists() else "hardware not recorded"
+
+
+def commands_of(run_dir: Path) -> str:
+    """The launches of a run (command.txt, one line each) joined by '; ', or 'command not
+    recorded'."""
+    path = Path(run_dir) / COMMAND_FILE
+    text = path.read_text() if path.exists() else ""
+    lines = [line for line in text.splitlines() if line.strip()]
+    return "; ".join(f"`{line}`" for line in lines) or "command not recorded"
 
 
 def learning_curve(run_dir: Path) -> tuple[Path, Path]:
@@ -40,7 +55,8 @@ def learning_curve(run_dir: Path) -> tuple[Path, Path]:
         ax.set_xlabel("env steps (M)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{run_dir.name} — {hardware_of(run_dir)}", fontsize=10)
+    fig.suptitle(fitted(f"{run_dir.name} — {hardware_of(run_dir)}\n{commands_of(run_dir)}",
+                        fig.get_figwidth(), points=10), fontsize=10)
     fig.tight_layout()
     fig.savefig(png_path, dpi=120)
     plt.close(fig)

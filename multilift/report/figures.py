@@ -17,6 +17,7 @@ import pandas as pd  # noqa: E402
 from multilift.eval import metrics as m  # noqa: E402
 from multilift.report import results  # noqa: E402
 from multilift.report.tables import pooled  # noqa: E402
+from multilift.report.titles import fitted  # noqa: E402
 
 ERROR_PANELS = (("pos_err_m", "position error (m)"), ("att_err_deg", "attitude error (deg)"))
 
@@ -28,7 +29,7 @@ class FigureData:
     rows: pd.DataFrame  # results.cell_rows
     order: tuple[str, ...]  # cell values, in the order drawn
     axis: str  # what the cells vary, e.g. "action space"
-    title: str  # ablation name and hardware, shown on every figure
+    title: str  # ablation name, hardware and commands, shown on every figure
     out: Path
 
     @property
@@ -37,7 +38,7 @@ class FigureData:
 
 
 def _save(fig, path: Path, title: str) -> Path:
-    fig.suptitle(title, fontsize=9)
+    fig.suptitle(fitted(title, fig.get_figwidth()), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -171,7 +172,7 @@ def test_reward(data: FigureData) -> list[Path]:
            yerr=stats.loc[cells, f"{m.RETURN}_std"], color=[f"C{i}" for i in range(len(cells))],
            capsize=4)
     ax.set_xticks(range(len(cells)), [f"{data.axis} {c}" for c in cells])
-    ax.set_ylabel("test-time return, one agent's (random goals)")
+    ax.set_ylabel("test-time return, one agent's\n(random goals)")
     ax.grid(alpha=0.3, axis="y")
     return [_save(fig, data.out / "test_reward.png", data.title)]
 

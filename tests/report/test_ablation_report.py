@@ -14,7 +14,7 @@ from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.markdown import unpadded
 from multilift.pipeline import layout
-from multilift.report import results
+from multilift.report import figures, results
 from multilift.report.__main__ import main as report_main
 from multilift.report.ablation import REPORTS
 from tests.report.synthetic import make_cell, make_evaluation, run
@@ -23,7 +23,10 @@ CONF = Path(__file__).resolve().parents[2] / "conf" / "ablation"
 HELD = {m.FINAL_POS_ERR: 0.2, m.FINAL_ATT_ERR: 10.0, m.SURVIVAL: 1.0, m.RETURN: 5.0}
 
 
-def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(tmp_path):
+def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(tmp_path,
+                                                                            monkeypatch):
+    titles = []  # every figure's title, as drawn
+    monkeypatch.setattr(figures, "fitted", lambda title, width: titles.append(title) or title)
     sweep = tmp_path / "sweep"
     make_cell(sweep, "action_space", "accbr", 0, {"setpoint": [run(0.1, 10), run(0.3, 30)]},
               held_out=HELD)
@@ -72,6 +75,11 @@ def test_action_space_table_pools_runs_and_seeds_beside_the_paper_and_rebuilds(t
         "- command: `python -m multilift.run +ablation=action_space x=1`"]
     for name in ("training_curves.png", "error_vs_time_setpoint.png"):
         assert (out / name).stat().st_size > 5000, name
+    # Each figure names its machines and the commands behind it, as the table does.
+    assert len(titles) == 2 and all(
+        "trained on GPU: X + GPU: W; evaluated on CPU: Y\n"
+        "cells of `python -m multilift.run +ablation=action_space` and 1 more (table.md); "
+        "drawn by `python -m multilift.report` (make report)" in t for t in titles), titles
     assert "## Reading" not in text
     before = (out / "table.csv").read_text()
     (out / "notes.md").write_text("CTBR agrees with the paper.\n")  # by hand, kept

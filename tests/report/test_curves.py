@@ -2,7 +2,7 @@
 
 import pandas as pd
 
-from multilift.report.curves import compare_curves, run_labels
+from multilift.report.curves import commands_of, compare_curves, run_labels
 
 
 def test_labels_keep_only_the_parts_that_differ():
@@ -29,3 +29,11 @@ def test_the_csv_keeps_whole_folder_names(tmp_path):
     csv_path, png = compare_curves(runs, tmp_path / "out" / "curves.png")
     assert png.exists()
     assert list(pd.read_csv(csv_path)["run"].unique()) == ["a=x,b=z", "a=y,b=z"]
+
+
+def test_a_learning_curve_names_each_launch_of_its_run(tmp_path):
+    (tmp_path / "command.txt").write_text("python -m multilift.run seed=0\n\n"
+                                          "python -m multilift.run resume=runs/x\n")
+    assert commands_of(tmp_path) == ("`python -m multilift.run seed=0`; "
+                                     "`python -m multilift.run resume=runs/x`")
+    assert commands_of(tmp_path / "missing") == "command not recorded"
