@@ -47,4 +47,5 @@ headline=reports/policies/paper_accbr_partial_h3  # its seeds 0 and 1 beside the
   --policy reports/policies/paper_bf16_157M/eval/gazebo_like_layout_default
 "$PY" -m multilift.report.scenarios --out reports/scenarios_gazebo_like_f32_52M.md \
   --policy reports/policies/paper_f32_52M/eval/gazebo_like
+"$PY" -m multilift.report.compute_claims reports/compute  # the computation claims' verdicts
 "$PY" -m multilift.report.verdicts --reports reports  # README.md's "Verdicts" from the tables

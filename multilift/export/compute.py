@@ -7,12 +7,16 @@ is 3 (42 + N) wide, so only N one-hot entries change with N); at N = 3 its real 
 random weights of the same shape. Timed: the NumPy reference (`numpy_policy`, one observation,
 batch 1), its ONNX graph in onnxruntime (`onnx_policy`, one thread: the deployment path) and,
 for scale, the same actor jitted in JAX. The baseline is the jitted geometric
-controller on the `full` observation of N MAVs (its whole team per call). Every number is the
-median of `calls` calls after warm-up. The NMPC (default settings, `NmpcConfig`) is timed in
-closed loop on the clean plant, a 0.5 m / 30 deg yaw setpoint from hover, warm-started as in
-an evaluation: median (and 90th percentile) over `nmpc_steps` control steps after the first
-(cold) solve, each the whole `NmpcController` call (read-out, IPOPT, action). Run it pinned
-to one core (the Makefile does: `taskset -c 0` and single-threaded BLAS / XLA).
+controller on the `full` observation of N MAVs (its whole team per call). Each of these is
+timed as the median of `calls` calls after warm-up, in `rounds` interleaved rounds (every N
+once a round); a row gives the median of its round medians, compute.json keeps them all.
+The NMPC (default settings, `NmpcConfig`) is timed in closed loop on the clean plant, a
+0.5 m / 30 deg yaw setpoint from hover, warm-started as in an evaluation: median (and 90th
+percentile) over `nmpc_steps` control steps after the first (cold) solve, each the whole
+`NmpcController` call (read-out, IPOPT, action); compute.json keeps every step. The paper's
+claims on computation against team size are then read from these samples
+(multilift.report.compute_claims). Run it pinned to one core (the Makefile does: `taskset -c
+0` and single-threaded BLAS / XLA).
 """
 
 import argparse
@@ -39,6 +43,7 @@ from multilift.export.numpy_policy import NETWORK_FILE, load_numpy_policy
 from multilift.export.onnx_policy import OnnxPolicy, export_onnx
 from multilift.hardware import hardware
 from multilift.markdown import frame_table
+from multilift.report import compute_claims
 from multilift.train.checkpoint import load_policy, save_policy
 from multilift.train.networks import ActorSpec, make_actor
 
@@ -72,19 +77,12 @@ def policy_folder(n: int, tmp: Path) -> Path:
     return folder
 
 
-def geometric_step_s(n: int, calls: int) -> float:
-    """Time of one centralized control step for N MAVs (jitted geometric cascade)."""
-    env = MultiLiftEnv(full_team_env_config(env_config(team=n)))
-    state = jax.jit(env.reset)(jax.random.PRNGKey(0))
-    return median_call_s(make_geometric_controller(env), state.obs["actor"], calls)
-
-
 SETPOINT_M, SETPOINT_YAW_DEG = (0.5, 0.0, 0.0), 30.0
 
 
-def nmpc_step_s(n: int, steps: int) -> tuple[float, float, float]:
-    """(median, 90th percentile, fallback fraction) of the NMPC's time per control step for N
-    MAVs over `steps` closed-loop steps of a setpoint from hover (the cold first solve left out)."""
+def nmpc_step_s(n: int, steps: int) -> tuple[np.ndarray, float]:
+    """(seconds of each control step [steps], fallback fraction) of the NMPC for N MAVs over
+    `steps` closed-loop steps of a setpoint from hover (the cold first solve left out)."""
     env = MultiLiftEnv(full_team_env_config(env_config(team=n, sampling={
         "spawn_xy_m": 0.0, "spawn_z_m": (1.0, 1.0), "spawn_yaw_deg": 0.0})))
     controller = NmpcController(env)
@@ -94,35 +92,61 @@ def nmpc_step_s(n: int, steps: int) -> tuple[float, float, float]:
             {"pos": pos.astype(np.float32), "quat": quat.astype(np.float32)}, record=False)
     times = np.array([r["step_s"] for r in controller.stats[1:]])  # the first one is cold
     fallback = np.mean([r["fallback"] for r in controller.stats[1:]])
-    return float(np.median(times)), float(np.percentile(times, 90)), float(fallback)
+    return times, float(fallback)
 
 
-def study(teams, calls: int, nmpc_steps: int) -> list[dict]:
-    """Rows of the compute table (milliseconds)."""
-    rows = []
+def timed_calls(teams, tmp: Path) -> dict:
+    """{N: {timing key: (fn, arg)}}: the per-agent policy in NumPy, onnxruntime and JAX, and
+    the geometric team controller, each built once."""
+    built = {}
+    for n in teams:
+        folder = policy_folder(n, tmp)
+        obs = np.zeros((1, load_numpy_policy(folder).kernels[0].shape[0]), np.float32)
+        env = MultiLiftEnv(full_team_env_config(env_config(team=n)))
+        state = jax.jit(env.reset)(jax.random.PRNGKey(0))
+        built[n] = {
+            "policy_numpy_ms": (load_numpy_policy(folder), obs),
+            "policy_onnx_ms": (OnnxPolicy(export_onnx(folder, tmp / f"n{n}.onnx"), threads=1),
+                               obs),
+            "policy_jax_ms": (load_policy(folder), obs),
+            "geometric_step_ms": (make_geometric_controller(env), state.obs["actor"]),
+        }
+    return built
+
+
+def study(teams, calls: int, nmpc_steps: int, rounds: int) -> tuple[list[dict], dict]:
+    """(rows of the compute table in milliseconds, samples {N: {key: [ms]}}).
+
+    The policy and geometric timings run in `rounds` interleaved rounds, every team size once
+    a round (a row: the median of the round medians; samples: the round medians), so that the
+    host's drift falls on every N alike; the NMPC runs once per N (samples: its control steps).
+    """
     with tempfile.TemporaryDirectory() as tmp:
-        for n in teams:
-            folder = policy_folder(n, Path(tmp))
-            obs = np.zeros((1, load_numpy_policy(folder).kernels[0].shape[0]), np.float32)
-            rows.append({
-                "N": n, "policy_obs_size": obs.shape[1],
-                "policy_numpy_ms": 1e3 * median_call_s(load_numpy_policy(folder), obs, calls),
-                "policy_onnx_ms": 1e3 * median_call_s(
-                    OnnxPolicy(export_onnx(folder, Path(tmp) / f"n{n}.onnx"), threads=1), obs,
-                    calls),
-                "policy_jax_ms": 1e3 * median_call_s(load_policy(folder), obs, calls),
-                "geometric_step_ms": 1e3 * geometric_step_s(n, calls),
-            })
-            if nmpc_steps:
-                median, p90, fallback = nmpc_step_s(n, nmpc_steps)
-                rows[-1].update(nmpc_step_ms=1e3 * median, nmpc_step_p90_ms=1e3 * p90,
-                                nmpc_fallback=fallback)
-            print(rows[-1], flush=True)
-    return rows
+        built = timed_calls(teams, Path(tmp))
+        samples = {n: {key: [] for key in built[n]} for n in teams}
+        for r in range(rounds):
+            for n in teams:
+                for key, (fn, arg) in built[n].items():
+                    samples[n][key].append(1e3 * median_call_s(fn, arg, calls))
+            print(f"round {r + 1} of {rounds} timed", flush=True)
+    rows = []
+    for n in teams:
+        obs_size = built[n]["policy_numpy_ms"][1].shape[1]
+        rows.append({"N": n, "policy_obs_size": obs_size,
+                     **{key: statistics.median(v) for key, v in samples[n].items()}})
+        if nmpc_steps:
+            times, fallback = nmpc_step_s(n, nmpc_steps)
+            samples[n]["nmpc_step_ms"] = (1e3 * times).tolist()
+            rows[-1].update(nmpc_step_ms=1e3 * float(np.median(times)),
+                            nmpc_step_p90_ms=1e3 * float(np.percentile(times, 90)),
+                            nmpc_fallback=fallback)
+        print(rows[-1], flush=True)
+    return rows, {str(n): v for n, v in samples.items()}
 
 
-def write(rows: list[dict], out: Path, command: str) -> None:
-    """compute.json, compute.md (table) and compute.png under `out`."""
+def write(rows: list[dict], samples: dict, out: Path, command: str) -> None:
+    """compute.json (rows and samples), compute.md (table, then the verdicts of the paper's
+    claims on computation, multilift.report.compute_claims) and compute.png under `out`."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -135,7 +159,7 @@ def write(rows: list[dict], out: Path, command: str) -> None:
                                               "XLA_FLAGS")}
     (out / "compute.json").write_text(json.dumps(
         {"hardware": host, "threads": threads, "command": command, "jax": jax.__version__,
-         "numpy": np.__version__, "rows": rows}, indent=2) + "\n")
+         "numpy": np.__version__, "rows": rows, "samples": samples}, indent=2) + "\n")
     lines = [f"### Compute per decision — {host}", "", f"`{command}` (jax {jax.__version__}, "
              f"numpy {np.__version__}; {threads})", "", frame_table(pd.DataFrame(rows), ".3f")]
     (out / "compute.md").write_text("\n".join(lines))
@@ -157,20 +181,28 @@ def write(rows: list[dict], out: Path, command: str) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "compute.png", dpi=120)
+    compute_claims.write_verdicts(out)
 
 
 def main(argv=None) -> None:
     """CLI: python -m multilift.export.compute [--teams 2 .. 8] [--calls 2000]
-    [--nmpc-steps 100] [--out ...]."""
+    [--nmpc-steps 100] [--rounds 10] [--out ...]."""
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--teams", type=int, nargs="+", default=list(range(2, 9)))
     p.add_argument("--calls", type=int, default=2000)
     p.add_argument("--nmpc-steps", type=int, default=100, help="0 skips the NMPC")
+    p.add_argument("--rounds", type=int, default=10,
+                   help="interleaved rounds of the policy and geometric timings")
     p.add_argument("--out", type=Path, default=Path("reports/compute"))
     args = p.parse_args(argv)
+    for key in ("calls", "rounds"):
+        if getattr(args, key) < 1:
+            p.error(f"--{key} {getattr(args, key)}: must be >= 1")
+    if args.nmpc_steps < 0 or not args.teams or min(args.teams) < 2:
+        p.error(f"--nmpc-steps {args.nmpc_steps} (>= 0), --teams {args.teams} (each >= 2)")
     command = "python -m multilift.export.compute " + " ".join(
         argv if argv is not None else sys.argv[1:])
-    write(study(args.teams, args.calls, args.nmpc_steps), args.out, command)
+    write(*study(args.teams, args.calls, args.nmpc_steps, args.rounds), args.out, command)
 
 
 if __name__ == "__main__":

@@ -34,6 +34,9 @@ from multilift.report.tables import survivors_only
 REPRODUCED, CONTRADICTED, INCONCLUSIVE = "reproduced", "contradicted", "inconclusive"
 MIN_SEEDS = 3
 VERDICTS_FILE = "verdicts.csv"  # reports/<ablation>/verdicts.csv
+# reports/compute/verdicts.csv: the claims on computation against team size, from the compute
+# study's timings (multilift/report/compute_claims.py), listed after the ablations'.
+COMPUTE_FOLDER = "compute"
 AS_CLAIMED, AGAINST = "as claimed", "against the claim"
 BEGIN = "<!-- verdicts: written by `python -m multilift.report.verdicts` (make report) -->"
 END = "<!-- /verdicts -->"
@@ -328,7 +331,9 @@ RULES = (f"Verdict rules: the effect is cell a minus cell b over per-seed means 
          f"failure) is read against a crash rate {100 * FAILS_TO_FLY:.0f} pp above the "
          f"other's instead of 0, and one that a cell fails to track or learn a quantity "
          f"(ACC's load orientation, the local critic's rewards) against a difference of "
-         f"{FAILS_TO_TRACK:g} % of the other cell's mean. docs/metrics.md, 'Verdicts'.")
+         f"{FAILS_TO_TRACK:g} % of the other cell's mean. The compute rows read timings of the "
+         f"compute study the same way (reports/compute/compute.md states how they are "
+         f"sampled). docs/metrics.md, 'Verdicts'.")
 
 
 def write_verdicts(name: str, rows: pd.DataFrame, out: Path) -> tuple[list[Path], str]:
@@ -343,12 +348,12 @@ def write_verdicts(name: str, rows: pd.DataFrame, out: Path) -> tuple[list[Path]
 
 
 def readme_section(reports: Path) -> str:
-    """The README's verdict lines, one per claim, from every <ablation>/verdicts.csv, under a
-    count of the verdicts."""
+    """The README's verdict lines, one per claim, from every <ablation>/verdicts.csv and
+    compute/verdicts.csv, under a count of the verdicts."""
     header = ["ablation", "claim", "contrast, quantity", "effect [95 % interval]", "claimed",
               "n", "verdict"]
     rows, verdicts = [], []
-    for name in dict.fromkeys(c.ablation for c in CLAIMS):
+    for name in [*dict.fromkeys(c.ablation for c in CLAIMS), COMPUTE_FOLDER]:
         path = Path(reports) / name / VERDICTS_FILE
         if not path.exists():
             rows.append([name, "not reported", "—", "—", "—", "—", "—"])

@@ -1,6 +1,7 @@
 """Verdict rows: each rule, the numbers of a synthetic sweep, the committed README and tables."""
 
 import dataclasses
+import json
 import shutil
 from pathlib import Path
 
@@ -11,6 +12,8 @@ from multilift.markdown import unpadded
 from multilift.report import verdicts
 from multilift.report.__main__ import main as report_main
 from multilift.report.claims import CLAIMS, FAILS_TO_FLY, FAILS_TO_TRACK, Claim
+from multilift.report.compute_claims import COMPUTE_CLAIMS
+from multilift.report.compute_claims import verdict_frame as compute_verdicts
 from multilift.report.intervals import Interval
 from multilift.report.verdicts import CONTRADICTED, INCONCLUSIVE, REPRODUCED, Evidence, decide
 from tests.report.synthetic import make_cell, run
@@ -275,3 +278,9 @@ def test_committed_readme_and_tables_agree():
         assert list(rows["quantity"]) == [verdicts.quantity(c) for c in claims], name
         table = unpadded((REPORTS / name / "table.md").read_text())
         assert all(f"| {t} |" in table for t in rows["effect_text"]), name
+    rows = pd.read_csv(REPORTS / verdicts.COMPUTE_FOLDER / verdicts.VERDICTS_FILE)
+    assert list(rows["claim"]) == [c.quote for c in COMPUTE_CLAIMS]
+    assert list(rows["contrast"]) == [c.contrast for c in COMPUTE_CLAIMS]
+    fresh = compute_verdicts(json.loads((REPORTS / "compute" / "compute.json").read_text()))
+    for column in ("effect_text", "verdict", "reasons"):
+        assert list(rows[column].fillna("")) == list(fresh[column]), column
