@@ -163,8 +163,8 @@ def verdict_frame(study: dict) -> pd.DataFrame:
 
 
 def write_verdicts(folder: Path) -> Path:
-    """folder/verdicts.csv and the verdict table appended to folder/compute.md, from
-    folder/compute.json; returns the csv's path."""
+    """Write verdicts.csv into `folder` and the verdict table under its compute.md, from its
+    compute.json; returns the csv's path."""
     folder = Path(folder)
     path = folder / COMPUTE_FILE
     if not path.exists():
