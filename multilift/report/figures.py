@@ -16,7 +16,7 @@ import pandas as pd  # noqa: E402
 
 from multilift.eval import metrics as m  # noqa: E402
 from multilift.report import results  # noqa: E402
-from multilift.report.tables import pooled  # noqa: E402
+from multilift.report.intervals import t_interval  # noqa: E402
 from multilift.report.titles import fitted  # noqa: E402
 
 ERROR_PANELS = (("pos_err_m", "position error (m)"), ("att_err_deg", "attitude error (deg)"))
@@ -160,19 +160,43 @@ def figure_eight(data: FigureData) -> list[Path]:
     return [_save(fig, data.out / "figure_eight.png", f"figure eight — {data.title}")]
 
 
+def seed_bars(runs: pd.DataFrame, metric: str, order) -> pd.DataFrame:
+    """Per cell (in `order`, those with data): the mean over seeds of each seed's mean over
+    its repetitions, its 95 % t-interval over seeds (low, high; NaN with one seed), n seeds and
+    the seed means themselves (`seeds`, a list)."""
+    means = runs.groupby(["cell", "seed"])[metric].mean().dropna()
+    out = []
+    for cell in order:
+        if cell not in means.index.get_level_values("cell"):
+            continue
+        seeds = means.loc[cell].to_numpy(float)
+        found = t_interval(seeds)
+        out.append({"cell": cell, "mean": found.estimate, "low": found.low, "high": found.high,
+                    "n": seeds.size, "seeds": list(seeds)})
+    return pd.DataFrame(out, columns=["cell", "mean", "low", "high", "n", "seeds"])
+
+
 def test_reward(data: FigureData) -> list[Path]:
-    """Bar chart of the test-time return (random goals under the preset), mean ± std over runs."""
+    """Bar chart of the test-time return (random goals under the preset): the mean over seeds
+    of their mean over repetitions, its 95 % t-interval over seeds and each seed as a dot."""
     runs = results.eval_runs(data.rows, "random_goals")
-    stats = pooled(runs, [m.RETURN])
-    if stats.empty:
+    if runs.empty or m.RETURN not in runs:
         return []
-    cells = [c for c in data.order if c in stats.index]
-    fig, ax = plt.subplots(figsize=(1.4 * len(cells) + 3, 3.8))
-    ax.bar(range(len(cells)), stats.loc[cells, m.RETURN],
-           yerr=stats.loc[cells, f"{m.RETURN}_std"], color=[f"C{i}" for i in range(len(cells))],
-           capsize=4)
-    ax.set_xticks(range(len(cells)), [f"{data.axis} {c}" for c in cells])
+    bars = seed_bars(runs, m.RETURN, data.order)
+    if bars.empty:
+        return []
+    x = np.arange(len(bars))
+    fig, ax = plt.subplots(figsize=(1.4 * len(bars) + 3, 3.8))
+    whiskers = np.stack([bars["mean"] - bars["low"], bars["high"] - bars["mean"]])
+    ax.bar(x, bars["mean"], yerr=np.nan_to_num(whiskers), capsize=4, alpha=0.8,
+           color=[f"C{i}" for i in x])
+    for i, seeds in zip(x, bars["seeds"], strict=True):
+        ax.plot(np.full(len(seeds), i), seeds, "k.", ms=6)
+    ax.set_xticks(x, [f"{data.axis} {c}\n({n} seeds)" for c, n in zip(bars["cell"], bars["n"],
+                                                                      strict=True)])
     ax.set_ylabel("test-time return, one agent's\n(random goals)")
+    ax.set_title("bars: mean over seeds; whiskers: 95 % t-interval over seeds; dots: seeds",
+                 fontsize=8)
     ax.grid(alpha=0.3, axis="y")
     return [_save(fig, data.out / "test_reward.png", data.title)]
 
