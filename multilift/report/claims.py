@@ -83,6 +83,7 @@ _HETEROGENEOUS = "the fully observable policy ... performs worse, exhibiting lar
 _FAILURE_COMMANDS = "larger tracking errors for the fully observable policy"
 _HISTORY = "including historical observations has little impact on performance"
 _HISTORY_SECTION = "Appendix, Performance with different history lengths (test-time reward)"
+_HISTORY_CURVES = "Appendix, Performance with different history lengths (training curves)"
 _TEAM = "The increased error [4 MAVs], compared to the 3 MAV case"
 _CRITIC = "Appendix, Performance without centralized critic (training curves)"
 _REWARDS = "the policy with the local critic fails to learn the position and orientation " \
@@ -135,6 +136,9 @@ CLAIMS: tuple[Claim, ...] = (
       for reward in ("reward/pos", "reward/ori")),
     *(Claim("history", _HISTORY, _HISTORY_SECTION, "eval", m.RETURN, h, "1", "equal",
             "bar chart only", "random_goals", 10.0) for h in ("2", "3", "5", "10")),
+    # "Figures [training curves] and [test-time reward] show that ...": the curves too.
+    *(Claim("history", _HISTORY, _HISTORY_CURVES, "training", TEAM_RETURN, h, "1", "equal",
+            "training curves only", margin_percent=10.0) for h in ("2", "3", "5", "10")),
     Claim("team_size", _TEAM, "§4.1 Setpoint tracking", "eval", m.POS_RMSE, "4", "3", "greater",
           "0.92 vs 0.52 m (real flights)", "setpoint"),
     Claim("team_size", _TEAM, "§4.1 Setpoint tracking", "eval", m.ATT_RMSE, "4", "3", "greater",
