@@ -157,12 +157,12 @@ def write(rows: list[dict], samples: dict, out: Path, command: str) -> None:
     host = f"{hardware()}, pinned to core(s) {cores} of {os.cpu_count()}"
     threads = {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
                                               "XLA_FLAGS")}
-    (out / "compute.json").write_text(json.dumps(
+    (out / compute_claims.COMPUTE_FILE).write_text(json.dumps(
         {"hardware": host, "threads": threads, "command": command, "jax": jax.__version__,
          "numpy": np.__version__, "rows": rows, "samples": samples}, indent=2) + "\n")
     lines = [f"### Compute per decision — {host}", "", f"`{command}` (jax {jax.__version__}, "
              f"numpy {np.__version__}; {threads})", "", frame_table(pd.DataFrame(rows), ".3f")]
-    (out / "compute.md").write_text("\n".join(lines))
+    (out / compute_claims.COMPUTE_TABLE).write_text("\n".join(lines))
     n = [r["N"] for r in rows]
     fig, ax = plt.subplots(figsize=(6, 4))
     for key, label in [("policy_numpy_ms", "policy, NumPy (per agent)"),

@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from multilift.report.intervals import CONFIDENCE, Interval, t_interval
+from multilift.report import intervals
+from multilift.report.intervals import BOOTSTRAP_RESAMPLES, Interval, t_interval
 from multilift.report.verdicts import (
     AGAINST,
     AS_CLAIMED,
@@ -43,12 +44,10 @@ from multilift.report.verdicts import (
     verdict_table,
 )
 
-COMPUTE_FILE = "compute.json"
+COMPUTE_FILE, COMPUTE_TABLE = "compute.json", "compute.md"  # multilift.export.compute writes
 MIN_ROUNDS = 3
 MIN_STEPS = 20  # control steps per team size for a bootstrap of the NMPC's median
 MARGIN_PERCENT = 10.0  # "constant": within 10 % of the smaller team's time, as history's claim
-BOOTSTRAP_RESAMPLES = 2000
-BOOTSTRAP_SEED = 0  # fixed: the same compute.json gives the same rows
 ROUNDS, STEPS = "rounds", "steps"  # how a timing was sampled (compute.json "samples")
 PAIRED_ROUNDS = "paired t over interleaved rounds"
 BOOTSTRAP_STEPS = "bootstrap of medians over control steps"
@@ -107,16 +106,10 @@ def round_difference(a, b) -> Interval:
 
 
 def median_difference(a, b) -> Interval:
-    """median(a) - median(b) of two independent samples of control-step times, with the 95 %
-    percentile interval of BOOTSTRAP_RESAMPLES resamples of each."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    rng = np.random.default_rng(BOOTSTRAP_SEED)
-    draws = (np.median(rng.choice(a, (BOOTSTRAP_RESAMPLES, a.size)), axis=1)
-             - np.median(rng.choice(b, (BOOTSTRAP_RESAMPLES, b.size)), axis=1))
-    tail = 100 * (1 - CONFIDENCE) / 2
-    low, high = np.percentile(draws, [tail, 100 - tail])
-    return Interval(float(np.median(a) - np.median(b)), float(low), float(high),
-                    f"{a.size} + {b.size} control steps", BOOTSTRAP_STEPS, min(a.size, b.size))
+    """intervals.median_difference of two teams' control-step times [steps]."""
+    found = intervals.median_difference(a, b)
+    return dataclasses.replace(found, n=f"{len(a)} + {len(b)} control steps",
+                               method=BOOTSTRAP_STEPS)
 
 
 def _samples(study: dict, timing: str, n: int) -> list[float]:
@@ -171,7 +164,7 @@ def write_verdicts(folder: Path) -> Path:
         raise SystemExit(f"{path}: no compute study (run `make bench`)")
     frame = verdict_frame(json.loads(path.read_text()))
     frame.to_csv(folder / VERDICTS_FILE, index=False)
-    table = folder / "compute.md"
+    table = folder / COMPUTE_TABLE
     head = table.read_text().split(VERDICTS_HEADING)[0].rstrip() if table.exists() else ""
     table.write_text(f"{head}\n\n{VERDICTS_HEADING}\n\n{RULES}\n\n" + verdict_table(frame) + "\n")
     return folder / VERDICTS_FILE

@@ -23,6 +23,7 @@ BOOTSTRAP_SEED = 0  # fixed: `make report` writes the same numbers every time
 PAIRED, WELCH, ONE_SAMPLE, BOOTSTRAP, NONE = (
     "paired t", "Welch t", "t", "bootstrap seed x repetition", "none")
 NEWCOMBE = "Newcombe score, repetitions pooled"
+BOOTSTRAP_MEDIANS = "bootstrap of medians"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -92,6 +93,24 @@ def _bootstrap_means(per_seed: list[np.ndarray], rng: np.random.Generator) -> np
     return draws[pick, np.arange(BOOTSTRAP_RESAMPLES)[:, None]].mean(1)
 
 
+def _percentiles(draws: np.ndarray) -> tuple[float, float]:
+    """The central CONFIDENCE percentile interval of bootstrap draws."""
+    tail = 100 * (1 - CONFIDENCE) / 2
+    low, high = np.percentile(draws, [tail, 100 - tail])
+    return float(low), float(high)
+
+
+def median_difference(a, b) -> Interval:
+    """median(a) - median(b) of two independent samples (the control-step times of two team
+    sizes), with the percentile interval of BOOTSTRAP_RESAMPLES resamples of each."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    low, high = _percentiles(np.median(rng.choice(a, (BOOTSTRAP_RESAMPLES, a.size)), axis=1)
+                             - np.median(rng.choice(b, (BOOTSTRAP_RESAMPLES, b.size)), axis=1))
+    return Interval(float(np.median(a) - np.median(b)), low, high,
+                    f"{a.size} + {b.size} samples", BOOTSTRAP_MEDIANS, min(a.size, b.size))
+
+
 def bootstrap_difference(reps_a: list, reps_b: list) -> Interval:
     """Mean over seeds of per-seed repetition means, cell a minus cell b, with the percentile
     interval of BOOTSTRAP_RESAMPLES hierarchical resamples (seeds, then each seed's repetitions).
@@ -103,9 +122,7 @@ def bootstrap_difference(reps_a: list, reps_b: list) -> Interval:
     a = [np.asarray(r, float) for r in reps_a]
     b = [np.asarray(r, float) for r in reps_b]
     diff = float(np.mean([r.mean() for r in a]) - np.mean([r.mean() for r in b]))
-    resampled = _bootstrap_means(a, rng) - _bootstrap_means(b, rng)
-    tail = 100 * (1 - CONFIDENCE) / 2
-    low, high = np.percentile(resampled, [tail, 100 - tail])
+    low, high = _percentiles(_bootstrap_means(a, rng) - _bootstrap_means(b, rng))
     n = (f"{len(a)} + {len(b)} seeds x {'/'.join(str(r.size) for r in a)} + "
          f"{'/'.join(str(r.size) for r in b)} repetitions")
     return Interval(diff, float(low), float(high), n, BOOTSTRAP, min(len(a), len(b)))
