@@ -23,8 +23,8 @@ def test_a_title_wraps_at_spaces_to_the_width_of_its_figure():
 def test_capitals_wrap_sooner_than_lower_case():
     # One hardware line of the history bar chart ran off an 8-inch figure under a
     # characters-per-line estimate: every line must now fit.
-    hardware = ("history ablation — trained on GPU: NVIDIA H100 80GB HBM3 x1 + GPU: NVIDIA H200 x1; "
-                "evaluated on GPU: NVIDIA H100 80GB HBM3 x1 + GPU: NVIDIA H200 x1")
+    hardware = ("history ablation — trained on GPU: NVIDIA H100 80GB HBM3 x1 + GPU: NVIDIA H200 "
+                "x1; evaluated on GPU: NVIDIA H100 80GB HBM3 x1 + GPU: NVIDIA H200 x1")
     lines = fitted(hardware, 8.0).splitlines()
     assert len(lines) >= 2
     assert all(width_pt(line, 9.0) <= 8.0 * 72 * (1 - MARGIN) for line in lines)
