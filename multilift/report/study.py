@@ -9,7 +9,6 @@ evaluator does).
 import contextlib
 import math
 import re
-import textwrap
 import warnings
 from pathlib import Path
 
@@ -28,6 +27,7 @@ from optuna.visualization.matplotlib import (  # noqa: E402
 from multilift.markdown import frame_table  # noqa: E402
 from multilift.pipeline.layout import CONF_DIR, HARDWARE_FILE  # noqa: E402
 from multilift.report.curves import hardware_of  # noqa: E402
+from multilift.report.titles import fitted  # noqa: E402
 from multilift.tune.study import read_study_file  # noqa: E402
 
 REPORT_DIR = "report"
@@ -85,7 +85,8 @@ def _save_optuna(ax, path: Path, title: str) -> Path:
     """Save an Optuna figure under the study's title (in place of Optuna's own)."""
     for loc in ("left", "right"):
         ax.set_title("", loc=loc)
-    ax.set_title(textwrap.fill(title, 60), fontsize=10)
+    width_in = ax.figure.get_figwidth() * ax.get_position().width
+    ax.set_title(fitted(title, width_in, points=10), fontsize=10)
     ax.figure.savefig(path, dpi=120, bbox_inches="tight")  # Optuna's legend sits outside
     plt.close(ax.figure)
     return path
