@@ -14,6 +14,11 @@ def width_pt(text: str, points: float) -> float:
     return width
 
 
+def seeds_text(count: int) -> str:
+    """`1 seed`, `3 seeds`: a seed count as a legend or tick label gives it."""
+    return f"{count} seed" + ("" if count == 1 else "s")
+
+
 def fitted(title: str, width_in: float, points: float = 9.0) -> str:
     """`title` wrapped at spaces so that each line, as measured in matplotlib's default font
     at `points`, fits a figure `width_in` inches wide less MARGIN; each of its lines starts a
