@@ -1,4 +1,5 @@
-"""Figure titles that fit their figure (matplotlib wraps no suptitle; a long one runs off)."""
+"""Figure text: titles that fit their figure (matplotlib wraps no suptitle; a long one runs
+off) and the seed counts of legends and tick labels."""
 
 from matplotlib.font_manager import FontProperties
 from matplotlib.textpath import TextToPath
