@@ -24,6 +24,7 @@ from omegaconf import DictConfig, OmegaConf
 from multilift.ablation import drain, shared
 from multilift.ablation.config import AblationConfig, ablation_config, base_node, sweep_settings
 from multilift.console import say
+from multilift.counts import counted
 from multilift.pipeline import layout
 from multilift.pipeline.compiles import enable_compilation_cache, record_compiles
 from multilift.pipeline.evaluation import EvalSetup, configure_eval, evaluate_batch, run_values
@@ -215,8 +216,8 @@ def _train_and_evaluate(cfg: DictConfig, command: str, spec: AblationConfig,
     evaluated = sum(e["wall_s"] / e["shared_by"] for timed in evaluations.values()
                     for e in timed.values())
     say(f"[multilift.ablation] {next(iter(cells.values())).name}: {job.wall_s:.0f} s, of which "
-        f"training {training.wall_s:.0f} s ({len(trained)} seeds), evaluation {evaluated:.0f} "
-        f"s ({layout.TIMING_FILE})")
+        f"training {training.wall_s:.0f} s ({counted(len(trained), 'seed')}), evaluation "
+        f"{evaluated:.0f} s ({layout.TIMING_FILE})")
     if stop.requested:
         raise KeyboardInterrupt(f"stopped after {finishing} (done)")
     return records

@@ -14,10 +14,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from multilift.counts import counted  # noqa: E402
 from multilift.eval import metrics as m  # noqa: E402
 from multilift.report import results  # noqa: E402
 from multilift.report.intervals import t_interval  # noqa: E402
-from multilift.report.titles import fitted, seeds_text  # noqa: E402
+from multilift.report.titles import fitted  # noqa: E402
 
 ERROR_PANELS = (("pos_err_m", "position error (m)"), ("att_err_deg", "attitude error (deg)"))
 
@@ -107,7 +108,7 @@ def training_curves(data: FigureData) -> list[Path]:
             seeds = seeds.rolling(5, min_periods=1).mean()
             mean, std = seeds.mean(axis=1), seeds.std(axis=1, ddof=0)
             x = seeds.index.to_numpy() / 1e6
-            label = f"{data.axis} {cell} ({seeds_text(seeds.shape[1])})"
+            label = f"{data.axis} {cell} ({counted(seeds.shape[1], 'seed')})"
             ax.plot(x, mean, color=f"C{i}", label=label)
             ax.fill_between(x, mean - std, mean + std, color=f"C{i}", alpha=0.2)
             ax.set_ylabel(ylabel)
@@ -194,7 +195,7 @@ def test_reward(data: FigureData) -> list[Path]:
     for i, seeds in zip(x, bars["seeds"], strict=True):
         ax.plot(np.full(len(seeds), i), seeds, "k.", ms=6)
     ticks = zip(bars["cell"], bars["n"], strict=True)
-    ax.set_xticks(x, [f"{data.axis} {c}\n({seeds_text(n)})" for c, n in ticks])
+    ax.set_xticks(x, [f"{data.axis} {c}\n({counted(n, 'seed')})" for c, n in ticks])
     ax.set_ylabel("test-time return, one agent's\n(random goals)")
     ax.set_title("bars: mean over seeds; whiskers: 95 % t-interval over seeds; dots: seeds",
                  fontsize=8)

@@ -1,5 +1,4 @@
-"""Figure text: titles that fit their figure (matplotlib wraps no suptitle; a long one runs
-off) and the seed counts of legends and tick labels."""
+"""Figure titles that fit their figure: matplotlib wraps no suptitle, so a long one runs off."""
 
 from matplotlib.font_manager import FontProperties
 from matplotlib.textpath import TextToPath
@@ -13,11 +12,6 @@ def width_pt(text: str, points: float) -> float:
     width, _, _ = _MEASURE.get_text_width_height_descent(text, FontProperties(size=points),
                                                          ismath=False)
     return width
-
-
-def seeds_text(count: int) -> str:
-    """`1 seed`, `3 seeds`: a seed count as a legend or tick label gives it."""
-    return f"{count} seed" + ("" if count == 1 else "s")
 
 
 def fitted(title: str, width_in: float, points: float = 9.0) -> str:

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from multilift.counts import counted
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.markdown import table as markdown
@@ -117,7 +118,7 @@ def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
             reasons.append(f"{why}: " + ", ".join(
                 claim.label(c) for c in empty if evidence.missing.get(c, "no data") == why))
     elif fewest < MIN_SEEDS:
-        reasons.append(f"{fewest} seed{'s' if fewest > 1 else ''}")
+        reasons.append(counted(fewest, "seed"))
     if evidence.old:
         reasons.append("old definitions")
     if evidence.budgets:

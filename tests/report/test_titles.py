@@ -2,7 +2,7 @@
 
 import pytest
 
-from multilift.report.titles import MARGIN, fitted, seeds_text, width_pt
+from multilift.report.titles import MARGIN, fitted, width_pt
 
 
 def test_widths_are_measured_in_the_font_not_counted_in_characters():
@@ -39,9 +39,3 @@ def test_a_word_longer_than_a_line_stays_whole():
 
 def test_a_short_title_is_left_as_it_is():
     assert fitted("history ablation — GPU: X", 8.0) == "history ablation — GPU: X"
-
-
-def test_seed_counts_agree_in_number():
-    assert seeds_text(1) == "1 seed"
-    assert seeds_text(3) == "3 seeds"
-    assert seeds_text(0) == "0 seeds"
