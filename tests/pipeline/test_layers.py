@@ -12,7 +12,7 @@ import multilift
 # its own unit and any unit of a lower layer. Entry points are single modules.
 LAYERS = (
     ("multilift", "multilift.constants", "multilift.console", "multilift.config_types",
-     "multilift.hardware", "multilift.refusal", "multilift.markdown"),
+     "multilift.hardware", "multilift.refusal", "multilift.markdown", "multilift.counts"),
     ("multilift.quiet",),  # the entry points' first import: third-party noise off
     ("multilift.sim",),
     ("multilift.control",),
