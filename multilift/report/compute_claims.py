@@ -40,6 +40,7 @@ from multilift.report.verdicts import (
     INCONCLUSIVE,
     REPRODUCED,
     VERDICTS_FILE,
+    holds,
     reading,
     verdict_table,
 )
@@ -147,6 +148,7 @@ def claim_row(claim: ComputeClaim, study: dict) -> dict:
             "effect": effect.estimate, "low": effect.low, "high": effect.high,
             "effect_text": effect.text(digits), "n": effect.n, "method": effect.method,
             "seeds": "", "reading": said, "verdict": verdict, "reasons": ", ".join(reasons),
+            "holds": holds(reasons),
             "note": f"timed on {study.get('hardware', 'hardware not recorded')}"}
 
 

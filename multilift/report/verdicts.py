@@ -39,6 +39,18 @@ VERDICTS_FILE = "verdicts.csv"  # reports/<ablation>/verdicts.csv
 # study's timings (multilift/report/compute_claims.py), listed after the ablations'.
 COMPUTE_FOLDER = "compute"
 AS_CLAIMED, AGAINST = "as claimed", "against the claim"
+# What holds an inconclusive verdict (verdicts.csv `holds`, the README's count line): each reason
+# of `decide` (and of compute_claims) is of one kind, a row's kinds in its reasons' order.
+HOLDS = {
+    "results": "a cell without results",
+    "samples": f"fewer than {MIN_SEEDS} seeds with data, or too few timings",
+    "old": "old definitions",
+    "budgets": "budgets that differ",
+    "rising": "a cell still rising",
+    "interval": "an interval that does not decide",
+}
+_PREFIXES = (("old definitions", "old"), ("budgets differ", "budgets"),
+             ("still rising", "rising"), ("interval:", "interval"))
 BEGIN = "<!-- verdicts: written by `python -m multilift.report.verdicts` (make report) -->"
 END = "<!-- /verdicts -->"
 
@@ -131,6 +143,20 @@ def decide(claim: Claim, evidence: Evidence) -> tuple[str, list[str]]:
     if reasons:
         return INCONCLUSIVE, reasons
     return (REPRODUCED if said == AS_CLAIMED else CONTRADICTED), []
+
+
+def holds(reasons: list[str]) -> str:
+    """`rising; interval`: the HOLDS kinds of an inconclusive verdict's reasons, each once,
+    in their order (empty for a verdict with none). A count leads a reason of too few samples
+    (`2 seeds`, `5 rounds`); one that is none of the others names cells without results
+    (`no survivors: local`, `not timed: 6 MAVs`)."""
+    kinds = []
+    for reason in reasons:
+        kind = next((k for prefix, k in _PREFIXES if reason.startswith(prefix)), None)
+        kind = kind or ("samples" if reason[:1].isdigit() else "results")
+        if kind not in kinds:
+            kinds.append(kind)
+    return "; ".join(kinds)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -272,7 +298,7 @@ def verdict_frame(name: str, rows: pd.DataFrame) -> pd.DataFrame:
             "n": effect.n, "method": effect.method,
             "seeds": " / ".join(str(n) for n in found.seeds.values()),
             "reading": claim_reading(claim, found), "verdict": verdict,
-            "reasons": ", ".join(reasons), "note": found.note})
+            "reasons": ", ".join(reasons), "holds": holds(reasons), "note": found.note})
     return pd.DataFrame(out)
 
 
@@ -348,12 +374,25 @@ def write_verdicts(name: str, rows: pd.DataFrame, out: Path) -> tuple[list[Path]
                                          + verdict_table(frame))
 
 
+def held_text(kinds: list[str]) -> str:
+    """` What holds the 12 inconclusive rows (a row can name several): a cell still rising (5),
+    an interval that does not decide (10).`: HOLDS' kinds counted over the rows' `holds`
+    (`rising; interval`; empty for a decided row), in HOLDS' order; empty where none is held."""
+    held = [[k for k in str(row).split("; ") if k] for row in kinds]
+    found = [k for row in held for k in row]
+    if not found:
+        return ""
+    counts = ", ".join(f"{HOLDS[k]} ({found.count(k)})" for k in HOLDS if k in found)
+    return (f" What holds the {sum(1 for row in held if row)} inconclusive rows (a row can name"
+            f" several): {counts}.")
+
+
 def readme_section(reports: Path) -> str:
     """The README's verdict lines, one per claim, from every <ablation>/verdicts.csv and
     compute/verdicts.csv, under a count of the verdicts."""
     header = ["ablation", "claim", "contrast, quantity", "effect [95 % interval]", "claimed",
               "n", "verdict"]
-    rows, verdicts = [], []
+    rows, verdicts, kinds = [], [], []
     for name in [*dict.fromkeys(c.ablation for c in CLAIMS), COMPUTE_FOLDER]:
         path = Path(reports) / name / VERDICTS_FILE
         if not path.exists():
@@ -363,9 +402,10 @@ def readme_section(reports: Path) -> str:
             rows.append([name, r["claim"], f"{r['contrast']}, {r['quantity']}",
                          r["effect_text"], r["claimed"], r["n"], verdict_text(r)])
             verdicts.append(r["verdict"])
+            kinds.append(r.get("holds", ""))
     counts = ", ".join(f"{verdicts.count(v)} {v}" for v in (REPRODUCED, CONTRADICTED,
                                                               INCONCLUSIVE))
-    return (f"{BEGIN}\n{len(verdicts)} claims: {counts}.\n\n{RULES}\n\n"
+    return (f"{BEGIN}\n{len(verdicts)} claims: {counts}.{held_text(kinds)}\n\n{RULES}\n\n"
             + markdown(header, rows)
             + END)
 

@@ -117,6 +117,28 @@ def test_too_few_seeds_old_definitions_and_rising_cells_are_inconclusive():
     assert decide(LESS, empty) == (INCONCLUSIVE, ["no survivors: local"])
 
 
+def test_each_reason_of_an_inconclusive_verdict_has_one_kind():
+    """`holds` names the kinds of decide's (and compute_claims') reasons in their order, each
+    once; a label list after `still rising:` is not read as reasons of its own."""
+    assert verdicts.holds([]) == ""
+    assert verdicts.holds(["2 seeds", "interval: contains 0"]) == "samples; interval"
+    assert verdicts.holds(["still rising: local, centralized",
+                           "interval: contains the claimed size"]) == "rising; interval"
+    assert verdicts.holds(["no survivors: local", "not evaluated on setpoint: 4 MAVs"]) == \
+        "results"
+    assert verdicts.holds(["old definitions", "budgets differ (local 1; centralized 2)",
+                           "5 control steps"]) == "old; budgets; samples"
+    assert verdicts.holds(["not timed: 6 MAVs"]) == "results"
+
+
+def test_the_count_line_says_what_holds_the_inconclusive_rows():
+    assert verdicts.held_text(["", "", ""]) == ""
+    text = verdicts.held_text(["rising; interval", "", "interval", "samples"])
+    assert text == (" What holds the 3 inconclusive rows (a row can name several): fewer than 3"
+                    " seeds with data, or too few timings (1), a cell still rising (1), an"
+                    " interval that does not decide (2).")
+
+
 def test_a_claim_names_its_allowed_values():
     with pytest.raises(ValueError, match="direction='lower': allowed less, greater, equal"):
         Claim("critic", "q", "s", "training", "reward/pos", "local", "centralized", "lower", "p")
