@@ -375,8 +375,8 @@ def write_verdicts(name: str, rows: pd.DataFrame, out: Path) -> tuple[list[Path]
 
 
 def held_text(kinds: list[str]) -> str:
-    """` What holds the 12 inconclusive rows (a row can name several): a cell still rising (5),
-    an interval that does not decide (10).`: HOLDS' kinds counted over the rows' `holds`
+    """` What holds the 3 inconclusive rows (a row can name several): a cell still rising (1),
+    an interval that does not decide (3).`: HOLDS' kinds counted over the rows' `holds`
     (`rising; interval`; empty for a decided row), in HOLDS' order; empty where none is held."""
     held = [[k for k in str(row).split("; ") if k] for row in kinds]
     found = [k for row in held for k in row]
