@@ -23,6 +23,7 @@ from omegaconf import OmegaConf
 
 import multilift.quiet  # noqa: F401  (third-party start-up noise off)
 from multilift import constants as c
+from multilift.counts import counted
 from multilift.envs import env_config, make_env
 from multilift.envs.env import MultiLiftEnv
 from multilift.envs.wrappers import TrainingEnv
@@ -177,7 +178,7 @@ def seeds_benchmark(seeds, envs_per_seed, single_envs, repeats, tiny,
     for samples, (count, envs) in itertools.product(critic_samples, rows):
         first, rate = seeds_steps_per_s(count, envs, repeats, tiny, network_dtype,
                                         microbatches, samples)
-        program = f"{count} seeds" if count else "single seed"
+        program = counted(count, "seed") if count else "single seed"
         print(f"seeds {program} envs/seed={envs} critic {samples}: {rate:,.0f} "
               f"env steps/s aggregate (first iteration {first:.1f} s)", flush=True)
         yield {"program": program, "envs_per_seed": envs, "train": "tiny" if tiny else "paper",
