@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from multilift.counts import counted
 from multilift.envs.revision import TASK_REVISION
 from multilift.eval import metrics as m
 from multilift.markdown import table as markdown
@@ -275,13 +276,15 @@ def _provenance(name: str, rows: pd.DataFrame) -> tuple[str, str]:
              f"evaluated on {' + '.join(evaluated) or '—'}\n"
              f"cells of `{commands[0] if commands else 'command not recorded'}`{more}; "
              "drawn by `python -m multilift.report` (make report)")
+    # One row per trained seed: a cell of 3 seeds is 3 runs.
+    runs = counted(len(rows), "seed run")
     lines = [f"- trained on: {', '.join(trained) or 'hardware not recorded'}",
              f"- evaluated on: {', '.join(evaluated) or '—'}",
              *[f"- command: `{c}`" for c in commands],
              f"- XLA deterministic ops (`train.deterministic`): on for "
-             f"{int(rows['deterministic'].sum())} of {len(rows)} cells",
+             f"{int(rows['deterministic'].sum())} of {runs}",
              "- critic samples (`train.critic_samples`): " + ", ".join(
-                 f"{value} for {count} of {len(rows)} cells"
+                 f"{value} for {count} of {runs}"
                  for value, count in sorted(rows["critic_samples"].value_counts().items())),
              *_reused_lines(rows),
              f"- paper: {SOURCE.get(name, 'no reported numbers')}"]

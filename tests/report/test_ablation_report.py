@@ -234,9 +234,9 @@ def test_cells_of_an_older_task_revision_are_marked_as_old_definitions(tmp_path)
     assert str(table.loc["local", "task_revisions"]) == "1"
     assert str(table.loc["centralized", "task_revisions"]) == str(TASK_REVISION)
     text = (out / "table.md").read_text()
-    assert "- XLA deterministic ops (`train.deterministic`): on for 1 of 2 cells" in text
-    assert ("- critic samples (`train.critic_samples`): per_agent for 1 of 2 cells, per_state "
-            "for 1 of 2 cells") in text
+    assert "- XLA deterministic ops (`train.deterministic`): on for 1 of 2 seed runs" in text
+    assert ("- critic samples (`train.critic_samples`): per_agent for 1 of 2 seed runs, "
+            "per_state for 1 of 2 seed runs") in text
 
 
 def test_seeds_of_the_sweep_without_a_folder_count_as_not_run(tmp_path):
