@@ -52,7 +52,8 @@
 # (per_agent, float32): its local-critic cell has no shared input, and its centralized cell
 # was trained so (session 21) before the suite's dtype was set; its two cells share them.
 #
-# Settings (environment): BUDGET, SEEDS, RETRY, ABLATIONS="action_space critic" (a subset),
+# Settings (environment; TRITON_GEMM in experiments/xla_flags.sh): BUDGET, SEEDS, RETRY,
+# ABLATIONS="action_space critic" (a subset),
 # SEEDS_<ablation>=k, BUDGET_<ablation>=n and EXTRA_<ablation>="key=value ..." for one
 # ablation (EXTRA_history="history=3": that cell alone, docs/ablations.md), EXTRA for all
 # (e.g. EXTRA="train=tiny" on a CPU), CRITIC_SAMPLES (per_state or
@@ -84,7 +85,7 @@
 # software compiled (~60-100 s of training and ~20-25 s of evaluation compiles per cell shape)
 # instead of compiling them again.
 set -u
-export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
+export PYTHONUNBUFFERED=1
 export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-runs/jax_cache}
 export JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=0
 BUDGET=${BUDGET:-201326592}
@@ -102,6 +103,7 @@ CRITIC_SAMPLES=${CRITIC_SAMPLES:-per_state}
 NETWORK_DTYPE=${NETWORK_DTYPE:-bfloat16}
 VIDEO=${VIDEO:-false}
 source "$(dirname "$0")/check_env.sh"
+source "$(dirname "$0")/xla_flags.sh"
 source "$(dirname "$0")/every.sh"
 require_int BUDGET SEEDS LIMIT_S MAX_JOBS SNAPSHOT_S
 [ -z "$DRAIN_AT_S" ] || require_int DRAIN_AT_S

@@ -20,6 +20,8 @@
 # (reports/benchmarks.md), S seeds to about S times that: 4 seeds need more than JAX's default
 # 75 % preallocation of an 80 GB card, hence the fraction below (MICROBATCHES=2 halves them).
 set -eu
+source "$(dirname "$0")/check_env.sh"
+source "$(dirname "$0")/xla_flags.sh"  # TRITON_GEMM=false: without the suite's GEMM flag
 export XLA_PYTHON_CLIENT_MEM_FRACTION=${MEM_FRACTION:-0.95}
 out=${OUT:-/tmp}
 common=(--teams --train-envs --memory-teams --seeds-envs 4096 --seeds-dtype "${DTYPE:-float32}"

@@ -22,10 +22,11 @@
 # $OUT/<name of RUN>.tgz every SNAPSHOT_S s (default 60), so a command killed at its limit still
 # returns what it had. DRY_RUN=true prints each stage's command.
 set -u
-export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
+export PYTHONUNBUFFERED=1
 RUN=${RUN:-runs/paper} BUDGET=${BUDGET:-157286400} LIMIT_S=${LIMIT_S:-600}
 DRY_RUN=${DRY_RUN:-false} SEEDS=${SEEDS:-1} OUT=${OUT:-} SNAPSHOT_S=${SNAPSHOT_S:-60}
 source "$(dirname "$0")/check_env.sh"
+source "$(dirname "$0")/xla_flags.sh"
 source "$(dirname "$0")/every.sh"
 require_int LIMIT_S SEEDS SNAPSHOT_S
 require_bool DRY_RUN

@@ -17,11 +17,12 @@
 # policies or cache) and $OUT/hardware.txt.
 #   N_TRIALS=12 bash experiments/tune.sh
 set -u
-export PYTHONUNBUFFERED=1 XLA_FLAGS="--xla_gpu_triton_gemm_any=true"
+export PYTHONUNBUFFERED=1
 STUDY=multirun/tune/reward_weights
 N_TRIALS=${N_TRIALS:-12} TUNE_LIMIT_S=${TUNE_LIMIT_S:-575} TUNE_SWEEP_S=${TUNE_SWEEP_S:-500}
 DRY_RUN=${DRY_RUN:-false} OUT=${OUT:-.}
 source "$(dirname "$0")/check_env.sh"
+source "$(dirname "$0")/xla_flags.sh"
 require_int N_TRIALS TUNE_LIMIT_S TUNE_SWEEP_S
 require_bool DRY_RUN
 cmd=(python3 -m multilift.run -m +tune=reward_weights train=paper

@@ -273,9 +273,12 @@ def write_report(kind: str, rows: list[dict], out: Path, command: str) -> None:
     """Write JSON and a markdown table for one benchmark under `out`."""
     out.mkdir(parents=True, exist_ok=True)
     hw = hardware()
-    record = {"hardware": hw, "command": command, "jax": jax.__version__, "rows": rows}
+    flags = os.environ.get("XLA_FLAGS", "")  # the recipes' flags change the programs timed
+    record = {"hardware": hw, "command": command, "jax": jax.__version__, "xla_flags": flags,
+              "rows": rows}
     (out / f"bench_{kind}.json").write_text(json.dumps(record, indent=2))
-    lines = [f"### {kind} — {hw}", "", f"`{command}` (jax {jax.__version__})", "",
+    lines = [f"### {kind} — {hw}", "",
+             f"`{command}` (jax {jax.__version__}; XLA_FLAGS: `{flags or 'none'}`)", "",
              frame_table(pd.DataFrame(rows), ",.1f")]
     (out / f"bench_{kind}.md").write_text("\n".join(lines))
 

@@ -73,9 +73,10 @@ def test_first_call_is_timed_apart_from_the_median_of_the_rest():
     assert 0.02 <= median < 0.05  # the median later call, not the mean nor the first
 
 
-def test_every_finished_row_is_on_disk_before_the_next_is_measured(tmp_path):
+def test_every_finished_row_is_on_disk_before_the_next_is_measured(tmp_path, monkeypatch):
     """A process cut at a time limit (here: the third row raises) leaves the rows it finished
-    in the report, not nothing."""
+    in the report, not nothing, with the XLA flags its programs ran under."""
+    monkeypatch.setenv("XLA_FLAGS", "--xla_gpu_triton_gemm_any=true")
     def rows():
         yield {"program": "2 seeds", "env_steps_per_s": 2.0}
         assert json.loads((tmp_path / "bench_seeds_x.json").read_text())["rows"] == [
@@ -88,5 +89,7 @@ def test_every_finished_row_is_on_disk_before_the_next_is_measured(tmp_path):
     record = json.loads((tmp_path / "bench_seeds_x.json").read_text())
     assert [r["program"] for r in record["rows"]] == ["2 seeds", "single seed"]
     assert record["command"] == "python -m multilift.bench --seeds 2"
-    assert "| single seed" in (tmp_path / "bench_seeds_x.md").read_text()
+    assert record["xla_flags"] == "--xla_gpu_triton_gemm_any=true"
+    text = (tmp_path / "bench_seeds_x.md").read_text()
+    assert "| single seed" in text and "XLA_FLAGS: `--xla_gpu_triton_gemm_any=true`" in text
     assert bench.record("seeds_y", iter([{"a": 1}]), tmp_path, "c") == [{"a": 1}]

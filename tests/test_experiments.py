@@ -57,6 +57,8 @@ def _overrides(words: list[str], module: str) -> list[str]:
      "ABLATIONS: 'teamsize' is not one of: action_space critic history observation team_size"),
     ("ablations.sh", {"EXTRA_teamsize": "train.microbatches=2"},
      "EXTRA_teamsize names an ablation: 'teamsize' is not one of: action_space critic"),
+    ("ablations.sh", {"TRITON_GEMM": "off"}, "TRITON_GEMM=off must be true or false"),
+    ("bench_seeds_gpu.sh", {"TRITON_GEMM": "0"}, "TRITON_GEMM=0 must be true or false"),
     ("tune.sh", {"TUNE_LIMIT_S": "9m"}, "TUNE_LIMIT_S=9m must be a positive integer"),
     ("tune.sh", {"DRY_RUN": "1"}, "DRY_RUN=1 must be true or false"),
     ("paper.sh", {"BUDGET": "1e9"}, "BUDGET=1e9 must be a positive integer"),
@@ -74,6 +76,32 @@ def test_bad_settings_fail_before_anything_runs(script, env, message, tmp_path):
     assert proc.returncode == 2
     assert message in proc.stderr
     assert not out.exists()  # nothing started: no output folder, no hardware probe
+
+
+def _recipe_xla_flags(**env: str) -> str:
+    """XLA_FLAGS as experiments/xla_flags.sh leaves it, from the environment `env`."""
+    script = "source experiments/check_env.sh; source experiments/xla_flags.sh; echo $XLA_FLAGS"
+    base = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "TRITON_GEMM")}
+    return subprocess.run(["bash", "-c", script], cwd=REPO, capture_output=True, text=True,
+                          timeout=30, env={**base, **env}, check=True).stdout.split()
+
+
+def test_the_gpu_recipes_add_their_gemm_flag_to_the_callers_flags_once():
+    flag = "--xla_gpu_triton_gemm_any=true"
+    assert _recipe_xla_flags() == [flag]
+    assert _recipe_xla_flags(XLA_FLAGS="--xla_gpu_deterministic_ops=true") == [
+        "--xla_gpu_deterministic_ops=true", flag]
+    assert _recipe_xla_flags(XLA_FLAGS=flag) == [flag]
+    assert _recipe_xla_flags(TRITON_GEMM="false", XLA_FLAGS="--a=1") == ["--a=1"]
+
+
+def test_only_xla_flags_sh_sets_the_recipes_xla_flags():
+    """One place for the flags: the benchmark rows time the programs the cells trained."""
+    sources = {p.name: p.read_text() for p in (REPO / "experiments").glob("*.sh")}
+    setting = [name for name, text in sources.items() if "XLA_FLAGS=" in text]
+    assert setting == ["xla_flags.sh"]
+    for name in ("ablations.sh", "paper.sh", "tune.sh", "bench_seeds_gpu.sh"):
+        assert 'source "$(dirname "$0")/xla_flags.sh"' in sources[name], name
 
 
 def test_ablation_settings_reach_only_their_own_sweep():
