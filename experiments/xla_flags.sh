@@ -7,7 +7,7 @@
 # session 39, so its earlier rows ran without it (reports/benchmarks.md).
 TRITON_GEMM=${TRITON_GEMM:-true}
 require_bool TRITON_GEMM
-if [ "$TRITON_GEMM" = true ] && [[ " ${XLA_FLAGS:-} " != *" --xla_gpu_triton_gemm_any=true "* ]]
-then
-  export XLA_FLAGS="${XLA_FLAGS:+$XLA_FLAGS }--xla_gpu_triton_gemm_any=true"
+gemm_flag=--xla_gpu_triton_gemm_any=true
+if [ "$TRITON_GEMM" = true ] && [[ " ${XLA_FLAGS:-} " != *" $gemm_flag "* ]]; then
+  export XLA_FLAGS="${XLA_FLAGS:+$XLA_FLAGS }$gemm_flag"
 fi

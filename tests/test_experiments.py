@@ -78,8 +78,8 @@ def test_bad_settings_fail_before_anything_runs(script, env, message, tmp_path):
     assert not out.exists()  # nothing started: no output folder, no hardware probe
 
 
-def _recipe_xla_flags(**env: str) -> str:
-    """XLA_FLAGS as experiments/xla_flags.sh leaves it, from the environment `env`."""
+def _recipe_xla_flags(**env: str) -> list[str]:
+    """XLA_FLAGS as experiments/xla_flags.sh leaves it, from the environment `env`, split."""
     script = "source experiments/check_env.sh; source experiments/xla_flags.sh; echo $XLA_FLAGS"
     base = {k: v for k, v in os.environ.items() if k not in ("XLA_FLAGS", "TRITON_GEMM")}
     return subprocess.run(["bash", "-c", script], cwd=REPO, capture_output=True, text=True,
